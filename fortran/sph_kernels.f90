@@ -1,0 +1,197 @@
+!> Smoothing kernels W(r, h) in two dimensions, normalised so that W
+!> integrates to one over the plane.
+!>
+!> The force loops need F(r) = (1/r) dW/dr, so that grad_i W_ij = x_ij F(r_ij)
+!> with x_ij = x_i - x_j, and Morris's viscous factor G(r) = r^2 F / (r^2 +
+!> eta^2). Both depend on r^2 alone, so the loops read them from a table in
+!> r^2 (kernel_table_t) with linear interpolation: no square root and no
+!> division per pair. The table has table_intervals steps over [0, support^2];
+!> it matches the exact functions to about 1e-8 of their peak (a test holds
+!> it to 1e-7).
+module sph_kernels
+  use sph_kinds, only: dp
+  implicit none
+  private
+  public :: kernel_quintic, kernel_cubic, kernel_wendland
+  public :: kernel_id, kernel_name, kernel_support
+  public :: kernel_values, kernel_gradient_factors
+  public :: kernel_table_t, build_kernel_table, table_intervals
+
+  integer, parameter :: kernel_quintic = 1   !< Morris et al. 1997, support 3h
+  integer, parameter :: kernel_cubic = 2     !< Monaghan & Lattanzio 1985, support 2h
+  integer, parameter :: kernel_wendland = 3  !< Wendland C2, support 2h
+
+  real(dp), parameter :: pi = 3.14159265358979323846_dp
+
+  !> Steps of the kernel table in r^2.
+  integer, parameter :: table_intervals = 32768
+
+  !> W, F and G at r^2 = k / inv_step, k = 0..table_intervals, with the
+  !> slope to the next node: value(r2) = node(t) + (s - t) slope(t) for
+  !> s = r2 inv_step, t = min(int(s), table_intervals). Beyond the support
+  !> every node and slope is 0, so no test of r against the support is needed.
+  type :: kernel_table_t
+    real(dp) :: inv_step = 0
+    real(dp), allocatable :: force(:, :)  !< (4, 0:n): F, slope, G, slope
+    real(dp), allocatable :: value(:, :)  !< (2, 0:n): W, slope
+  end type kernel_table_t
+
+contains
+
+  !> Kernel id for a name ('quintic', 'cubic', 'wendland'); 0 if unknown.
+  pure integer function kernel_id(name)
+    character(len=*), intent(in) :: name
+    select case (trim(name))
+    case ('quintic')
+      kernel_id = kernel_quintic
+    case ('cubic')
+      kernel_id = kernel_cubic
+    case ('wendland')
+      kernel_id = kernel_wendland
+    case default
+      kernel_id = 0
+    end select
+  end function kernel_id
+
+  pure function kernel_name(kernel) result(name)
+    integer, intent(in) :: kernel
+    character(len=8) :: name
+    select case (kernel)
+    case (kernel_quintic)
+      name = 'quintic'
+    case (kernel_cubic)
+      name = 'cubic'
+    case default
+      name = 'wendland'
+    end select
+  end function kernel_name
+
+  !> Support radius in units of h: W = 0 for r >= kernel_support * h.
+  pure real(dp) function kernel_support(kernel)
+    integer, intent(in) :: kernel
+    if (kernel == kernel_quintic) then
+      kernel_support = 3.0_dp
+    else
+      kernel_support = 2.0_dp
+    end if
+  end function kernel_support
+
+  !> W(r) for the squared distances r2.
+  pure subroutine kernel_values(kernel, h, r2, w)
+    integer, intent(in) :: kernel
+    real(dp), intent(in) :: h
+    real(dp), intent(in) :: r2(:)
+    real(dp), intent(out) :: w(:)
+    real(dp) :: sigma, q, a, b, c
+    integer :: k
+
+    select case (kernel)
+    case (kernel_quintic)
+      sigma = 7.0_dp / (478.0_dp * pi * h * h)
+      do k = 1, size(r2)
+        q = sqrt(r2(k)) / h
+        a = max(3.0_dp - q, 0.0_dp)
+        b = max(2.0_dp - q, 0.0_dp)
+        c = max(1.0_dp - q, 0.0_dp)
+        w(k) = sigma * (a**5 - 6.0_dp * b**5 + 15.0_dp * c**5)
+      end do
+    case (kernel_cubic)
+      sigma = 10.0_dp / (7.0_dp * pi * h * h)
+      do k = 1, size(r2)
+        q = sqrt(r2(k)) / h
+        a = max(2.0_dp - q, 0.0_dp)
+        c = max(1.0_dp - q, 0.0_dp)
+        w(k) = 0.25_dp * sigma * (a**3 - 4.0_dp * c**3)
+      end do
+    case default
+      sigma = 7.0_dp / (4.0_dp * pi * h * h)
+      do k = 1, size(r2)
+        q = sqrt(r2(k)) / h
+        a = max(1.0_dp - 0.5_dp * q, 0.0_dp)
+        w(k) = sigma * a**4 * (2.0_dp * q + 1.0_dp)
+      end do
+    end select
+  end subroutine kernel_values
+
+  !> F(r) = (1/r) dW/dr for the m squared distances r2 (all > 0). F <= 0.
+  !> Explicit-shape and branch-free (max instead of if): the loops vectorise.
+  pure subroutine kernel_gradient_factors(kernel, h, m, r2, f)
+    integer, intent(in) :: kernel
+    real(dp), intent(in) :: h
+    integer, intent(in) :: m
+    real(dp), intent(in) :: r2(m)
+    real(dp), intent(out) :: f(m)
+    real(dp) :: scale, inv_h, r, q, a, b, c
+    integer :: k
+
+    inv_h = 1.0_dp / h
+    select case (kernel)
+    case (kernel_quintic)
+      ! dW/dq = -5 sigma [(3-q)^4 - 6 (2-q)^4 + 15 (1-q)^4], dW/dr = dW/dq / h
+      scale = -5.0_dp * 7.0_dp / (478.0_dp * pi * h**3)
+      do k = 1, m
+        r = sqrt(r2(k))
+        q = r * inv_h
+        a = max(3.0_dp - q, 0.0_dp)
+        b = max(2.0_dp - q, 0.0_dp)
+        c = max(1.0_dp - q, 0.0_dp)
+        a = a * a; b = b * b; c = c * c
+        f(k) = scale * (a * a - 6.0_dp * b * b + 15.0_dp * c * c) / r
+      end do
+    case (kernel_cubic)
+      ! dW/dq = sigma/4 [-3 (2-q)^2 + 12 (1-q)^2]
+      scale = 0.25_dp * 10.0_dp / (7.0_dp * pi * h**3)
+      do k = 1, m
+        r = sqrt(r2(k))
+        q = r * inv_h
+        a = max(2.0_dp - q, 0.0_dp)
+        c = max(1.0_dp - q, 0.0_dp)
+        f(k) = scale * (12.0_dp * c * c - 3.0_dp * a * a) / r
+      end do
+    case default
+      ! dW/dq = -5 sigma q (1 - q/2)^3, so F = -5 sigma (1 - q/2)^3 / h^2
+      scale = -5.0_dp * 7.0_dp / (4.0_dp * pi * h**4)
+      do k = 1, m
+        q = sqrt(r2(k)) * inv_h
+        a = max(1.0_dp - 0.5_dp * q, 0.0_dp)
+        f(k) = scale * a * a * a
+      end do
+    end select
+  end subroutine kernel_gradient_factors
+
+  !> Tabulates W, F and G = r^2 F / (r^2 + eta2) for a kernel and h.
+  pure subroutine build_kernel_table(kernel, h, eta2, table)
+    integer, intent(in) :: kernel
+    real(dp), intent(in) :: h, eta2
+    type(kernel_table_t), intent(out) :: table
+    integer, parameter :: n = table_intervals
+    real(dp), allocatable :: r2(:), w(:), f(:), g(:)
+    real(dp) :: step
+    integer :: k
+
+    allocate (r2(0:n), w(0:n), f(0:n), g(0:n))
+    step = (kernel_support(kernel) * h)**2 / n
+    table%inv_step = 1.0_dp / step
+    do k = 0, n
+      r2(k) = k * step
+    end do
+    ! F is finite at r = 0; take its value a hair away to avoid 0/0.
+    r2(0) = 1.0e-6_dp * step
+    call kernel_values(kernel, h, r2, w)
+    call kernel_gradient_factors(kernel, h, n + 1, r2, f)
+    f(n) = 0
+    w(n) = 0
+    g = r2 * f / (r2 + eta2)
+    allocate (table%force(4, 0:n), table%value(2, 0:n))
+    table%force(1, :) = f
+    table%force(3, :) = g
+    table%value(1, :) = w
+    table%force(2, :n - 1) = f(1:) - f(:n - 1)
+    table%force(4, :n - 1) = g(1:) - g(:n - 1)
+    table%value(2, :n - 1) = w(1:) - w(:n - 1)
+    table%force(2, n) = 0
+    table%force(4, n) = 0
+    table%value(2, n) = 0
+  end subroutine build_kernel_table
+
+end module sph_kernels

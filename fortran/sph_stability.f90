@@ -1,0 +1,108 @@
+!> Blow-up detection. A run is stopped, with a diagnosis, at the first check
+!> that finds any of, in this order:
+!>   non-finite  a position, velocity or density that is NaN or infinite;
+!>   density     |rho - rho0| / rho0 above max_density_deviation (3 %);
+!>   outside     a fluid particle beyond a wall (y < 0 or y > height);
+!>   speed       |v| above max_speed_factor (50) x V_ref.
+!> The check is a single pass over the fluid, run every check_interval steps.
+module sph_stability
+  use sph_kinds, only: dp
+  use sph_case, only: case_t, number_text, number_json, int_text
+  implicit none
+  private
+  public :: find_blow_up, diagnosis_len
+
+  integer, parameter :: diagnosis_len = 2048
+
+contains
+
+  !> status = 0 if the fluid state is sound, else 3 with `diagnosis`, a JSON
+  !> object: criterion, step, time, particle (1-based fluid index), x, y, u,
+  !> v, rho, p, value, threshold and message (one paragraph for people).
+  subroutine find_blow_up(case, step, x, y, u, v, rho, p, status, diagnosis)
+    type(case_t), intent(in) :: case
+    integer, intent(in) :: step
+    real(dp), intent(in) :: x(:), y(:), u(:), v(:), rho(:), p(:)
+    integer, intent(out) :: status
+    character(len=diagnosis_len), intent(out) :: diagnosis
+    integer :: i, worst
+    real(dp) :: value, threshold, speed_limit
+    character(len=16) :: criterion
+    character(len=1024) :: text
+
+    status = 0
+    diagnosis = ''
+    worst = 0
+    associate (n => case%n_fluid)
+      do i = 1, n
+        if (.not. (abs(x(i)) < huge(1.0_dp) .and. abs(y(i)) < huge(1.0_dp) &
+            .and. abs(u(i)) < huge(1.0_dp) .and. abs(v(i)) < huge(1.0_dp) &
+            .and. abs(rho(i)) < huge(1.0_dp))) then
+          worst = i
+          criterion = 'non-finite'
+          value = huge(1.0_dp)
+          threshold = huge(1.0_dp)
+          text = 'a position, velocity or density became NaN or infinite'
+          exit
+        end if
+      end do
+      if (worst == 0) then
+        worst = maxloc(abs(rho(:n) - case%rho0), dim=1)
+        value = abs(rho(worst) - case%rho0) / case%rho0
+        threshold = case%max_density_deviation
+        criterion = 'density'
+        text = 'the density deviates from rho0 by ' // trim(number_text(100 * value)) &
+          // ' %, above max_density_deviation = ' // trim(number_text(100 * threshold)) &
+          // ' %: pressure waves are not resolved (dt against the acoustic limit,' &
+          // ' or c too low for the flow speed)'
+        if (value <= threshold) worst = 0
+      end if
+      if (worst == 0) then
+        do i = 1, n
+          if (y(i) < 0 .or. y(i) > case%height) then
+            worst = i
+            criterion = 'outside'
+            value = y(i)
+            threshold = case%height
+            text = 'a fluid particle crossed a wall (y outside [0, height]): the' &
+              // ' wall did not hold it, the step is far too large or the' &
+              // ' particle distribution broke down'
+            exit
+          end if
+        end do
+      end if
+      if (worst == 0) then
+        speed_limit = case%max_speed_factor * case%v_ref
+        worst = maxloc(u(:n)**2 + v(:n)**2, dim=1)
+        value = sqrt(u(worst)**2 + v(worst)**2)
+        threshold = speed_limit
+        criterion = 'speed'
+        text = 'a particle moves at ' // trim(number_text(value / case%v_ref)) &
+          // ' V_ref, above max_speed_factor = ' // trim(number_text(case%max_speed_factor)) &
+          // ': the scheme amplifies instead of damping (dt against the viscous' &
+          // ' limit, for this integrator)'
+        if (value <= threshold) worst = 0
+      end if
+    end associate
+    if (worst == 0) return
+
+    status = 3
+    text = 'unstable run: ' // trim(criterion) // ' at step ' // trim(int_text(step)) &
+      // ', t = ' // trim(number_text(step * case%dt_used)) // ' s, fluid particle ' &
+      // trim(int_text(worst)) // ' at (x, y) = (' // trim(number_text(x(worst))) &
+      // ', ' // trim(number_text(y(worst))) // ') m: ' // trim(text) &
+      // '. dt = ' // trim(number_text(case%dt_used)) // ' s is ' &
+      // trim(number_text(case%dt_used / case%dt_viscous)) // ' of the viscous and ' &
+      // trim(number_text(case%dt_used / case%dt_acoustic)) // ' of the acoustic limit.'
+    diagnosis = '{"criterion": "' // trim(criterion) // '", "step": ' &
+      // trim(int_text(step)) // ', "time": ' // trim(number_json(step * case%dt_used)) &
+      // ', "particle": ' // trim(int_text(worst)) &
+      // ', "x": ' // trim(number_json(x(worst))) // ', "y": ' // trim(number_json(y(worst))) &
+      // ', "u": ' // trim(number_json(u(worst))) // ', "v": ' // trim(number_json(v(worst))) &
+      // ', "rho": ' // trim(number_json(rho(worst))) // ', "p": ' // trim(number_json(p(worst))) &
+      // ', "value": ' // trim(number_json(value)) // ', "threshold": ' &
+      // trim(number_json(threshold)) // ', "message": "' // trim(text) // '"}'
+
+  end subroutine find_blow_up
+
+end module sph_stability

@@ -1,0 +1,97 @@
+!> Virtual wall particles (the paper's CSPM step; PHYSICS.md).
+!>
+!> Each virtual particle a takes a Shepard (zeroth-order CSPM) average of its
+!> fluid neighbours f, with V_f = m_f / rho_f:
+!>   f~_a = sum_f f_f W_af V_f / sum_f W_af V_f,
+!> then imposes no-slip, v_a = 2 v_wall - v~_a, takes the pressure
+!>   P_a = sum_f (P_f + rho_f F (x_a - x_f)) W_af V_f / sum_f W_af V_f
+!> (the body-force term of Adami, Hu & Adams 2012, Eq. 27, with a resting
+!> wall), and the density of the inverse equation of state. A virtual
+!> particle with no fluid neighbour (the outer layers) keeps the wall's
+!> speed and rho0: a Shepard average over nothing is 0/0.
+!>
+!> With wall_rule = 'mirror' the velocity is not averaged here: the
+!> equations use Morris's pairwise rule instead (sph_equations).
+module sph_walls
+  use sph_kinds, only: dp
+  use sph_case, only: case_t, wall_rule_shepard
+  use sph_kernels, only: kernel_table_t, table_intervals
+  use sph_neighbours, only: neighbour_list_t
+  use sph_particles, only: wall_speed
+  implicit none
+  private
+  public :: update_virtual_particles, move_walls
+
+contains
+
+  !> Sets velocity, pressure and density of every virtual particle from the
+  !> fluid.
+  subroutine update_virtual_particles(case, table, list, x, y, u, v, rho, p, &
+      mass, kind)
+    type(case_t), intent(in) :: case
+    type(kernel_table_t), intent(in) :: table
+    type(neighbour_list_t), intent(in) :: list
+    real(dp), intent(in) :: x(:), y(:), mass(:)
+    real(dp), intent(inout) :: u(:), v(:), rho(:), p(:)
+    integer, intent(in) :: kind(:)
+    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx, r2, s, vw, wall_u, half
+    integer :: a, j, k, t
+
+    half = 0.5_dp * case%length
+    !$omp parallel do schedule(static) private(sum_w, sum_u, sum_v, sum_p, &
+    !$omp&   dx, r2, s, vw, wall_u, j, k, t)
+    do a = case%n_fluid + 1, case%n_total
+      sum_w = 0; sum_u = 0; sum_v = 0; sum_p = 0
+      do k = list%start(a), list%start(a + 1) - 1
+        j = list%index(k)
+        dx = x(a) - x(j)
+        dx = dx - merge(case%length, 0.0_dp, dx > half) &
+          + merge(case%length, 0.0_dp, dx < -half)
+        r2 = dx * dx + (y(a) - y(j))**2
+        s = r2 * table%inv_step
+        t = max(0, min(int(s), table_intervals))
+        ! W_aj V_j
+        vw = (table%value(1, t) + (s - t) * table%value(2, t)) * mass(j) / rho(j)
+        sum_w = sum_w + vw
+        sum_u = sum_u + u(j) * vw
+        sum_v = sum_v + v(j) * vw
+        sum_p = sum_p + (p(j) + rho(j) * case%body_force * dx) * vw
+      end do
+      wall_u = wall_speed(case, kind(a))
+      if (sum_w > 0) then
+        p(a) = sum_p / sum_w
+        if (case%wall_rule_kind == wall_rule_shepard) then
+          u(a) = 2 * wall_u - sum_u / sum_w
+          v(a) = -sum_v / sum_w
+        else
+          u(a) = wall_u
+          v(a) = 0
+        end if
+      else
+        p(a) = 0
+        u(a) = wall_u
+        v(a) = 0
+      end if
+      rho(a) = case%rho0 + p(a) / case%c**2
+    end do
+    !$omp end parallel do
+  end subroutine update_virtual_particles
+
+  !> Moves the virtual particles of moving walls with their wall; walls at
+  !> rest are skipped.
+  subroutine move_walls(case, dt, x, kind)
+    type(case_t), intent(in) :: case
+    real(dp), intent(in) :: dt
+    real(dp), intent(inout) :: x(:)
+    integer, intent(in) :: kind(:)
+    integer :: a
+    real(dp) :: speed
+
+    if (case%u_bottom == 0 .and. case%u_top == 0) return
+    do a = case%n_fluid + 1, case%n_total
+      speed = wall_speed(case, kind(a))
+      if (speed /= 0) x(a) = modulo(x(a) + dt * speed, case%length)
+    end do
+  end subroutine move_walls
+
+end module sph_walls
