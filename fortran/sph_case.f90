@@ -34,11 +34,11 @@ module sph_case
 
   !> All settings: name, namelist group, kind of value. Names are unique
   !> across groups, so a key=value override needs no group.
-  integer, parameter :: n_settings = 33
+  integer, parameter :: n_settings = 34
   character(len=*), parameter :: setting_names(n_settings) = [character(len=21) :: &
     'length', 'height', 'nx', 'ny', 'wall_layers', 'jitter', 'seed', &
     'rho0', 'nu', 'sound_speed', 'body_force', &
-    'u_bottom', 'u_top', 'wall_rule', &
+    'u_bottom', 'u_top', 'wall_rule', 'mirror_beta_max', &
     'dt', 't_end', 'h_factor', 'kernel', 'neighbour_search', 'integrator', &
     'eta_factor', 'viscosity_correction', 'continuity_form', 'skin_factor', &
     'steady_tol', 'allow_unstable', 'max_density_deviation', &
@@ -47,7 +47,7 @@ module sph_case
   character(len=*), parameter :: setting_groups(n_settings) = [character(len=8) :: &
     'domain', 'domain', 'domain', 'domain', 'domain', 'domain', 'domain', &
     'fluid', 'fluid', 'fluid', 'fluid', &
-    'walls', 'walls', 'walls', &
+    'walls', 'walls', 'walls', 'walls', &
     'numerics', 'numerics', 'numerics', 'numerics', 'numerics', 'numerics', &
     'numerics', 'numerics', 'numerics', 'numerics', &
     'numerics', 'numerics', 'numerics', &
@@ -56,7 +56,7 @@ module sph_case
   character(len=*), parameter :: setting_kinds(n_settings) = [character(len=7) :: &
     'real', 'real', 'integer', 'integer', 'integer', 'real', 'integer', &
     'real', 'real', 'real', 'real', &
-    'real', 'real', 'text', &
+    'real', 'real', 'text', 'real', &
     'real', 'real', 'real', 'text', 'text', 'text', &
     'real', 'logical', 'text', 'real', &
     'real', 'logical', 'real', &
@@ -85,6 +85,7 @@ module sph_case
     real(dp) :: u_bottom = 0.0_dp       !< bottom wall speed along x [m/s]
     real(dp) :: u_top = 0.0_dp          !< top wall speed along x [m/s]
     character(len=16) :: wall_rule = 'shepard'
+    real(dp) :: mirror_beta_max = 1.5_dp !< cap of Morris's mirror factor
     ! &numerics
     real(dp) :: dt = 0.0_dp             !< time step [s], 0 = largest stable
     real(dp) :: t_end = 1.0_dp          !< end time [s]
@@ -141,6 +142,7 @@ contains
     real(dp) :: rho0, nu, sound_speed, body_force
     real(dp) :: u_bottom, u_top
     character(len=16) :: wall_rule
+    real(dp) :: mirror_beta_max
     real(dp) :: dt, t_end, h_factor, eta_factor, skin_factor, steady_tol
     real(dp) :: max_density_deviation, max_speed_factor
     character(len=16) :: kernel, neighbour_search, integrator, continuity_form
@@ -151,7 +153,7 @@ contains
 
     namelist /domain/ length, height, nx, ny, wall_layers, jitter, seed
     namelist /fluid/ rho0, nu, sound_speed, body_force
-    namelist /walls/ u_bottom, u_top, wall_rule
+    namelist /walls/ u_bottom, u_top, wall_rule, mirror_beta_max
     namelist /numerics/ dt, t_end, h_factor, kernel, neighbour_search, &
       integrator, eta_factor, viscosity_correction, continuity_form, &
       skin_factor, steady_tol, allow_unstable, max_density_deviation, &
@@ -176,6 +178,7 @@ contains
       rho0 = case%rho0; nu = case%nu; sound_speed = case%sound_speed
       body_force = case%body_force
       u_bottom = case%u_bottom; u_top = case%u_top; wall_rule = case%wall_rule
+      mirror_beta_max = case%mirror_beta_max
       dt = case%dt; t_end = case%t_end; h_factor = case%h_factor
       kernel = case%kernel; neighbour_search = case%neighbour_search
       integrator = case%integrator; eta_factor = case%eta_factor
@@ -195,6 +198,7 @@ contains
       case%rho0 = rho0; case%nu = nu; case%sound_speed = sound_speed
       case%body_force = body_force
       case%u_bottom = u_bottom; case%u_top = u_top; case%wall_rule = wall_rule
+      case%mirror_beta_max = mirror_beta_max
       case%dt = dt; case%t_end = t_end; case%h_factor = h_factor
       case%kernel = kernel; case%neighbour_search = neighbour_search
       case%integrator = integrator; case%eta_factor = eta_factor
@@ -233,6 +237,7 @@ contains
     subroutine read_file()
       integer :: unit, ios, g
       character(len=512) :: iomsg
+      logical :: present(size(group_names))
 
       open (newunit=unit, file=trim(path), status='old', action='read', &
         iostat=ios, iomsg=iomsg)
@@ -242,9 +247,12 @@ contains
           // trim(iomsg) // ')'
         return
       end if
-      call check_file_names(unit, path, status, message)
+      call check_file_names(unit, path, present, status, message)
       do g = 1, size(group_names)
         if (status /= 0) exit
+        ! An absent group keeps its defaults. (gfortran may report a bad
+        ! value as end of file, so presence comes from the scan.)
+        if (.not. present(g)) cycle
         rewind (unit)
         select case (g)
         case (1)
@@ -258,8 +266,6 @@ contains
         case (5)
           read (unit, nml=output, iostat=ios, iomsg=iomsg)
         end select
-        ! A group that is absent keeps its defaults (end of file reached).
-        if (is_iostat_end(ios)) cycle
         if (ios /= 0) call locate_bad_value(unit, group_names(g), iomsg)
       end do
       close (unit)
@@ -272,7 +278,7 @@ contains
       character(len=*), intent(in) :: group
       character(len=*), intent(in) :: iomsg
       character(len=1024) :: line, assignment
-      character(len=32) :: current, name
+      character(len=32) :: current, name, in_group
       character(len=256) :: single_msg
       integer :: ios, line_no, start, k, n_found
       integer :: starts(64), ends(64)
@@ -288,8 +294,9 @@ contains
         if (ios /= 0) exit
         line_no = line_no + 1
         call strip_comment(line)
+        in_group = line_group(line, current)
         call track_group(line, current)
-        if (trim(current) /= trim(group)) cycle
+        if (trim(in_group) /= trim(group)) cycle
         call find_assignments(line, starts, ends, n_found)
         do k = 1, n_found
           assignment = line(starts(k):ends(k))
@@ -361,18 +368,20 @@ contains
 
   !> Checks every `&group` and `name =` of the file against the table of
   !> settings, so that a misspelt name is reported with its line.
-  subroutine check_file_names(unit, path, status, message)
+  subroutine check_file_names(unit, path, present, status, message)
     integer, intent(in) :: unit
     character(len=*), intent(in) :: path
+    logical, intent(out) :: present(:)   !< per group_names: found in the file
     integer, intent(inout) :: status
     character(len=message_len), intent(inout) :: message
     character(len=1024) :: line
-    character(len=32) :: current, name
+    character(len=32) :: current, name, in_group
     integer :: ios, line_no, k, n_found, eq, amp
     integer :: starts(64), ends(64)
 
     current = ''
     line_no = 0
+    present = .false.
     rewind (unit)
     do
       read (unit, '(a)', iostat=ios) line
@@ -382,6 +391,7 @@ contains
       amp = index(line, '&')
       if (amp > 0) then
         name = lower(group_token(line(amp + 1:)))
+        where (group_names == name) present = .true.
         if (.not. any(group_names == name)) then
           status = 2
           message = 'case file ' // trim(path) // ' line ' &
@@ -390,13 +400,14 @@ contains
           return
         end if
       end if
+      in_group = line_group(line, current)
       call track_group(line, current)
       call find_assignments(line, starts, ends, n_found)
       do k = 1, n_found
         eq = index(line(starts(k):ends(k)), '=')
         name = lower(adjustl(line(starts(k):starts(k) + eq - 2)))
         if (index(name, '(') > 0) name = name(:index(name, '(') - 1)
-        if (len_trim(current) == 0) then
+        if (len_trim(in_group) == 0) then
           status = 2
           message = 'case file ' // trim(path) // ' line ' &
             // trim(int_text(line_no)) // ': ' // trim(name) &
@@ -407,21 +418,44 @@ contains
           status = 2
           message = 'case file ' // trim(path) // ' line ' &
             // trim(int_text(line_no)) // ': unknown setting "' // trim(name) &
-            // '" in &' // trim(current) // ' (accepted: ' &
-            // trim(group_members(current)) // ')'
+            // '" in &' // trim(in_group) // ' (accepted: ' &
+            // trim(group_members(in_group)) // ')'
           return
         end if
-        if (setting_groups(setting_index(name)) /= current) then
+        if (setting_groups(setting_index(name)) /= in_group) then
           status = 2
           message = 'case file ' // trim(path) // ' line ' &
             // trim(int_text(line_no)) // ': setting ' // trim(name) &
             // ' belongs in &' // trim(setting_groups(setting_index(name))) &
-            // ', not in &' // trim(current)
+            // ', not in &' // trim(in_group)
+          return
+        end if
+        if (len_trim(line(starts(k) + eq:ends(k))) == 0) then
+          status = 2
+          message = 'case file ' // trim(path) // ' line ' &
+            // trim(int_text(line_no)) // ': setting ' // trim(name) &
+            // ' has no value (expected ' // trim(kind_text(name)) // ')'
           return
         end if
       end do
     end do
+    if (len_trim(current) > 0) then
+      status = 2
+      message = 'case file ' // trim(path) // ': group &' // trim(current) &
+        // ' is not closed with /'
+    end if
   end subroutine check_file_names
+
+  !> The group the assignments of a line belong to: the one it opens, or
+  !> the one open at its start.
+  function line_group(line, current) result(group)
+    character(len=*), intent(in) :: line, current
+    character(len=32) :: group
+    integer :: amp
+    group = current
+    amp = index(line, '&')
+    if (amp > 0) group = lower(group_token(line(amp + 1:)))
+  end function line_group
 
   !> Follows `&group` openings and `/` closings along a comment-free line.
   subroutine track_group(line, current)
@@ -699,6 +733,11 @@ contains
         call refuse('continuity_form', c%continuity_form, "one of 'mass', 'volume'"); return
       end select
 
+      if (.not. (c%mirror_beta_max >= 1 .and. c%mirror_beta_max < huge(1.0_dp))) then
+        call refuse('mirror_beta_max', number_text(c%mirror_beta_max), &
+          'a cap >= 1 (Morris: 1.5)'); return
+      end if
+
       ! Kernel and neighbours.
       if (.not. (c%h_factor >= 0.5_dp .and. c%h_factor <= 4.0_dp)) then
         call refuse('h_factor', number_text(c%h_factor), 'h / dx in [0.5, 4]'); return
@@ -717,17 +756,18 @@ contains
         call refuse('wall_layers', int_text(c%wall_layers), &
           'a whole number >= 0 (0 = as many as the kernel support needs)'); return
       end if
+      ! The wall must be as thick as the kernel support, so that a fluid
+      ! particle at the wall still has a full support (wall_layers dx >= 3h
+      ! for the quintic: the paper's four layers at h = 1.1 dx).
       if (c%wall_layers == 0) then
-        c%layers = ceiling(support_cells - 0.5_dp - 1.0e-9_dp)
+        c%layers = ceiling(support_cells - 1.0e-9_dp)
       else
         c%layers = c%wall_layers
-        ! The outermost layer sits (layers - 1/2) dx beyond the wall; the
-        ! nearest fluid row (1/2) dx inside: the wall must reach the support.
-        if (c%layers < support_cells - 0.5_dp - 1.0e-9_dp) then
+        if (c%layers < support_cells - 1.0e-9_dp) then
           call refuse('wall_layers', int_text(c%wall_layers), 'at least ' &
-            // trim(int_text(ceiling(support_cells - 0.5_dp - 1.0e-9_dp))) &
-            // ' layers: the ' // trim(c%kernel) // ' kernel reaches ' &
-            // trim(number_text(support_cells)) // ' dx beyond the first fluid row'); return
+            // trim(int_text(ceiling(support_cells - 1.0e-9_dp))) &
+            // ' layers: wall_layers dx must reach the ' // trim(c%kernel) &
+            // ' kernel support ' // trim(number_text(support_cells)) // ' dx'); return
         end if
       end if
       if (c%length <= 2.0_dp * (c%cutoff + c%skin)) then
@@ -813,9 +853,9 @@ contains
         call refuse('output_interval', number_text(c%output_interval), &
           'an interval > 0 [s]'); return
       end if
-      if (.not. valid_output_times(c%output_times, c%t_end)) then
+      if (.not. valid_output_times(c%output_times)) then
         call refuse('output_times', number_text(c%output_times(1)), &
-          'increasing times in (0, t_end]'); return
+          'increasing times > 0 [s]'); return
       end if
 
       ! Stability: refused unless the case asks to run regardless.
@@ -896,13 +936,15 @@ contains
     steps_to = max(0, ceiling(t / dt - 1.0e-6_dp))
   end function steps_to
 
-  pure logical function valid_output_times(times, t_end)
-    real(dp), intent(in) :: times(:), t_end
+  !> Listed output times must be positive and increasing; those past t_end
+  !> are dropped by output_schedule (a shorter run of the same case file).
+  pure logical function valid_output_times(times)
+    real(dp), intent(in) :: times(:)
     integer :: k
     valid_output_times = .true.
     do k = 1, size(times)
       if (times(k) < 0) exit
-      if (.not. (times(k) > 0 .and. times(k) <= t_end * (1 + 1.0e-12_dp))) &
+      if (.not. (times(k) > 0 .and. times(k) < huge(1.0_dp))) &
         valid_output_times = .false.
       if (k > 1) then
         if (times(k) <= times(k - 1)) valid_output_times = .false.
@@ -919,8 +961,9 @@ contains
     integer :: k, n_listed, n_interval
     integer, allocatable :: steps(:)
 
-    n_listed = count(case%output_times > 0)
-    if (n_listed > 0) then
+    n_listed = count(case%output_times > 0 .and. &
+      case%output_times <= case%t_end * (1 + 1.0e-12_dp))
+    if (count(case%output_times > 0) > 0) then
       allocate (steps(n_listed + 1))
       do k = 1, n_listed
         steps(k) = steps_to(case%output_times(k), case%dt_used)
@@ -958,7 +1001,7 @@ contains
         // jr('rho0', c%rho0) // jr('nu', c%nu) // jr('sound_speed', c%sound_speed) &
         // jr('body_force', c%body_force) &
         // jr('u_bottom', c%u_bottom) // jr('u_top', c%u_top) &
-        // js('wall_rule', c%wall_rule) &
+        // js('wall_rule', c%wall_rule) // jr('mirror_beta_max', c%mirror_beta_max) &
         // jr('dt', c%dt) // jr('t_end', c%t_end) // jr('h_factor', c%h_factor) &
         // js('kernel', c%kernel) // js('neighbour_search', c%neighbour_search) &
         // js('integrator', c%integrator) // jr('eta_factor', c%eta_factor) &
@@ -1027,54 +1070,70 @@ contains
     type(case_t), intent(in) :: case
     character(len=:), allocatable :: text
     character(len=*), parameter :: nl = achar(10)
-    character(len=256) :: line
 
     associate (c => case)
-      write (line, '(a, i0, a, i0, a, i0, a, i0, a, i0, a, i0)') &
-        'particles    ', c%n_fluid, ' fluid (', c%nx, ' x ', c%ny, ') + ', &
-        c%n_wall, ' virtual (', c%layers, ' layers a wall) = ', c%n_total
-      text = trim(line) // nl
-      write (line, '(a, es10.4, a, es10.4, a, f0.3, a, a, a, f0.1, a)') &
-        'resolution   dx = ', c%dx, ' m, h = ', c%h, ' m (', c%h_factor, &
-        ' dx), ', trim(c%kernel), ' kernel, support ', c%cutoff / c%h, ' h'
-      text = text // trim(line) // nl
-      write (line, '(a, es10.4, a, es10.4, a, es10.4, a, es10.4, a)') &
-        'flow         F = ', c%body_force, ' m/s^2, walls ', c%u_bottom, &
-        ' / ', c%u_top, ' m/s, nu = ', c%nu, ' m^2/s'
-      text = text // trim(line) // nl
-      write (line, '(a, es10.4, a, g0.4)') &
-        'reference    V_ref = ', c%v_ref, ' m/s, Re = V_ref height / nu = ', c%reynolds
-      text = text // trim(line) // nl
+      text = 'particles    ' // trim(int_text(c%n_fluid)) // ' fluid (' &
+        // trim(int_text(c%nx)) // ' x ' // trim(int_text(c%ny)) // ') + ' &
+        // trim(int_text(c%n_wall)) // ' virtual (' // trim(int_text(c%layers)) &
+        // ' layers a wall) = ' // trim(int_text(c%n_total)) // nl
+      text = text // 'resolution   dx = ' // sci(c%dx) // ' m, h = ' // sci(c%h) &
+        // ' m (' // fixed(c%h_factor) // ' dx), ' // trim(c%kernel) &
+        // ' kernel, support ' // fixed(c%cutoff / c%h) // ' h' // nl
+      text = text // 'flow         F = ' // sci(c%body_force) // ' m/s^2, walls ' &
+        // sci(c%u_bottom) // ' / ' // sci(c%u_top) // ' m/s, nu = ' // sci(c%nu) &
+        // ' m^2/s' // nl
+      text = text // 'reference    V_ref = ' // sci(c%v_ref) // ' m/s, Re = V_ref' &
+        // ' height / nu = ' // trim(number_text(c%reynolds)) // nl
+      text = text // 'sound speed  c = ' // sci(c%c) // ' m/s'
       if (c%sound_speed > 0) then
-        write (line, '(a, es10.4, a, f0.4)') 'sound speed  c = ', c%c, &
-          ' m/s (set), Mach ', c%mach
+        text = text // ' (set)'
       else
-        write (line, '(a, es10.4, a, f0.4)') 'sound speed  c = ', c%c, &
-          ' m/s (Morris: c^2 = max(V^2, nu V/L, F L) / 0.01), Mach ', c%mach
+        text = text // ' (Morris: c^2 = max(V^2, nu V/L, F L) / 0.01)'
       end if
-      text = text // trim(line) // nl
-      write (line, '(a, es10.4, a, a)') 'time step    dt = ', c%dt_used, ' s', &
-        merge(' (dt = 0: smallest limit)', '                         ', c%dt == 0)
-      text = text // trim(line) // nl
-      write (line, '(a, es10.4, a, f0.4, a)') '  acoustic   0.25 h / c          = ', &
-        c%dt_acoustic, ' s, dt is ', c%dt_used / c%dt_acoustic, ' of it'
-      text = text // trim(line) // nl
+      text = text // ', Mach ' // fixed(c%mach) // nl
+      text = text // 'time step    dt = ' // sci(c%dt_used) // ' s'
+      if (c%dt == 0) text = text // ' (dt = 0: the smallest limit)'
+      text = text // nl
+      text = text // '  acoustic   0.25 h / c          = ' // sci(c%dt_acoustic) &
+        // ' s, dt is ' // fixed(c%dt_used / c%dt_acoustic) // ' of it' // nl
       if (c%body_force /= 0) then
-        write (line, '(a, es10.4, a, f0.4, a)') '  force      0.25 sqrt(h / |F|)  = ', &
-          c%dt_force, ' s, dt is ', c%dt_used / c%dt_force, ' of it'
+        text = text // '  force      0.25 sqrt(h / |F|)  = ' // sci(c%dt_force) &
+          // ' s, dt is ' // fixed(c%dt_used / c%dt_force) // ' of it' // nl
       else
-        line = '  force      0.25 sqrt(h / |F|)  = none (F = 0)'
+        text = text // '  force      0.25 sqrt(h / |F|)  = none (F = 0)' // nl
       end if
-      text = text // trim(line) // nl
-      write (line, '(a, es10.4, a, f0.4, a)') '  viscous    0.125 h^2 / nu      = ', &
-        c%dt_viscous, ' s, dt is ', c%dt_used / c%dt_viscous, ' of it'
-      text = text // trim(line) // nl
-      write (line, '(a, i0, a, a, a, a, a, a, a, f0.4)') 'run          ', c%n_steps, &
-        ' steps to t_end, integrator ', trim(c%integrator), ', search ', &
-        trim(c%neighbour_search), ', walls ', trim(c%wall_rule), &
-        ', viscous factor ', c%viscous_scale
-      text = text // trim(line) // nl // trim(c%warnings)
+      text = text // '  viscous    0.125 h^2 / nu      = ' // sci(c%dt_viscous) &
+        // ' s, dt is ' // fixed(c%dt_used / c%dt_viscous) // ' of it' // nl
+      text = text // 'run          ' // trim(int_text(c%n_steps)) // ' steps to t_end = ' &
+        // trim(number_text(c%t_end)) // ' s, integrator ' // trim(c%integrator) &
+        // ', search ' // trim(c%neighbour_search) // ', walls ' // trim(c%wall_rule) &
+        // ', eta ' // trim(number_text(c%eta_factor)) // ' h, viscous factor ' &
+        // fixed(c%viscous_scale) // nl // trim(c%warnings)
     end associate
+
+  contains
+
+    function sci(x) result(s)
+      real(dp), intent(in) :: x
+      character(len=:), allocatable :: s
+      character(len=16) :: buffer
+      write (buffer, '(es11.4)') x
+      s = trim(adjustl(buffer))
+    end function sci
+
+    !> Four decimals with a leading zero (f0.4 drops it).
+    function fixed(x) result(s)
+      real(dp), intent(in) :: x
+      character(len=:), allocatable :: s
+      character(len=24) :: buffer
+      write (buffer, '(f0.4)') x
+      s = trim(adjustl(buffer))
+      if (s(1:1) == '.') s = '0' // s
+      if (len(s) > 1) then
+        if (s(1:2) == '-.') s = '-0' // s(2:)
+      end if
+    end function fixed
+
   end function case_report
 
   !> File name without folder and extension: 'cases/couette.nml' -> 'couette'.
@@ -1122,12 +1181,39 @@ contains
     text = merge('true ', 'false', x)
   end function logical_json
 
-  !> A real for messages, short.
+  !> A real for messages, short: 0.0125, 1.5e-05, 100.
   function number_text(x) result(text)
     real(dp), intent(in) :: x
     character(len=32) :: text
-    write (text, '(g0.5)') x
-    text = adjustl(text)
+    integer :: k
+
+    if (x == 0) then
+      text = '0'
+    else if (abs(x) >= 1.0e-3_dp .and. abs(x) < 1.0e5_dp) then
+      write (text, '(f0.6)') x
+      k = len_trim(text)
+      do while (text(k:k) == '0')
+        k = k - 1
+      end do
+      if (text(k:k) == '.') k = k - 1
+      text = text(:k)
+      if (text(1:1) == '.') text = '0' // text
+      if (text(1:2) == '-.') text = '-0' // text(2:)
+    else if (abs(x) < huge(1.0_dp)) then
+      write (text, '(es12.4e3)') x
+      text = adjustl(text)
+      ! 1.5000E-005 -> 1.5e-05
+      k = index(text, 'E')
+      text = text(:k - 1) // 'e' // text(k + 1:k + 1) // text(k + 3:)
+      do while (index(text, '0e') > 0 .and. index(text, '.0e') == 0)
+        k = index(text, '0e')
+        text = text(:k - 1) // text(k + 1:)
+      end do
+      k = index(text, '.0e')
+      if (k > 0) text = text(:k - 1) // text(k + 2:)
+    else
+      text = 'infinite or NaN'
+    end if
   end function number_text
 
   function int_text(i) result(text)

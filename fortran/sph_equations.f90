@@ -15,8 +15,9 @@
 !>   P = c^2 (rho - rho0).
 !>
 !> With wall_rule = 'mirror' a fluid-virtual pair uses Morris's rule
-!> v_ij = beta (v_i - v_wall), beta = min(1.5, 1 + d_j / d_i), d the distance
-!> to the wall (Morris 1997, Eq. 26; the virtual particle carries v_wall).
+!> v_ij = beta (v_i - v_wall), beta = min(beta_max, 1 + d_j / d_i), d the
+!> distance to the wall (Morris 1997, Eq. 26, beta_max = 1.5: the setting
+!> mirror_beta_max; the virtual particle carries v_wall).
 module sph_equations
   use sph_kinds, only: dp
   use sph_case, only: case_t, wall_rule_mirror, continuity_volume
@@ -27,8 +28,6 @@ module sph_equations
   private
   public :: fluid_rates, pressure_of_density, n_packed
 
-  !> Cap of Morris's mirror factor beta.
-  real(dp), parameter :: beta_max = 1.5_dp
   !> Rows of the packed particle data: x, y, u, v, P/rho^2, 1/rho, m, m/rho.
   integer, parameter :: n_packed = 8
 
@@ -91,7 +90,7 @@ contains
     real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, length, half, height
     real(dp) :: sum_div, sum_px, sum_py, sum_vx, sum_vy
     real(dp) :: dx, dy, r2, s, frac, f, g, uij, vij, mj, press, visc
-    real(dp) :: beta, d_i, d_j
+    real(dp) :: beta, beta_max, d_i, d_j
     integer :: j, k, t, weight_row, n_fluid
     logical :: mirror
 
@@ -102,6 +101,7 @@ contains
     height = case%height
     n_fluid = case%n_fluid
     mirror = case%wall_rule_kind == wall_rule_mirror
+    beta_max = case%mirror_beta_max
     weight_row = 7
     if (case%continuity_kind == continuity_volume) weight_row = 8
 

@@ -10,11 +10,12 @@
 program sphchannel_fortran
   use sph_kinds, only: dp
   use sph_case, only: case_t, read_case, case_json, case_report, &
-    output_schedule, message_len, number_json
+    output_schedule, message_len, number_json, number_text
   use sph_particles, only: initial_state
   use sph_time_stepping, only: advance, diagnosis_len
   use sph_exact, only: exact_velocity, velocity_errors
   !$ use omp_lib, only: omp_get_max_threads
+  use, intrinsic :: iso_fortran_env, only: output_unit
   implicit none
 
   character(len=:), allocatable :: path, overrides, out_dir
@@ -75,6 +76,7 @@ program sphchannel_fortran
       write (*, '(a, f10.5, a, i8, a, f9.5, a, f9.5, a, es9.2)') 't = ', snap_t(k), &
         ' s  step ', step, '  L2 = ', 100 * l2(k), ' %  Linf = ', 100 * linf(k), &
         ' %  change ', change
+      flush (output_unit)
       if (case%steady_tol > 0 .and. change < case%steady_tol .and. k < n_out) then
         outcome = 'steady'
         write (*, '(a, es9.2, a)') 'steady: the velocity changed by less than ', &
@@ -92,8 +94,8 @@ program sphchannel_fortran
     end if
     if (case%write_profiles .and. n_done > 0) call write_profiles(out_dir // '/profiles.csv')
     call write_summary(out_dir // '/summary.json')
-    write (*, '(a, f0.3, a, i0, a, es10.3, a, i0, a)') 'wall time ', seconds, ' s, ', &
-      step, ' steps, ', real(step, dp) * n / max(seconds, 1.0e-9_dp), &
+    write (*, '(a, a, i0, a, es10.3, a, i0, a)') 'wall time ' // trim(number_text(seconds)), &
+      ' s, ', step, ' steps, ', real(step, dp) * n / max(seconds, 1.0e-9_dp), &
       ' particle-steps/s on ', threads, ' threads'
     write (*, '(a)') 'wrote ' // out_dir // '/'
   end associate
@@ -159,9 +161,11 @@ contains
       '                   output/<case name>)', &
       '', &
       'Writes summary.json and profiles.csv (t,x,y,u,v,rho,p,u_exact per fluid', &
-      'particle and output time). Exit status 0 on success, 2 on bad input,', &
-      '3 if the run went unstable (then diagnosis.json and last_good_state.csv).', &
-      'OMP_NUM_THREADS sets the number of threads.'
+      'particle and output time); on a blow-up also diagnosis.json and', &
+      'last_good_state.csv. Settings and their defaults: README.md.', &
+      '', &
+      'exit status: 0 success, 2 bad input, 3 the run went unstable.', &
+      'threads: OMP_NUM_THREADS (default: all cores).'
   end subroutine print_help
 
   subroutine fail(text, code)

@@ -1,0 +1,36 @@
+"""Shared helpers. Tests import the installed package (no __init__.py here),
+so they check what `pip install .` built."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CASES = ROOT / "cases"
+
+
+def fortran_executable() -> str:
+    """sphchannel-fortran, from the environment that runs the tests."""
+    beside_python = Path(sys.executable).parent / "sphchannel-fortran"
+    if beside_python.exists():
+        return str(beside_python)
+    found = shutil.which("sphchannel-fortran")
+    if found is None:
+        pytest.fail("sphchannel-fortran is not installed (pip install . installs it)")
+    return found
+
+
+def run_command(args: list[str], threads: int = 2, cwd: Path | None = None):
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+    return subprocess.run(args, capture_output=True, text=True, env=env, cwd=cwd, timeout=600)
+
+
+@pytest.fixture
+def fortran() -> str:
+    return fortran_executable()

@@ -1,0 +1,83 @@
+"""The kernels' moments by quadrature, as PySPH checks them: W integrates to
+1, its first moment is 0 by symmetry, and the gradient's first moment is -1
+(int x dW/dx dA = -1). Also the table the force loops read, and Morris's
+lattice sums quoted in PHYSICS.md."""
+
+import numpy as np
+import pytest
+from sphchannel import _core, load_case
+
+KERNELS = {"quintic": 3.0, "cubic": 2.0, "wendland": 2.0}
+
+
+def kernel(name, h, r):
+    w, f, status = _core.sph_api.kernel(name, h, np.ascontiguousarray(r, dtype=float))
+    assert status == 0
+    return w, f
+
+
+def radial_nodes(support, n=4000):
+    """Gauss-Legendre nodes on [0, support] split at the spline knots, so
+    the piecewise polynomials are integrated exactly (to rounding)."""
+    edges = np.arange(0.0, support + 0.5, 1.0)
+    x, wts = np.polynomial.legendre.leggauss(12)
+    r, weight = [], []
+    for a, b in zip(edges[:-1], edges[1:]):
+        r.append(0.5 * (b - a) * x + 0.5 * (a + b))
+        weight.append(0.5 * (b - a) * wts)
+    return np.concatenate(r), np.concatenate(weight)
+
+
+@pytest.mark.parametrize("name", KERNELS)
+@pytest.mark.parametrize("h", [1.0, 1.375e-5])
+def test_kernel_integrates_to_one_and_gradient_moment_is_minus_one(name, h):
+    q, wq = radial_nodes(KERNELS[name])
+    r, wr = q * h, wq * h
+    w, f = kernel(name, h, r)
+    # Rounding only: Gauss-Legendre of order 12 is exact on each polynomial piece.
+    assert 2 * np.pi * np.sum(w * r * wr) == pytest.approx(1.0, abs=1e-12)
+    # int x (x F) dA = pi int r^3 F dr
+    assert np.pi * np.sum(r**3 * f * wr) == pytest.approx(-1.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("name", KERNELS)
+def test_kernel_first_moment_vanishes_and_support_is_compact(name):
+    h = 2.0
+    support = KERNELS[name] * h
+    # First moment int x W dA on a symmetric grid: zero by symmetry of W(r).
+    g = np.linspace(-support, support, 401)
+    xx, yy = np.meshgrid(g, g)
+    w, _ = kernel(name, h, np.hypot(xx, yy).ravel())
+    cell = (g[1] - g[0]) ** 2
+    assert abs(np.sum(xx.ravel() * w) * cell) < 1e-13
+    w_out, f_out = kernel(name, h, np.array([support, support * 1.01, 10 * support]))
+    assert np.all(w_out == 0) and np.all(f_out == 0)
+
+
+def test_quintic_peak_matches_the_normalisation_constant():
+    # W(0) = 7 / (478 pi h^2) (3^5 - 6 * 2^5 + 15) exactly; also checks that
+    # doubles cross the f2py boundary unchanged (the real(dp) -> float trap).
+    h = 1.375e-5
+    w, _ = kernel("quintic", h, np.array([0.0]))
+    assert w[0] == pytest.approx(7 / (478 * np.pi * h * h) * 66, rel=1e-15)
+
+
+def test_unknown_kernel_is_refused():
+    _, _, status = _core.sph_api.kernel("gaussian", 1.0, np.array([0.5]))
+    assert status == 2
+
+
+@pytest.mark.parametrize(("kernel_name", "h_factor", "eta_factor", "expected"), [
+    # PHYSICS.md: Morris's operator on u = y^2 over the exact Laplacian.
+    ("quintic", 1.1, 0.1, 0.9922),
+    ("quintic", 1.1, 0.01, 0.9994),
+    ("quintic", 1.1, 0.0, 0.9995),
+    ("quintic", 1.0, 0.1, 0.9940),
+    ("quintic", 1.0, 0.01, 1.0007),
+    ("quintic", 1.0, 0.0, 1.0008),
+])
+def test_viscous_lattice_sum_matches_physics_notes(kernel_name, h_factor, eta_factor, expected):
+    case = load_case(None, kernel=kernel_name, h_factor=h_factor, eta_factor=eta_factor,
+                     body_force=8e-4)
+    # The notes quote four decimals.
+    assert case.derived["viscous_lattice_sum"] == pytest.approx(expected, abs=6e-5)
