@@ -28,8 +28,8 @@ module sph_equations
   private
   public :: fluid_rates, pressure_of_density, n_packed
 
-  !> Rows of the packed particle data: x, y, u, v, P/rho^2, 1/rho, m, m/rho.
-  integer, parameter :: n_packed = 8
+  !> Columns of the per-step particle factors: P/rho^2, 1/rho, m/rho.
+  integer, parameter :: n_packed = 3
 
 contains
 
@@ -40,10 +40,16 @@ contains
   end function pressure_of_density
 
   !> d rho / dt and d v / dt of the fluid particles 1..n_fluid.
-  !> packed is scratch of (n_packed, n_total): the per-particle factors of
-  !> the sums, gathered once a step so that a neighbour costs one cache line.
+  !>
+  !> Each pair is evaluated once. Pass 1, for each fluid i over its
+  !> neighbours j > i: adds i's share and stores j's share in pair_terms
+  !> (the terms are symmetric or antisymmetric in i and j). Pass 2, for each
+  !> fluid j: adds the shares stored by its neighbours i < j, in list order.
+  !> Every thread writes only its own particles and pairs, so the sums do
+  !> not depend on the number of threads.
+  !> packed (n_total, n_packed) and pair_terms (list entries, 3) are scratch.
   subroutine fluid_rates(case, table, list, x, y, u, v, rho, p, mass, kind, &
-      drho, ax, ay, packed)
+      drho, ax, ay, packed, pair_terms)
     type(case_t), intent(in) :: case
     type(kernel_table_t), intent(in) :: table
     type(neighbour_list_t), intent(in) :: list
@@ -51,67 +57,93 @@ contains
     integer, intent(in) :: kind(:)
     real(dp), intent(inout) :: drho(:), ax(:), ay(:)
     real(dp), intent(inout) :: packed(:, :)
-    integer :: i, j
+    real(dp), intent(inout) :: pair_terms(:, :)
+    integer :: i, j, k, n, n_entries
+    real(dp) :: sum_div, sum_ax, sum_ay
 
+    n = case%n_total
+    n_entries = size(pair_terms, 1)
     !$omp parallel do schedule(static)
-    do j = 1, case%n_total
-      packed(1, j) = x(j)
-      packed(2, j) = y(j)
-      packed(3, j) = u(j)
-      packed(4, j) = v(j)
-      packed(5, j) = p(j) / rho(j)**2
-      packed(6, j) = 1.0_dp / rho(j)
-      packed(7, j) = mass(j)
-      packed(8, j) = mass(j) / rho(j)
+    do j = 1, n
+      packed(j, 1) = p(j) / rho(j)**2
+      packed(j, 2) = 1.0_dp / rho(j)
+      packed(j, 3) = mass(j) / rho(j)
     end do
     !$omp end parallel do
 
     !$omp parallel do schedule(static)
     do i = 1, case%n_fluid
-      call particle_rates(case, table%inv_step, table%force, i, list%start(i), &
-        list%start(i + 1) - 1, list%index, size(packed, 2), packed, kind, &
-        drho(i), ax(i), ay(i))
+      call pair_pass(case, table%inv_step, table%force, i, list%split(i), &
+        list%start(i + 1) - 1, list%index, n, x, y, u, v, packed(:, 1), &
+        packed(:, 2), mass, packed(:, 3), kind, n_entries, pair_terms(:, 1), &
+        pair_terms(:, 2), pair_terms(:, 3), drho(i), ax(i), ay(i))
+    end do
+    !$omp end parallel do
+
+    !$omp parallel do schedule(static) private(k, sum_div, sum_ax, sum_ay)
+    do j = 1, case%n_fluid
+      sum_div = drho(j); sum_ax = ax(j); sum_ay = ay(j)
+      do k = list%start(j), list%split(j) - 1
+        sum_div = sum_div + pair_terms(list%partner(k), 1)
+        sum_ax = sum_ax + pair_terms(list%partner(k), 2)
+        sum_ay = sum_ay + pair_terms(list%partner(k), 3)
+      end do
+      if (case%continuity_kind == continuity_volume) sum_div = rho(j) * sum_div
+      drho(j) = sum_div
+      ax(j) = sum_ax + case%body_force
+      ay(j) = sum_ay
     end do
     !$omp end parallel do
   end subroutine fluid_rates
 
-  !> The sums of fluid particle i over its neighbours nbr(first:last).
+  !> Pass 1 for fluid particle i over the entries k_first..k_last of its
+  !> list (all neighbours j > i). With D = v_ij . x_ij F,
+  !> A = (P_i/rho_i^2 + P_j/rho_j^2) F dx - nu s (1/rho_i + 1/rho_j) G u_ij
+  !> (B likewise along y): i gets (w_j D, -m_j A, -m_j B) and a fluid j gets
+  !> (w_i D, m_i A, m_i B), with w = m ('mass') or m / rho ('volume').
   !> force is the kernel table (F, slope, G, slope; sph_kernels).
-  subroutine particle_rates(case, inv_step, force, i, first, last, nbr, n, &
-      packed, kind, drho_i, ax_i, ay_i)
+  subroutine pair_pass(case, inv_step, force, i, k_first, k_last, nbr, n, &
+      x, y, u, v, p_rho2, inv_rho, mass, volume, kind, n_entries, &
+      share_div, share_ax, share_ay, div_i, ax_i, ay_i)
     type(case_t), intent(in) :: case
     real(dp), intent(in) :: inv_step
     real(dp), intent(in) :: force(4, 0:table_intervals)
-    integer, intent(in) :: i, first, last, n
-    integer, intent(in) :: nbr(:)
-    real(dp), intent(in) :: packed(n_packed, n)
+    integer, intent(in) :: i, k_first, k_last, n, n_entries
+    integer, intent(in) :: nbr(n_entries)
+    real(dp), intent(in) :: x(n), y(n), u(n), v(n), p_rho2(n), inv_rho(n)
+    real(dp), intent(in) :: mass(n), volume(n)
     integer, intent(in) :: kind(n)
-    real(dp), intent(out) :: drho_i, ax_i, ay_i
-    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, length, half, height
-    real(dp) :: sum_div, sum_px, sum_py, sum_vx, sum_vy
-    real(dp) :: dx, dy, r2, s, frac, f, g, uij, vij, mj, press, visc
-    real(dp) :: beta, beta_max, d_i, d_j
-    integer :: j, k, t, weight_row, n_fluid
-    logical :: mirror
+    real(dp), intent(inout) :: share_div(n_entries), share_ax(n_entries)
+    real(dp), intent(inout) :: share_ay(n_entries)
+    real(dp), intent(out) :: div_i, ax_i, ay_i
+    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, length, half
+    real(dp) :: nu_s, dx, dy, r2, s, frac, f, g, uij, vij, d, pa, pb, wj
+    real(dp) :: visc, beta, d_i, d_j
+    integer :: j, k, t, k_wall
+    logical :: volume_form
 
-    xi = packed(1, i); yi = packed(2, i); ui = packed(3, i); vi = packed(4, i)
-    pi_i = packed(5, i); inv_rho_i = packed(6, i)
+    xi = x(i); yi = y(i); ui = u(i); vi = v(i)
+    pi_i = p_rho2(i); inv_rho_i = inv_rho(i); mi = mass(i)
+    volume_form = case%continuity_kind == continuity_volume
+    wi = merge(volume(i), mass(i), volume_form)
     length = case%length
     half = 0.5_dp * length
-    height = case%height
-    n_fluid = case%n_fluid
-    mirror = case%wall_rule_kind == wall_rule_mirror
-    beta_max = case%mirror_beta_max
-    weight_row = 7
-    if (case%continuity_kind == continuity_volume) weight_row = 8
+    nu_s = case%nu * case%viscous_scale
+    k_wall = k_last + 1
+    if (case%wall_rule_kind == wall_rule_mirror) then
+      do k = k_last, k_first, -1
+        if (nbr(k) <= case%n_fluid) exit
+        k_wall = k
+      end do
+    end if
 
-    sum_div = 0; sum_px = 0; sum_py = 0; sum_vx = 0; sum_vy = 0
-    do k = first, last
+    div_i = 0; ax_i = 0; ay_i = 0
+    do k = k_first, k_wall - 1
       j = nbr(k)
-      dx = xi - packed(1, j)
+      dx = xi - x(j)
       ! Minimum image along the periodic x.
       dx = dx - merge(length, 0.0_dp, dx > half) + merge(length, 0.0_dp, dx < -half)
-      dy = yi - packed(2, j)
+      dy = yi - y(j)
       r2 = dx * dx + dy * dy
       ! F and G from the table (0 beyond the support).
       s = r2 * inv_step
@@ -119,39 +151,53 @@ contains
       frac = s - t
       f = force(1, t) + frac * force(2, t)
       g = force(3, t) + frac * force(4, t)
-      uij = ui - packed(3, j)
-      vij = vi - packed(4, j)
-      if (mirror .and. j > n_fluid) then
-        if (kind(j) == bottom_wall) then
-          d_i = yi; d_j = -packed(2, j)
-        else
-          d_i = height - yi; d_j = packed(2, j) - height
-        end if
-        beta = beta_max
-        if (d_i > 0) beta = min(beta_max, 1 + d_j / d_i)
-        uij = beta * uij
-        vij = beta * vij
-      end if
-      mj = packed(7, j)
-      ! m_j v_ij . grad_i W_ij (or V_j v_ij . grad_i W_ij)
-      sum_div = sum_div + packed(weight_row, j) * (uij * dx + vij * dy) * f
-      ! m_j (P_i/rho_i^2 + P_j/rho_j^2) F_ij x_ij
-      press = mj * (pi_i + packed(5, j)) * f
-      sum_px = sum_px + press * dx
-      sum_py = sum_py + press * dy
-      ! (mu_i + mu_j) / (rho_i rho_j) = nu (1/rho_i + 1/rho_j), times G_ij
-      visc = mj * (inv_rho_i + packed(6, j)) * g
-      sum_vx = sum_vx + visc * uij
-      sum_vy = sum_vy + visc * vij
+      uij = ui - u(j)
+      vij = vi - v(j)
+      ! v_ij . grad_i W_ij
+      d = (uij * dx + vij * dy) * f
+      ! (P_i/rho_i^2 + P_j/rho_j^2) F x_ij and
+      ! (mu_i + mu_j) / (rho_i rho_j) = nu (1/rho_i + 1/rho_j), times G v_ij
+      visc = nu_s * (inv_rho_i + inv_rho(j)) * g
+      pa = (pi_i + p_rho2(j)) * f * dx - visc * uij
+      pb = (pi_i + p_rho2(j)) * f * dy - visc * vij
+      wj = merge(volume(j), mass(j), volume_form)
+      div_i = div_i + wj * d
+      ax_i = ax_i - mass(j) * pa
+      ay_i = ay_i - mass(j) * pb
+      share_div(k) = wi * d
+      share_ax(k) = mi * pa
+      share_ay(k) = mi * pb
     end do
 
-    if (weight_row == 8) then
-      drho_i = sum_div / inv_rho_i
-    else
-      drho_i = sum_div
-    end if
-    ax_i = -sum_px + case%nu * case%viscous_scale * sum_vx + case%body_force
-    ay_i = -sum_py + case%nu * case%viscous_scale * sum_vy
-  end subroutine particle_rates
+    ! Virtual particles with Morris's mirror rule: v_ij = beta (v_i - v_wall).
+    do k = k_wall, k_last
+      j = nbr(k)
+      if (kind(j) == bottom_wall) then
+        d_i = yi; d_j = -y(j)
+      else
+        d_i = case%height - yi; d_j = y(j) - case%height
+      end if
+      beta = case%mirror_beta_max
+      if (d_i > 0) beta = min(case%mirror_beta_max, 1 + d_j / d_i)
+      dx = xi - x(j)
+      dx = dx - merge(length, 0.0_dp, dx > half) + merge(length, 0.0_dp, dx < -half)
+      dy = yi - y(j)
+      r2 = dx * dx + dy * dy
+      s = r2 * inv_step
+      t = max(0, min(int(s), table_intervals))
+      frac = s - t
+      f = force(1, t) + frac * force(2, t)
+      g = force(3, t) + frac * force(4, t)
+      uij = beta * (ui - u(j))
+      vij = beta * (vi - v(j))
+      d = (uij * dx + vij * dy) * f
+      visc = nu_s * (inv_rho_i + inv_rho(j)) * g
+      pa = (pi_i + p_rho2(j)) * f * dx - visc * uij
+      pb = (pi_i + p_rho2(j)) * f * dy - visc * vij
+      div_i = div_i + merge(volume(j), mass(j), volume_form) * d
+      ax_i = ax_i - mass(j) * pa
+      ay_i = ay_i - mass(j) * pb
+    end do
+  end subroutine pair_pass
 
 end module sph_equations

@@ -3,6 +3,10 @@
 !> particle lists every particle within `reach`; a virtual particle lists
 !> only fluid particles (all the wall rule needs).
 !>
+!> For the pair loops each pair is visited once: split(i) is the first entry
+!> of i's list with an index above i, and for an entry k of i's list with
+!> j = index(k) < i, partner(k) is the entry of j's list that holds i.
+!>
 !> Two searches give the same lists: the paper's all-pair search, O(N^2),
 !> and a cell-linked list, O(N), with cells at least `reach` wide. The time
 !> stepping builds with reach = support + skin and rebuilds only when a
@@ -18,6 +22,8 @@ module sph_neighbours
   type :: neighbour_list_t
     integer, allocatable :: start(:)     !< n + 1 offsets into index
     integer, allocatable :: index(:)     !< neighbour indices
+    integer, allocatable :: split(:)     !< first entry above i, per particle
+    integer, allocatable :: partner(:)   !< entry of the reverse pair
     real(dp), allocatable :: x0(:), y0(:) !< positions at the build
     integer :: longest = 0               !< most neighbours of one particle
     integer :: builds = 0                !< builds since the list was made
@@ -82,12 +88,51 @@ contains
       call sort_ints(list%index(list%start(i):list%start(i + 1) - 1))
     end do
     !$omp end parallel do
+    call pair_partners()
     list%longest = maxval(list%start(2:) - list%start(:n))
     list%x0 = x
     list%y0 = y
     list%builds = list%builds + 1
 
   contains
+
+    !> split and partner (see the module header), by binary search in the
+    !> sorted lists.
+    subroutine pair_partners()
+      integer :: k, j, lo, hi, mid
+      if (allocated(list%split)) then
+        if (size(list%split) /= n) deallocate (list%split)
+      end if
+      if (.not. allocated(list%split)) allocate (list%split(n))
+      if (allocated(list%partner)) then
+        if (size(list%partner) < size(list%index)) deallocate (list%partner)
+      end if
+      if (.not. allocated(list%partner)) allocate (list%partner(size(list%index)))
+      !$omp parallel do schedule(static) private(k, j, lo, hi, mid)
+      do i = 1, n
+        list%split(i) = list%start(i + 1)
+        do k = list%start(i), list%start(i + 1) - 1
+          j = list%index(k)
+          if (j > i) then
+            list%split(i) = k
+            exit
+          end if
+          ! i is in j's sorted list: find it.
+          lo = list%start(j)
+          hi = list%start(j + 1) - 1
+          do while (lo < hi)
+            mid = (lo + hi) / 2
+            if (list%index(mid) < i) then
+              lo = mid + 1
+            else
+              hi = mid
+            end if
+          end do
+          list%partner(k) = lo
+        end do
+      end do
+      !$omp end parallel do
+    end subroutine pair_partners
 
     subroutine bin_particles()
       integer :: k, cx, cy

@@ -33,6 +33,7 @@ module sph_time_stepping
   type :: workspace_t
     type(neighbour_list_t) :: list
     real(dp), allocatable :: packed(:, :)   !< see sph_equations
+    real(dp), allocatable :: pair_terms(:, :) !< see sph_equations
     type(kernel_table_t) :: table
     real(dp), allocatable :: u_kick(:), v_kick(:), rho_kick(:)
     real(dp), allocatable :: good(:, :)     !< last good state, 9 columns
@@ -79,7 +80,8 @@ contains
     call build_neighbour_list(all_pair, case%length, reach, x, y, kind, work%list)
     call build_kernel_table(case%kernel_kind, case%h, (case%eta_factor * case%h)**2, &
       work%table)
-    allocate (work%packed(n_packed, case%n_total))
+    allocate (work%packed(case%n_total, n_packed))
+    allocate (work%pair_terms(size(work%list%index), 3))
     if (case%integrator_kind == integrator_kdk) then
       allocate (work%u_kick(nf), work%v_kick(nf), work%rho_kick(nf))
       if (step == 0) call evaluate_rates()
@@ -117,8 +119,12 @@ contains
     subroutine evaluate_rates()
       call update_virtual_particles(case, work%table, work%list, x, y, u, v, &
         rho, p, mass, kind)
+      if (size(work%pair_terms, 2) < size(work%list%index)) then
+        deallocate (work%pair_terms)
+        allocate (work%pair_terms(size(work%list%index), 3))
+      end if
       call fluid_rates(case, work%table, work%list, x, y, u, v, rho, p, mass, &
-        kind, drho, ax, ay, work%packed)
+        kind, drho, ax, ay, work%packed, work%pair_terms)
     end subroutine evaluate_rates
 
     subroutine euler_step()
