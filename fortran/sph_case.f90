@@ -17,6 +17,9 @@ module sph_case
   public :: continuity_mass, continuity_volume
 
   integer, parameter :: max_output_times = 64
+  !> Limits that keep a run within memory: snapshots are held until written.
+  integer, parameter :: max_snapshots = 1000
+  integer(8), parameter :: max_particles = 10000000_8
   integer, parameter :: text_len = 256
   integer, parameter :: message_len = 1024
 
@@ -351,7 +354,11 @@ contains
           if (value(1:1) /= "'" .and. value(1:1) /= '"') &
             value = "'" // trim(value) // "'"
         end if
-        if (setting_kinds(k) == 'reals') output_times = -1.0_dp
+        if (setting_kinds(k) == 'reals') then
+          ! output_times= (empty) clears the list: output_interval applies.
+          output_times = -1.0_dp
+          if (len_trim(value) == 0) cycle
+        end if
         iomsg = ''
         call read_assignment(setting_groups(k), trim(name) // ' = ' // &
           trim(value), ios, iomsg)
@@ -781,6 +788,10 @@ contains
           // trim(int_text(ceiling(support_cells))) &
           // ' particles across: the channel must be as wide as the kernel support'); return
       end if
+      if (int(c%nx, 8) * c%ny * (1 + 2 * c%layers / real(c%ny, dp)) > max_particles) then
+        call refuse('nx', int_text(c%nx), 'nx x ny (plus wall layers) at most ' &
+          // trim(number_text(real(max_particles, dp))) // ' particles (memory)'); return
+      end if
       c%n_fluid = c%nx * c%ny
       c%n_wall = 2 * c%layers * c%nx
       c%n_total = c%n_fluid + c%n_wall
@@ -792,12 +803,20 @@ contains
         call refuse('body_force', number_text(c%body_force), &
           'a non-zero force or wall speed: nothing drives this flow'); return
       end if
+      if (.not. (c%v_ref < huge(1.0_dp))) then
+        call refuse('nu', number_text(c%nu), 'a viscosity for which the steady' &
+          // ' speed F L^2 / (8 nu) is finite'); return
+      end if
       c%reynolds = c%v_ref * c%height / c%nu
       if (c%sound_speed > 0) then
         c%c = c%sound_speed
       else
         c%c = sqrt(max(c%v_ref**2, c%nu * c%v_ref / c%height, &
           abs(c%body_force) * c%height) / 0.01_dp)
+      end if
+      if (.not. (c%c < huge(1.0_dp))) then
+        call refuse('body_force', number_text(c%body_force), 'a force for which' &
+          // ' Morris''s sound speed is finite'); return
       end if
       c%mach = c%v_ref / c%c
 
@@ -810,7 +829,7 @@ contains
       end if
       c%dt_viscous = 0.125_dp * c%h**2 / c%nu
       limit = min(c%dt_acoustic, c%dt_force, c%dt_viscous)
-      if (.not. (c%dt >= 0)) then
+      if (.not. (c%dt >= 0 .and. c%dt < huge(1.0_dp))) then
         call refuse('dt', number_text(c%dt), &
           'a step >= 0 [s] (0 = the largest stable step)'); return
       end if
@@ -821,6 +840,10 @@ contains
       end if
       if (.not. (c%t_end > 0 .and. c%t_end < huge(1.0_dp))) then
         call refuse('t_end', number_text(c%t_end), 'an end time > 0 [s]'); return
+      end if
+      if (c%t_end / c%dt_used > 2.0e9_dp) then
+        call refuse('t_end', number_text(c%t_end), 'at most 2e9 steps of dt = ' &
+          // trim(number_text(c%dt_used)) // ' s'); return
       end if
       c%n_steps = steps_to(c%t_end, c%dt_used)
 
@@ -852,6 +875,11 @@ contains
       if (.not. (c%output_interval > 0)) then
         call refuse('output_interval', number_text(c%output_interval), &
           'an interval > 0 [s]'); return
+      end if
+      if (count(c%output_times > 0) == 0 .and. &
+          c%t_end / c%output_interval > max_snapshots) then
+        call refuse('output_interval', number_text(c%output_interval), &
+          'at most ' // trim(int_text(max_snapshots)) // ' output times up to t_end'); return
       end if
       if (.not. valid_output_times(c%output_times)) then
         call refuse('output_times', number_text(c%output_times(1)), &
@@ -1116,16 +1144,22 @@ contains
     function sci(x) result(s)
       real(dp), intent(in) :: x
       character(len=:), allocatable :: s
-      character(len=16) :: buffer
-      write (buffer, '(es11.4)') x
+      character(len=24) :: buffer
+      write (buffer, '(es12.4e3)') x
       s = trim(adjustl(buffer))
     end function sci
 
-    !> Four decimals with a leading zero (f0.4 drops it).
+    !> Four decimals with a leading zero (f0.4 drops it); large or tiny
+    !> numbers in exponent form.
     function fixed(x) result(s)
       real(dp), intent(in) :: x
       character(len=:), allocatable :: s
-      character(len=24) :: buffer
+      character(len=32) :: buffer
+      if (abs(x) >= 1.0e6_dp .or. (abs(x) < 1.0e-3_dp .and. x /= 0) &
+          .or. .not. (abs(x) < huge(1.0_dp))) then
+        s = trim(number_text(x))
+        return
+      end if
       write (buffer, '(f0.4)') x
       s = trim(adjustl(buffer))
       if (s(1:1) == '.') s = '0' // s
@@ -1202,9 +1236,13 @@ contains
     else if (abs(x) < huge(1.0_dp)) then
       write (text, '(es12.4e3)') x
       text = adjustl(text)
-      ! 1.5000E-005 -> 1.5e-05
+      ! 1.5000E-005 -> 1.5e-05 (a three-digit exponent keeps its digits)
       k = index(text, 'E')
-      text = text(:k - 1) // 'e' // text(k + 1:k + 1) // text(k + 3:)
+      if (text(k + 2:k + 2) == '0') then
+        text = text(:k - 1) // 'e' // text(k + 1:k + 1) // text(k + 3:)
+      else
+        text = text(:k - 1) // 'e' // text(k + 1:)
+      end if
       do while (index(text, '0e') > 0 .and. index(text, '.0e') == 0)
         k = index(text, '0e')
         text = text(:k - 1) // text(k + 1:)

@@ -88,7 +88,12 @@ program sphchannel_fortran
     seconds = real(clock_end - clock_start, dp) / clock_rate
 
     call make_folder(out_dir)
+    ! Files of an earlier run's other outcome would mislead: remove them.
+    call remove_file(out_dir // '/diagnosis.json')
+    call remove_file(out_dir // '/last_good_state.csv')
+    call remove_file(out_dir // '/profiles.png')
     if (outcome == 'unstable') then
+      call remove_file(out_dir // '/profiles.csv')
       call write_state_csv(out_dir // '/last_good_state.csv')
       call write_text(out_dir // '/diagnosis.json', trim(diagnosis))
     end if
@@ -192,6 +197,16 @@ contains
     call execute_command_line('mkdir -p "' // folder // '"', exitstat=exit_code)
     if (exit_code /= 0) call fail('cannot create output folder ' // folder, 2)
   end subroutine make_folder
+
+  subroutine remove_file(file)
+    character(len=*), intent(in) :: file
+    integer :: unit, ios
+    logical :: exists
+    inquire (file=file, exist=exists)
+    if (.not. exists) return
+    open (newunit=unit, file=file, status='old', iostat=ios)
+    if (ios == 0) close (unit, status='delete')
+  end subroutine remove_file
 
   !> Writes to a temporary name, then renames: no half-written file.
   subroutine open_new(file, unit)

@@ -32,6 +32,7 @@ def format_override(name: str, value: Any) -> str:
     if isinstance(value, bool):
         text = ".true." if value else ".false."
     elif isinstance(value, (list, tuple)):
+        # An empty list clears output_times (output_interval applies).
         text = ", ".join(repr(float(v)) for v in value)
     elif isinstance(value, float):
         text = repr(value)

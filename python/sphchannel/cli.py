@@ -8,7 +8,8 @@ import sys
 from pathlib import Path
 
 from .case import CaseError, load_case_with_entries
-from .output import write_diagnosis, write_profiles, write_state, write_summary
+from .output import (remove_stale, write_diagnosis, write_profiles, write_state,
+                     write_summary)
 from .plots import plot_profiles
 from .runner import Snapshot, UnstableRun, run
 
@@ -60,6 +61,7 @@ def command_run(args: argparse.Namespace) -> int:
         result = run(case, progress=lambda s, e: print(_progress_line(s, e), flush=True))
     except UnstableRun as unstable:
         out.mkdir(parents=True, exist_ok=True)
+        remove_stale(out, "profiles.csv", "profiles.png")
         write_state(out, unstable.last_good)
         write_diagnosis(out, unstable.diagnosis)
         if unstable.result.snapshots:
@@ -73,6 +75,7 @@ def command_run(args: argparse.Namespace) -> int:
         print(f"steady: the velocity changed by less than {case.settings['steady_tol']:.2E}"
               " V_ref over the last output interval")
     out.mkdir(parents=True, exist_ok=True)
+    remove_stale(out, "diagnosis.json", "last_good_state.csv", "profiles.png")
     if case.settings["write_profiles"]:
         write_profiles(out, result)
         plot_profiles(result, out / "profiles.png")

@@ -25,6 +25,12 @@ def _replace_atomically(path: Path, write) -> None:
     os.replace(part, path)
 
 
+def remove_stale(folder: Path, *names: str) -> None:
+    """Remove files an earlier run left that this run's outcome does not write."""
+    for name in names:
+        (folder / name).unlink(missing_ok=True)
+
+
 def summary(result: Result, threads: int) -> dict[str, Any]:
     case = result.case
     return {
