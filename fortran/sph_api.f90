@@ -10,7 +10,8 @@ module sph_api
   use sph_particles, only: setup_state => initial_state
   use sph_time_stepping, only: advance_state => advance
   use sph_exact, only: exact_u => exact_velocity, errors_u => velocity_errors
-  use sph_kernels, only: kernel_id, kernel_values, kernel_gradient_factors
+  use sph_kernels, only: kernel_id, kernel_values, kernel_gradient_factors, &
+    kernel_table_t, build_kernel_table, table_value, table_force
   use sph_neighbours, only: neighbour_list_t, build_neighbour_list
   implicit none
 
@@ -173,6 +174,31 @@ contains
     call kernel_values(kernel_id(name), h, r**2, w)
     call kernel_gradient_factors(kernel_id(name), h, m, r**2, f)
   end subroutine kernel
+
+  !> W, F and G = r^2 F / (r^2 + (eta_factor h)^2) from the kernel table the
+  !> force loops use, for tests against the exact functions.
+  subroutine kernel_table(name, h, eta_factor, m, r, w, f, g, status)
+    character(len=*), intent(in) :: name
+    real(dp), intent(in) :: h, eta_factor
+    integer, intent(in) :: m
+    real(dp), intent(in) :: r(m)
+    real(dp), intent(out) :: w(m), f(m), g(m)
+    integer, intent(out) :: status
+    type(kernel_table_t) :: table
+    integer :: k
+
+    w = 0
+    f = 0
+    g = 0
+    status = 2
+    if (kernel_id(name) == 0) return
+    status = 0
+    call build_kernel_table(kernel_id(name), h, (eta_factor * h)**2, table)
+    do k = 1, m
+      w(k) = table_value(table, r(k)**2)
+      call table_force(table, r(k)**2, f(k), g(k))
+    end do
+  end subroutine kernel_table
 
   !> Neighbour lists of the points (x, y) within `reach`, for tests: the
   !> neighbours of point i are index(start(i) : start(i+1) - 1). kind as in

@@ -21,7 +21,7 @@
 module sph_equations
   use sph_kinds, only: dp
   use sph_case, only: case_t, wall_rule_mirror, continuity_volume
-  use sph_kernels, only: kernel_table_t, table_intervals
+  use sph_kernels, only: kernel_table_t, table_intervals, table_force
   use sph_neighbours, only: neighbour_list_t
   use sph_particles, only: bottom_wall
   implicit none
@@ -73,7 +73,7 @@ contains
 
     !$omp parallel do schedule(static)
     do i = 1, case%n_fluid
-      call pair_pass(case, table%inv_step, table%force, i, list%split(i), &
+      call pair_pass(case, table, table%inv_step, table%force, i, list%split(i), &
         list%start(i + 1) - 1, list%index, n, x, y, u, v, packed(:, 1), &
         packed(:, 2), mass, packed(:, 3), kind, n_entries, pair_terms(:, 1), &
         pair_terms(:, 2), pair_terms(:, 3), drho(i), ax(i), ay(i))
@@ -102,10 +102,11 @@ contains
   !> (B likewise along y): i gets (w_j D, -m_j A, -m_j B) and a fluid j gets
   !> (w_i D, m_i A, m_i B), with w = m ('mass') or m / rho ('volume').
   !> force is the kernel table (F, slope, G, slope; sph_kernels).
-  subroutine pair_pass(case, inv_step, force, i, k_first, k_last, nbr, n, &
+  subroutine pair_pass(case, table, inv_step, force, i, k_first, k_last, nbr, n, &
       x, y, u, v, p_rho2, inv_rho, mass, volume, kind, n_entries, &
       share_div, share_ax, share_ay, div_i, ax_i, ay_i)
     type(case_t), intent(in) :: case
+    type(kernel_table_t), intent(in) :: table
     real(dp), intent(in) :: inv_step
     real(dp), intent(in) :: force(4, 0:table_intervals)
     integer, intent(in) :: i, k_first, k_last, n, n_entries
@@ -182,12 +183,7 @@ contains
       dx = xi - x(j)
       dx = dx - merge(length, 0.0_dp, dx > half) + merge(length, 0.0_dp, dx < -half)
       dy = yi - y(j)
-      r2 = dx * dx + dy * dy
-      s = r2 * inv_step
-      t = max(0, min(int(s), table_intervals))
-      frac = s - t
-      f = force(1, t) + frac * force(2, t)
-      g = force(3, t) + frac * force(4, t)
+      call table_force(table, dx * dx + dy * dy, f, g)
       uij = beta * (ui - u(j))
       vij = beta * (vi - v(j))
       d = (uij * dx + vij * dy) * f

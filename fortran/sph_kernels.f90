@@ -6,8 +6,8 @@
 !> eta^2). Both depend on r^2 alone, so the loops read them from a table in
 !> r^2 (kernel_table_t) with linear interpolation: no square root and no
 !> division per pair. The table has table_intervals steps over [0, support^2];
-!> it matches the exact functions to about 1e-8 of their peak (a test holds
-!> it to 1e-7).
+!> from r = 0.3 h out it matches the exact functions to 4e-8 of their peak
+!> (a test holds it to 1e-7).
 module sph_kernels
   use sph_kinds, only: dp
   implicit none
@@ -16,6 +16,7 @@ module sph_kernels
   public :: kernel_id, kernel_name, kernel_support
   public :: kernel_values, kernel_gradient_factors
   public :: kernel_table_t, build_kernel_table, table_intervals
+  public :: table_value, table_force
 
   integer, parameter :: kernel_quintic = 1   !< Morris et al. 1997, support 3h
   integer, parameter :: kernel_cubic = 2     !< Monaghan & Lattanzio 1985, support 2h
@@ -158,6 +159,31 @@ contains
       end do
     end select
   end subroutine kernel_gradient_factors
+
+  !> W at squared distance r2, from the table.
+  pure real(dp) function table_value(table, r2) result(w)
+    type(kernel_table_t), intent(in) :: table
+    real(dp), intent(in) :: r2
+    real(dp) :: s
+    integer :: t
+    s = r2 * table%inv_step
+    t = max(0, min(int(s), table_intervals))
+    w = table%value(1, t) + (s - t) * table%value(2, t)
+  end function table_value
+
+  !> F and G at squared distance r2, from the table. (The pair loop of
+  !> sph_equations inlines the same two lines.)
+  pure subroutine table_force(table, r2, f, g)
+    type(kernel_table_t), intent(in) :: table
+    real(dp), intent(in) :: r2
+    real(dp), intent(out) :: f, g
+    real(dp) :: s
+    integer :: t
+    s = r2 * table%inv_step
+    t = max(0, min(int(s), table_intervals))
+    f = table%force(1, t) + (s - t) * table%force(2, t)
+    g = table%force(3, t) + (s - t) * table%force(4, t)
+  end subroutine table_force
 
   !> Tabulates W, F and G = r^2 F / (r^2 + eta2) for a kernel and h.
   pure subroutine build_kernel_table(kernel, h, eta2, table)

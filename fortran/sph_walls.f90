@@ -15,7 +15,7 @@
 module sph_walls
   use sph_kinds, only: dp
   use sph_case, only: case_t, wall_rule_shepard
-  use sph_kernels, only: kernel_table_t, table_intervals
+  use sph_kernels, only: kernel_table_t, table_value
   use sph_neighbours, only: neighbour_list_t
   use sph_particles, only: wall_speed
   implicit none
@@ -34,12 +34,12 @@ contains
     real(dp), intent(in) :: x(:), y(:), mass(:)
     real(dp), intent(inout) :: u(:), v(:), rho(:), p(:)
     integer, intent(in) :: kind(:)
-    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx, r2, s, vw, wall_u, half
-    integer :: a, j, k, t
+    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx, r2, vw, wall_u, half
+    integer :: a, j, k
 
     half = 0.5_dp * case%length
     !$omp parallel do schedule(static) private(sum_w, sum_u, sum_v, sum_p, &
-    !$omp&   dx, r2, s, vw, wall_u, j, k, t)
+    !$omp&   dx, r2, vw, wall_u, j, k)
     do a = case%n_fluid + 1, case%n_total
       sum_w = 0; sum_u = 0; sum_v = 0; sum_p = 0
       do k = list%start(a), list%start(a + 1) - 1
@@ -48,10 +48,8 @@ contains
         dx = dx - merge(case%length, 0.0_dp, dx > half) &
           + merge(case%length, 0.0_dp, dx < -half)
         r2 = dx * dx + (y(a) - y(j))**2
-        s = r2 * table%inv_step
-        t = max(0, min(int(s), table_intervals))
         ! W_aj V_j
-        vw = (table%value(1, t) + (s - t) * table%value(2, t)) * mass(j) / rho(j)
+        vw = table_value(table, r2) * mass(j) / rho(j)
         sum_w = sum_w + vw
         sum_u = sum_u + u(j) * vw
         sum_v = sum_v + v(j) * vw

@@ -81,3 +81,22 @@ def test_viscous_lattice_sum_matches_physics_notes(kernel_name, h_factor, eta_fa
                      body_force=8e-4)
     # The notes quote four decimals.
     assert case.derived["viscous_lattice_sum"] == pytest.approx(expected, abs=6e-5)
+
+
+@pytest.mark.parametrize("name", KERNELS)
+def test_force_table_matches_the_exact_kernel(name):
+    # The force loops read W, F and G = r^2 F / (r^2 + eta^2) from a table in
+    # r^2 with linear interpolation; it must stay within 1e-7 of each
+    # function's peak (measured: 4e-8 at worst) so that it changes no result
+    # at the 1e-4 level. From r = 0.3 h: closer pairs (0.33 dx at h = 1.1 dx)
+    # do not occur in a sound particle distribution, and there F and G vary
+    # like sqrt(r^2), which the table follows to only 1e-4.
+    h, eta_factor = 1.375e-5, 0.01
+    r = np.linspace(0.3, KERNELS[name] * 1.1, 3001) * h
+    w_exact, f_exact = kernel(name, h, r)
+    g_exact = r**2 * f_exact / (r**2 + (eta_factor * h) ** 2)
+    w, f, g, status = _core.sph_api.kernel_table(name, h, eta_factor, r)
+    assert status == 0
+    for table, exact in ((w, w_exact), (f, f_exact), (g, g_exact)):
+        assert np.max(np.abs(table - exact)) <= 1e-7 * np.max(np.abs(exact))
+    assert np.all(w[r >= KERNELS[name] * h] == 0) and np.all(f[r >= KERNELS[name] * h] == 0)

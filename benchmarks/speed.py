@@ -1,0 +1,234 @@
+"""Run time against error, and how the cost grows with N.
+
+    .venv/bin/python benchmarks/speed.py [--quick]
+
+Part 1: the Poiseuille, Couette and shear cases from rest to t = 1 s at
+20 x 40 (every kernel, fixed dt = 0.42 dt_viscous as in the paper, or dt = 0,
+each integrator), at 40 x 80 (quintic) and at 80 x 160 (quintic, dt = 0;
+run to 0.1 s and its time to 1 s extrapolated). Records wall time, steps,
+particle-steps per second and L2 / Linf at t = 0.1 and 1 s. The paper's
+algorithm (all-pair search every step, forward Euler, dt = 1e-5 s) is timed
+per step over a short run and extrapolated, as is the cell-list run of the
+same case, in the same process, for the ratio.
+Part 2: cost per particle-step from 20 x 40 to 320 x 640 (200 steps, median
+of 3). Part 3: 1 against 2 threads on the paper case (median of 3), in
+separate processes. Part 4: dt = 0 and steady_tol to steady state.
+Writes benchmarks/results/speed.csv, speed.md and speed.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+SCENES = {"poiseuille": "poiseuille_re0.1.nml", "couette": "couette_re0.1.nml",
+          "shear": "shear_re0.1.nml"}
+
+
+def timed_run(case_name: str, threads: int = 2, **overrides) -> dict:
+    """One run in a fresh process (so OMP_NUM_THREADS takes effect)."""
+    code = (
+        "import json, sys, sphchannel\n"
+        "case = sphchannel.load_case(sys.argv[1], **json.loads(sys.argv[2]))\n"
+        "r = sphchannel.run(case)\n"
+        "print(json.dumps(dict(steps=r.steps, seconds=r.wall_seconds,"
+        " n=case.derived['n_total'], dt=case.derived['dt'], errors=r.errors)))\n")
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+    done = subprocess.run([sys.executable, "-c", code, str(ROOT / "cases" / case_name),
+                           json.dumps(overrides)], capture_output=True, text=True, env=env,
+                          check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def error_at(run: dict, t: float) -> tuple[float, float]:
+    for e in run["errors"]:
+        if abs(e["t"] - t) < 1e-9:
+            return e["l2"], e["linf"]
+    return float("nan"), float("nan")
+
+
+def part_one(quick: bool) -> list[dict]:
+    rows = []
+    t_end = 0.1 if quick else 1.0
+    times = [0.1] if quick else [0.1, 1.0]
+    configs = []
+    for scene in SCENES:
+        for kernel in ("quintic", "cubic", "wendland"):
+            for dt_mode in ("fixed", "auto"):
+                for integrator in ("euler", "kdk"):
+                    configs.append((scene, 20, 40, kernel, dt_mode, integrator, t_end))
+        for dt_mode in ("fixed", "auto"):
+            for integrator in ("euler", "kdk"):
+                configs.append((scene, 40, 80, "quintic", dt_mode, integrator, t_end))
+        configs.append((scene, 80, 160, "quintic", "auto", "euler", 0.1))
+    for scene, nx, ny, kernel, dt_mode, integrator, t_run in configs:
+        dt_visc = 0.125 * (1.1 * 5e-4 / nx) ** 2 / 1e-6
+        dt = 0.42314 * dt_visc if dt_mode == "fixed" else 0.0
+        run = timed_run(SCENES[scene], nx=nx, ny=ny, kernel=kernel, integrator=integrator,
+                        dt=dt, t_end=t_run, output_times=[t for t in times if t <= t_run])
+        extrapolated = t_run < t_end or t_run < 1.0
+        seconds = run["seconds"] * (1.0 / t_run if extrapolated else 1.0)
+        l2_01, linf_01 = error_at(run, 0.1)
+        l2_1, linf_1 = error_at(run, 1.0)
+        rows.append(dict(part="time-vs-error", scene=scene, resolution=f"{nx}x{ny}",
+                         kernel=kernel, search="cell", dt=dt_mode, integrator=integrator,
+                         steps=round(run["steps"] / t_run), wall_seconds_to_1s=seconds,
+                         extrapolated=extrapolated,
+                         particle_steps_per_s=run["steps"] * run["n"] / run["seconds"],
+                         l2_t0_1=l2_01, linf_t0_1=linf_01, l2_t1=l2_1, linf_t1=linf_1))
+        print(rows[-1], flush=True)
+    # The paper's algorithm and the cell list on the paper case, per step.
+    for search, steps in (("all-pair", 20), ("cell", 2000)):
+        run = timed_run(SCENES["poiseuille"], neighbour_search=search, dt=1e-5,
+                        t_end=steps * 1e-5, output_times=[steps * 1e-5])
+        per_step = run["seconds"] / run["steps"]
+        rows.append(dict(part="paper-algorithm", scene="poiseuille", resolution="40x80",
+                         kernel="quintic", search=search, dt="fixed 1e-5", integrator="euler",
+                         steps=100000, wall_seconds_to_1s=per_step * 1e5, extrapolated=True,
+                         particle_steps_per_s=run["steps"] * run["n"] / run["seconds"],
+                         l2_t0_1=float("nan"), linf_t0_1=float("nan"), l2_t1=float("nan"),
+                         linf_t1=float("nan")))
+        print(rows[-1], flush=True)
+    return rows
+
+
+def part_two() -> list[dict]:
+    rows = []
+    for nx in (20, 40, 80, 160, 320):
+        ny = 2 * nx
+        dt = 0.42314 * 0.125 * (1.1 * 5e-4 / nx) ** 2 / 1e-6
+        per = []
+        for _ in range(3):
+            run = timed_run(SCENES["poiseuille"], nx=nx, ny=ny, dt=dt, t_end=200 * dt * 1.0000001,
+                            output_times=[])
+            per.append(run["seconds"] / (run["steps"] * run["n"]))
+        rows.append(dict(part="scaling", resolution=f"{nx}x{ny}", particles=run["n"],
+                         seconds_per_particle_step=statistics.median(per)))
+        print(rows[-1], flush=True)
+    return rows
+
+
+def part_three() -> list[dict]:
+    rows = []
+    for threads in (1, 2):
+        secs = [timed_run(SCENES["poiseuille"], threads=threads, t_end=0.02,
+                          output_times=[0.02])["seconds"] for _ in range(3)]
+        rows.append(dict(part="threads", threads=threads, seconds_2000_steps=statistics.median(secs)))
+        print(rows[-1], flush=True)
+    return rows
+
+
+def part_four() -> list[dict]:
+    rows = []
+    for nx in (20, 40):
+        run = timed_run(SCENES["poiseuille"], nx=nx, ny=2 * nx, dt=0.0, t_end=5.0,
+                        output_times=[], output_interval=0.05, steady_tol=1e-3)
+        last = run["errors"][-1]
+        rows.append(dict(part="steady", resolution=f"{nx}x{2 * nx}", t_stop=last["t"],
+                         steps=run["steps"], wall_seconds=run["seconds"], l2=last["l2"],
+                         linf=last["linf"]))
+        print(rows[-1], flush=True)
+    return rows
+
+
+def plot(rows: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pts = [r for r in rows if r["part"] == "time-vs-error" and r["l2_t0_1"] == r["l2_t0_1"]]
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    markers = {"20x40": "o", "40x80": "s", "80x160": "D"}
+    colours = {"quintic": "C0", "cubic": "C1", "wendland": "C2"}
+    for r in pts:
+        ax.scatter(r["wall_seconds_to_1s"], 100 * r["l2_t0_1"], marker=markers[r["resolution"]],
+                   color=colours[r["kernel"]], alpha=0.8,
+                   facecolors="none" if r["integrator"] == "kdk" else None)
+    # Pareto front: no other point is both faster and more accurate.
+    front = sorted(pts, key=lambda r: r["wall_seconds_to_1s"])
+    best, line = float("inf"), []
+    for r in front:
+        if r["l2_t0_1"] < best:
+            best = r["l2_t0_1"]
+            line.append((r["wall_seconds_to_1s"], 100 * r["l2_t0_1"]))
+    ax.plot(*zip(*line), "k--", lw=1, label="Pareto front")
+    for res, m in markers.items():
+        ax.scatter([], [], marker=m, color="0.4", label=res)
+    for k, c in colours.items():
+        ax.scatter([], [], marker="o", color=c, label=k)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time to t = 1 s [s] (2 threads)")
+    ax.set_ylabel("L2 error at t = 0.1 s [% of V_ref]")
+    ax.set_title("Run time against error (filled: euler, open: kdk)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="t <= 0.1 s in part 1")
+    args = parser.parse_args(argv)
+    rows = part_one(args.quick) + part_two() + part_three() + part_four()
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    keys = sorted({k for r in rows for k in r})
+    with open(RESULTS / "speed.csv", "w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=keys)
+        writer.writeheader()
+        writer.writerows(rows)
+    plot(rows, RESULTS / "speed.png")
+    lines = ["## Run time against error (2 threads)", "",
+             "| scene | resolution | kernel | search | dt | integrator | steps to 1 s "
+             "| wall s to 1 s | particle-steps/s | L2 / Linf % at 0.1 s | at 1 s |",
+             "|" + "---|" * 11]
+    for r in rows:
+        if r["part"] in ("time-vs-error", "paper-algorithm"):
+            star = " (extrapolated)" if r["extrapolated"] else ""
+            lines.append(
+                f"| {r['scene']} | {r['resolution']} | {r['kernel']} | {r['search']} "
+                f"| {r['dt']} | {r['integrator']} | {r['steps']} "
+                f"| {r['wall_seconds_to_1s']:.1f}{star} | {r['particle_steps_per_s']:.3g} "
+                f"| {100 * r['l2_t0_1']:.3f} / {100 * r['linf_t0_1']:.3f} "
+                f"| {100 * r['l2_t1']:.3f} / {100 * r['linf_t1']:.3f} |")
+    paper = {r["search"]: r for r in rows if r["part"] == "paper-algorithm"}
+    ratio = paper["all-pair"]["wall_seconds_to_1s"] / paper["cell"]["wall_seconds_to_1s"]
+    lines += ["", f"Paper case per step: all-pair / cell list = {ratio:.0f}x "
+              "(same process, same settings).", "", "## Cost per particle-step", "",
+              "| resolution | particles | ns per particle-step | ratio to 40x80 |",
+              "|---|---|---|---|"]
+    scaling = [r for r in rows if r["part"] == "scaling"]
+    ref = next(r for r in scaling if r["resolution"] == "40x80")["seconds_per_particle_step"]
+    for r in scaling:
+        lines.append(f"| {r['resolution']} | {r['particles']} "
+                     f"| {1e9 * r['seconds_per_particle_step']:.1f} "
+                     f"| {r['seconds_per_particle_step'] / ref:.2f} |")
+    threads = {r["threads"]: r["seconds_2000_steps"] for r in rows if r["part"] == "threads"}
+    lines += ["", f"Threads, paper case, 2000 steps: 1 thread {threads[1]:.2f} s, 2 threads "
+              f"{threads[2]:.2f} s, speed-up {threads[1] / threads[2]:.2f}x.", "",
+              "## Steady state with dt = 0 and steady_tol = 1e-3", "",
+              "| resolution | stopped at t | steps | wall s | L2 % | Linf % |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["part"] == "steady":
+            lines.append(f"| {r['resolution']} | {r['t_stop']:.2f} | {r['steps']} "
+                         f"| {r['wall_seconds']:.2f} | {100 * r['l2']:.3f} | {100 * r['linf']:.3f} |")
+    text = "\n".join(lines) + "\n"
+    (RESULTS / "speed.md").write_text(text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
