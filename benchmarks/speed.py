@@ -50,8 +50,10 @@ def timed_run(case_name: str, threads: int = 2, **overrides) -> dict:
 
 
 def error_at(run: dict, t: float) -> tuple[float, float]:
+    """Errors of the snapshot taken for time t (snapshots land on whole
+    steps, so within one dt of t; each is measured at its own time)."""
     for e in run["errors"]:
-        if abs(e["t"] - t) < 1e-9:
+        if abs(e["t"] - t) <= 1.0001 * run["dt"]:
             return e["l2"], e["linf"]
     return float("nan"), float("nan")
 
@@ -146,7 +148,9 @@ def plot(rows: list[dict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    pts = [r for r in rows if r["part"] == "time-vs-error" and r["l2_t0_1"] == r["l2_t0_1"]]
+    # One scene, so that the errors compare: the Poiseuille case.
+    pts = [r for r in rows if r["part"] == "time-vs-error" and r["scene"] == "poiseuille"
+           and r["l2_t0_1"] == r["l2_t0_1"]]
     fig, ax = plt.subplots(figsize=(8, 5.5))
     markers = {"20x40": "o", "40x80": "s", "80x160": "D"}
     colours = {"quintic": "C0", "cubic": "C1", "wendland": "C2"}
@@ -170,7 +174,7 @@ def plot(rows: list[dict], path: Path) -> None:
     ax.set_yscale("log")
     ax.set_xlabel("wall time to t = 1 s [s] (2 threads)")
     ax.set_ylabel("L2 error at t = 0.1 s [% of V_ref]")
-    ax.set_title("Run time against error (filled: euler, open: kdk)")
+    ax.set_title("Poiseuille Re 0.1: run time against error (filled: euler, open: kdk)")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
