@@ -67,9 +67,11 @@ def test_both_front_ends_stop_with_exit_3_and_no_nan(criterion, fortran, tmp_pat
         diagnosis = json.loads((out / "diagnosis.json").read_text())
         assert diagnosis["criterion"] == criterion
         assert FIELDS <= set(diagnosis)
-        for path in out.iterdir():
-            if path.suffix in (".csv", ".json"):
-                assert "nan" not in path.read_text().lower(), path
+        # No NaN or infinity in any number written (JSON writes them as null).
+        for path in out.glob("*.json"):
+            json.loads(path.read_text(), parse_constant=lambda c: pytest.fail(f"{c} in {path}"))
+        for path in out.glob("*.csv"):
+            assert np.all(np.isfinite(np.loadtxt(path, delimiter=",", skiprows=1))), path
         state = np.loadtxt(out / "last_good_state.csv", delimiter=",", skiprows=1)
         assert state.shape == (12 * 24, 7) and np.all(np.isfinite(state))
         summary = json.loads((out / "summary.json").read_text())
