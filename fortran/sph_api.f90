@@ -5,8 +5,8 @@
 !> Status: 0 success, 2 bad input (message says why), 3 unstable run.
 module sph_api
   use sph_kinds, only: dp
-  use sph_case, only: case_t, read_case, case_json, case_report, &
-    output_schedule, message_len
+  use sph_case, only: case_t, read_case, read_sized_case, case_json, &
+    case_report, output_schedule, message_len
   use sph_particles, only: setup_state => initial_state
   use sph_time_stepping, only: advance_state => advance
   use sph_exact, only: exact_u => exact_velocity, errors_u => velocity_errors
@@ -67,17 +67,9 @@ contains
     integer, intent(out) :: status
     character(len=1024), intent(out) :: message
     type(case_t) :: case
-    character(len=message_len) :: msg
 
-    call read_case(path, overrides, case, status, msg)
-    message = msg
+    call read_sized_case(path, overrides, n, case, status, message)
     if (status /= 0) return
-    if (n /= case%n_total) then
-      status = 2
-      write (message, '(a, i0, a, i0)') 'state arrays hold ', n, &
-        ' particles, the case has ', case%n_total
-      return
-    end if
     call setup_state(case, x, y, u, v, rho, p, mass, kind)
   end subroutine initial_state
 
@@ -98,20 +90,12 @@ contains
     real(dp), intent(out) :: change
     integer, intent(out) :: rebuilds
     type(case_t) :: case
-    character(len=message_len) :: msg
 
     diagnosis = ''
     change = 0
     rebuilds = 0
-    call read_case(path, overrides, case, status, msg)
-    message = msg
+    call read_sized_case(path, overrides, n, case, status, message)
     if (status /= 0) return
-    if (n /= case%n_total) then
-      status = 2
-      write (message, '(a, i0, a, i0)') 'state arrays hold ', n, &
-        ' particles, the case has ', case%n_total
-      return
-    end if
     call advance_state(case, x, y, u, v, rho, p, mass, kind, drho, ax, ay, &
       step, target_step, status, diagnosis, change, rebuilds)
   end subroutine advance

@@ -10,7 +10,7 @@ module sph_case
   use sph_exact, only: steady_reference_speed
   implicit none
   private
-  public :: case_t, read_case, case_json, case_report, output_schedule
+  public :: case_t, read_case, read_sized_case, case_json, case_report, output_schedule
   public :: max_output_times, message_len, number_text, number_json, int_text
   public :: search_all_pair, search_cell, integrator_euler, integrator_kdk
   public :: wall_rule_shepard, wall_rule_mirror
@@ -372,6 +372,25 @@ contains
     end subroutine apply_overrides
 
   end subroutine read_case
+
+  !> Reads the case and checks that the caller's arrays hold its particles.
+  subroutine read_sized_case(path, overrides, n, case, status, message)
+    character(len=*), intent(in) :: path, overrides
+    integer, intent(in) :: n
+    type(case_t), intent(out) :: case
+    integer, intent(out) :: status
+    character(len=*), intent(out) :: message
+    character(len=message_len) :: msg
+
+    call read_case(path, overrides, case, status, msg)
+    message = msg
+    if (status /= 0) return
+    if (n /= case%n_total) then
+      status = 2
+      write (message, '(a, i0, a, i0)') 'state arrays hold ', n, &
+        ' particles, the case has ', case%n_total
+    end if
+  end subroutine read_sized_case
 
   !> Checks every `&group` and `name =` of the file against the table of
   !> settings, so that a misspelt name is reported with its line.

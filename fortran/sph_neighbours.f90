@@ -17,7 +17,6 @@ module sph_neighbours
   implicit none
   private
   public :: neighbour_list_t, build_neighbour_list, max_displacement
-  public :: periodic_offset
 
   type :: neighbour_list_t
     integer, allocatable :: start(:)     !< n + 1 offsets into index

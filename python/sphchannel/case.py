@@ -8,7 +8,7 @@ overrides to it and turns its answer into a :class:`Case`.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -125,7 +125,3 @@ def _load(path: str, entries: list[str]) -> Case:
     return Case(path=path, overrides=tuple(entries), settings=data["settings"],
                 derived=data["derived"], report=_text(report))
 
-
-def case_settings_json(case: Case) -> Mapping[str, Any]:
-    """Settings and derived numbers, as summary.json stores them."""
-    return {"settings": case.settings, "derived": case.derived}
