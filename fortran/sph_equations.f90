@@ -47,7 +47,7 @@ contains
   !> fluid j: adds the shares stored by its neighbours i < j, in list order.
   !> Every thread writes only its own particles and pairs, so the sums do
   !> not depend on the number of threads.
-  !> packed (n_total, n_packed) and pair_terms (list entries, 3) are scratch.
+  !> packed (n_total, n_packed) and pair_terms (list%n_pairs, 3) are scratch.
   subroutine fluid_rates(case, table, list, x, y, u, v, rho, p, mass, kind, &
       drho, ax, ay, packed, pair_terms)
     type(case_t), intent(in) :: case
@@ -58,11 +58,11 @@ contains
     real(dp), intent(inout) :: drho(:), ax(:), ay(:)
     real(dp), intent(inout) :: packed(:, :)
     real(dp), intent(inout) :: pair_terms(:, :)
-    integer :: i, j, k, n, n_entries
+    integer :: i, j, k, n, n_pairs
     real(dp) :: sum_div, sum_ax, sum_ay
 
     n = case%n_total
-    n_entries = size(pair_terms, 1)
+    n_pairs = size(pair_terms, 1)
     !$omp parallel do schedule(static)
     do j = 1, n
       packed(j, 1) = p(j) / rho(j)**2
@@ -75,7 +75,8 @@ contains
     do i = 1, case%n_fluid
       call pair_pass(case, table, table%inv_step, table%force, i, list%split(i), &
         list%start(i + 1) - 1, list%index, n, x, y, u, v, packed(:, 1), &
-        packed(:, 2), mass, packed(:, 3), kind, n_entries, pair_terms(:, 1), &
+        packed(:, 2), mass, packed(:, 3), kind, n_pairs, &
+        list%upper_base(i) - list%split(i), size(list%index), pair_terms(:, 1), &
         pair_terms(:, 2), pair_terms(:, 3), drho(i), ax(i), ay(i))
     end do
     !$omp end parallel do
@@ -103,19 +104,20 @@ contains
   !> (w_i D, m_i A, m_i B), with w = m ('mass') or m / rho ('volume').
   !> force is the kernel table (F, slope, G, slope; sph_kernels).
   subroutine pair_pass(case, table, inv_step, force, i, k_first, k_last, nbr, n, &
-      x, y, u, v, p_rho2, inv_rho, mass, volume, kind, n_entries, &
-      share_div, share_ax, share_ay, div_i, ax_i, ay_i)
+      x, y, u, v, p_rho2, inv_rho, mass, volume, kind, n_pairs, pair_offset, &
+      n_entries, share_div, share_ax, share_ay, div_i, ax_i, ay_i)
     type(case_t), intent(in) :: case
     type(kernel_table_t), intent(in) :: table
     real(dp), intent(in) :: inv_step
     real(dp), intent(in) :: force(4, 0:table_intervals)
-    integer, intent(in) :: i, k_first, k_last, n, n_entries
+    integer, intent(in) :: i, k_first, k_last, n, n_pairs, n_entries
+    integer, intent(in) :: pair_offset   !< pair number of entry k is k + pair_offset
     integer, intent(in) :: nbr(n_entries)
     real(dp), intent(in) :: x(n), y(n), u(n), v(n), p_rho2(n), inv_rho(n)
     real(dp), intent(in) :: mass(n), volume(n)
     integer, intent(in) :: kind(n)
-    real(dp), intent(inout) :: share_div(n_entries), share_ax(n_entries)
-    real(dp), intent(inout) :: share_ay(n_entries)
+    real(dp), intent(inout) :: share_div(n_pairs), share_ax(n_pairs)
+    real(dp), intent(inout) :: share_ay(n_pairs)
     real(dp), intent(out) :: div_i, ax_i, ay_i
     real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, length, half
     real(dp) :: nu_s, dx, dy, r2, s, frac, f, g, uij, vij, d, pa, pb, wj
@@ -165,9 +167,9 @@ contains
       div_i = div_i + wj * d
       ax_i = ax_i - mass(j) * pa
       ay_i = ay_i - mass(j) * pb
-      share_div(k) = wi * d
-      share_ax(k) = mi * pa
-      share_ay(k) = mi * pb
+      share_div(k + pair_offset) = wi * d
+      share_ax(k + pair_offset) = mi * pa
+      share_ay(k + pair_offset) = mi * pb
     end do
 
     ! Virtual particles with Morris's mirror rule: v_ij = beta (v_i - v_wall).

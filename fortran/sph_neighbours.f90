@@ -4,8 +4,10 @@
 !> only fluid particles (all the wall rule needs).
 !>
 !> For the pair loops each pair is visited once: split(i) is the first entry
-!> of i's list with an index above i, and for an entry k of i's list with
-!> j = index(k) < i, partner(k) is the entry of j's list that holds i.
+!> of i's list with an index above i; the pairs (i, j > i) are numbered
+!> upper_base(i) + (k - split(i)) for the entries k >= split(i), and for an
+!> entry k of i's list with j = index(k) < i, partner(k) is the number of
+!> the pair (j, i).
 !>
 !> Two searches give the same lists: the paper's all-pair search, O(N^2),
 !> and a cell-linked list, O(N), with cells at least `reach` wide. The time
@@ -22,7 +24,9 @@ module sph_neighbours
     integer, allocatable :: start(:)     !< n + 1 offsets into index
     integer, allocatable :: index(:)     !< neighbour indices
     integer, allocatable :: split(:)     !< first entry above i, per particle
-    integer, allocatable :: partner(:)   !< entry of the reverse pair
+    integer, allocatable :: partner(:)   !< number of the reverse pair
+    integer, allocatable :: upper_base(:) !< first pair number of each particle
+    integer :: n_pairs = 0               !< pairs (i, j > i)
     real(dp), allocatable :: x0(:), y0(:) !< positions at the build
     integer :: longest = 0               !< most neighbours of one particle
     integer :: builds = 0                !< builds since the list was made
@@ -100,24 +104,35 @@ contains
     subroutine pair_partners()
       integer :: k, j, lo, hi, mid
       if (allocated(list%split)) then
-        if (size(list%split) /= n) deallocate (list%split)
+        if (size(list%split) /= n) deallocate (list%split, list%upper_base)
       end if
-      if (.not. allocated(list%split)) allocate (list%split(n))
+      if (.not. allocated(list%split)) allocate (list%split(n), list%upper_base(n + 1))
       if (allocated(list%partner)) then
         if (size(list%partner) < size(list%index)) deallocate (list%partner)
       end if
       if (.not. allocated(list%partner)) allocate (list%partner(size(list%index)))
-      !$omp parallel do schedule(static) private(k, j, lo, hi, mid)
+      !$omp parallel do schedule(static) private(k)
       do i = 1, n
         list%split(i) = list%start(i + 1)
         do k = list%start(i), list%start(i + 1) - 1
-          j = list%index(k)
-          if (j > i) then
+          if (list%index(k) > i) then
             list%split(i) = k
             exit
           end if
-          ! i is in j's sorted list: find it.
-          lo = list%start(j)
+        end do
+      end do
+      !$omp end parallel do
+      list%upper_base(1) = 1
+      do i = 1, n
+        list%upper_base(i + 1) = list%upper_base(i) + list%start(i + 1) - list%split(i)
+      end do
+      list%n_pairs = list%upper_base(n + 1) - 1
+      !$omp parallel do schedule(static) private(k, j, lo, hi, mid)
+      do i = 1, n
+        do k = list%start(i), list%split(i) - 1
+          j = list%index(k)
+          ! i is in j's sorted list, above j: find it.
+          lo = list%split(j)
           hi = list%start(j + 1) - 1
           do while (lo < hi)
             mid = (lo + hi) / 2
@@ -127,7 +142,7 @@ contains
               hi = mid
             end if
           end do
-          list%partner(k) = lo
+          list%partner(k) = list%upper_base(j) + lo - list%split(j)
         end do
       end do
       !$omp end parallel do

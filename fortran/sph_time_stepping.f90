@@ -81,7 +81,7 @@ contains
     call build_kernel_table(case%kernel_kind, case%h, (case%eta_factor * case%h)**2, &
       work%table)
     allocate (work%packed(case%n_total, n_packed))
-    allocate (work%pair_terms(size(work%list%index), 3))
+    allocate (work%pair_terms(work%list%n_pairs + work%list%n_pairs / 8, 3))
     if (case%integrator_kind == integrator_kdk) then
       allocate (work%u_kick(nf), work%v_kick(nf), work%rho_kick(nf))
       if (step == 0) call evaluate_rates()
@@ -121,7 +121,7 @@ contains
         rho, p, mass, kind)
       if (size(work%pair_terms, 2) < size(work%list%index)) then
         deallocate (work%pair_terms)
-        allocate (work%pair_terms(size(work%list%index), 3))
+        allocate (work%pair_terms(work%list%n_pairs + work%list%n_pairs / 8, 3))
       end if
       call fluid_rates(case, work%table, work%list, x, y, u, v, rho, p, mass, &
         kind, drho, ax, ay, work%packed, work%pair_terms)
