@@ -83,12 +83,9 @@ def run_point(point) -> dict:
     start = time.perf_counter()
     try:
         result = sphchannel.run(case)
-        outcome, snaps, errors = "stable", result.snapshots, result.errors
-        last = snaps[-1]
+        outcome, last = "stable", result.snapshots[-1]
     except sphchannel.UnstableRun as unstable:
-        outcome = unstable.criterion
-        errors = unstable.result.errors
-        last = unstable.last_good
+        outcome, last = unstable.criterion, unstable.last_good
     seconds = time.perf_counter() - start
     l2 = linf = float("nan")
     if last.step > 0:

@@ -30,7 +30,7 @@ def fortran_cli(fortran, tmp_path, *extra, threads=2):
 
 
 @pytest.fixture(scope="module")
-def both(tmp_path_factory, fortran_path=None):
+def both(tmp_path_factory):
     from conftest import fortran_executable
     py_dir, f_dir = tmp_path_factory.mktemp("py"), tmp_path_factory.mktemp("f")
     py_done = python_cli(py_dir)

@@ -5,7 +5,6 @@ holds a NaN. Also the step limits, the integrators' orders in time, the
 automatic time step and the steady-state stop."""
 
 import json
-import math
 import sys
 
 import numpy as np
@@ -69,7 +68,8 @@ def test_both_front_ends_stop_with_exit_3_and_no_nan(criterion, fortran, tmp_pat
         assert FIELDS <= set(diagnosis)
         # No NaN or infinity in any number written (JSON writes them as null).
         for path in out.glob("*.json"):
-            json.loads(path.read_text(), parse_constant=lambda c: pytest.fail(f"{c} in {path}"))
+            json.loads(path.read_text(),
+                       parse_constant=lambda c, p=path: pytest.fail(f"{c} in {p}"))
         for path in out.glob("*.csv"):
             assert np.all(np.isfinite(np.loadtxt(path, delimiter=",", skiprows=1))), path
         state = np.loadtxt(out / "last_good_state.csv", delimiter=",", skiprows=1)

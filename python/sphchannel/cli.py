@@ -8,8 +8,7 @@ import sys
 from pathlib import Path
 
 from .case import CaseError, load_case_with_entries
-from .output import (remove_stale, write_diagnosis, write_profiles, write_state,
-                     write_summary)
+from .output import remove_stale, write_diagnosis, write_profiles, write_state, write_summary
 from .plots import plot_profiles
 from .runner import Snapshot, UnstableRun, run
 
