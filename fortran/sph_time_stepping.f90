@@ -119,7 +119,7 @@ contains
     subroutine evaluate_rates()
       call update_virtual_particles(case, work%table, work%list, x, y, u, v, &
         rho, p, mass, kind)
-      if (size(work%pair_terms, 2) < size(work%list%index)) then
+      if (size(work%pair_terms, 1) < work%list%n_pairs) then
         deallocate (work%pair_terms)
         allocate (work%pair_terms(work%list%n_pairs + work%list%n_pairs / 8, 3))
       end if
