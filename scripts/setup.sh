@@ -2,7 +2,9 @@
 # Set-up on a fresh Debian/Ubuntu machine: gfortran from apt (if missing),
 # then a virtual environment .venv with sphchannel built by pip
 # (meson-python compiles the Fortran core, the f2py extension and the
-# sphchannel-fortran executable).
+# sphchannel-fortran executable). The build is for this machine
+# (-march=native: FMA and AVX-512 where the CPU has them; 10-20 % faster,
+# see README, Speed); SPHCHANNEL_PORTABLE=1 builds for any x86-64 instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -17,6 +19,8 @@ if [ ! -x .venv/bin/python ]; then
   python3 -m venv .venv
 fi
 .venv/bin/python -m pip install -q --upgrade pip
-echo "setup: building sphchannel into .venv (about 30 s)"
-.venv/bin/python -m pip install -q ".[test]"
+native="true"
+if [ "${SPHCHANNEL_PORTABLE:-0}" = "1" ]; then native="false"; fi
+echo "setup: building sphchannel into .venv (about 30 s, native=$native)"
+.venv/bin/python -m pip install -q ".[test]" -Csetup-args=-Dnative=$native
 echo "setup: done; .venv/bin holds sphchannel and sphchannel-fortran"
