@@ -121,7 +121,7 @@ contains
     real(dp), intent(out) :: div_i, ax_i, ay_i
     real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, length, half
     real(dp) :: nu_s, dx, dy, r2, s, frac, f, g, uij, vij, d, pa, pb, wj
-    real(dp) :: visc, beta, d_i, d_j
+    real(dp) :: beta, d_i, d_j
     integer :: j, k, t, k_wall
     logical :: volume_form
 
@@ -156,13 +156,8 @@ contains
       g = force(3, t) + frac * force(4, t)
       uij = ui - u(j)
       vij = vi - v(j)
-      ! v_ij . grad_i W_ij
-      d = (uij * dx + vij * dy) * f
-      ! (P_i/rho_i^2 + P_j/rho_j^2) F x_ij and
-      ! (mu_i + mu_j) / (rho_i rho_j) = nu (1/rho_i + 1/rho_j), times G v_ij
-      visc = nu_s * (inv_rho_i + inv_rho(j)) * g
-      pa = (pi_i + p_rho2(j)) * f * dx - visc * uij
-      pb = (pi_i + p_rho2(j)) * f * dy - visc * vij
+      call one_pair(dx, dy, uij, vij, f, pi_i + p_rho2(j), &
+        nu_s * (inv_rho_i + inv_rho(j)) * g, d, pa, pb)
       wj = merge(volume(j), mass(j), volume_form)
       div_i = div_i + wj * d
       ax_i = ax_i - mass(j) * pa
@@ -188,14 +183,24 @@ contains
       call table_force(table, dx * dx + dy * dy, f, g)
       uij = beta * (ui - u(j))
       vij = beta * (vi - v(j))
-      d = (uij * dx + vij * dy) * f
-      visc = nu_s * (inv_rho_i + inv_rho(j)) * g
-      pa = (pi_i + p_rho2(j)) * f * dx - visc * uij
-      pb = (pi_i + p_rho2(j)) * f * dy - visc * vij
+      call one_pair(dx, dy, uij, vij, f, pi_i + p_rho2(j), &
+        nu_s * (inv_rho_i + inv_rho(j)) * g, d, pa, pb)
       div_i = div_i + merge(volume(j), mass(j), volume_form) * d
       ax_i = ax_i - mass(j) * pa
       ay_i = ay_i - mass(j) * pb
     end do
   end subroutine pair_pass
+
+  !> The terms of one pair (pair_pass): D = v_ij . grad_i W_ij and A, B,
+  !> from p_sum = P_i/rho_i^2 + P_j/rho_j^2 and
+  !> visc = nu s (1/rho_i + 1/rho_j) G, since
+  !> (mu_i + mu_j) / (rho_i rho_j) = nu (1/rho_i + 1/rho_j).
+  pure subroutine one_pair(dx, dy, uij, vij, f, p_sum, visc, d, pa, pb)
+    real(dp), intent(in) :: dx, dy, uij, vij, f, p_sum, visc
+    real(dp), intent(out) :: d, pa, pb
+    d = (uij * dx + vij * dy) * f
+    pa = p_sum * f * dx - visc * uij
+    pb = p_sum * f * dy - visc * vij
+  end subroutine one_pair
 
 end module sph_equations

@@ -81,7 +81,6 @@ contains
     call build_kernel_table(case%kernel_kind, case%h, (case%eta_factor * case%h)**2, &
       work%table)
     allocate (work%packed(case%n_total, n_packed))
-    allocate (work%pair_terms(work%list%n_pairs + work%list%n_pairs / 8, 3))
     if (case%integrator_kind == integrator_kdk) then
       allocate (work%u_kick(nf), work%v_kick(nf), work%rho_kick(nf))
       if (step == 0) call evaluate_rates()
@@ -119,10 +118,13 @@ contains
     subroutine evaluate_rates()
       call update_virtual_particles(case, work%table, work%list, x, y, u, v, &
         rho, p, mass, kind)
-      if (size(work%pair_terms, 1) < work%list%n_pairs) then
-        deallocate (work%pair_terms)
-        allocate (work%pair_terms(work%list%n_pairs + work%list%n_pairs / 8, 3))
+      ! Sized at the first call and when a rebuilt list outgrows it, with
+      ! room for 1/8 more pairs so that rebuilds rarely reallocate.
+      if (allocated(work%pair_terms)) then
+        if (size(work%pair_terms, 1) < work%list%n_pairs) deallocate (work%pair_terms)
       end if
+      if (.not. allocated(work%pair_terms)) &
+        allocate (work%pair_terms(work%list%n_pairs + work%list%n_pairs / 8, 3))
       call fluid_rates(case, work%table, work%list, x, y, u, v, rho, p, mass, &
         kind, drho, ax, ay, work%packed, work%pair_terms)
     end subroutine evaluate_rates
