@@ -144,7 +144,8 @@ contains
     do k = k_first, k_wall - 1
       j = nbr(k)
       dx = xi - x(j)
-      ! Minimum image along the periodic x.
+      ! Minimum image along the periodic x (sph_neighbours' periodic_offset,
+      ! written out: gfortran does not inline across modules).
       dx = dx - merge(length, 0.0_dp, dx > half) + merge(length, 0.0_dp, dx < -half)
       dy = yi - y(j)
       r2 = dx * dx + dy * dy

@@ -45,6 +45,7 @@ contains
       do k = list%start(a), list%start(a + 1) - 1
         j = list%index(k)
         dx = x(a) - x(j)
+        ! Minimum image, as in sph_equations.
         dx = dx - merge(case%length, 0.0_dp, dx > half) &
           + merge(case%length, 0.0_dp, dx < -half)
         r2 = dx * dx + (y(a) - y(j))**2
