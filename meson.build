@@ -1,14 +1,17 @@
 project('sphchannel', 'fortran', 'c',
-  version: '0.1.0',
+  version: '0.2.0',
   license: 'MIT',
   meson_version: '>= 1.1.0',
-  default_options: ['buildtype=release', 'b_ndebug=if-release'])
+  default_options: ['buildtype=release', 'b_ndebug=if-release', 'b_lto=true'])
 
 # The Fortran core is built once, as a static library, and linked into both
 # the f2py extension (sphchannel._core) and the executable sphchannel-fortran.
+# Link-time optimisation lets gfortran inline small procedures across
+# modules (the periodic minimum image in the pair loop).
 py = import('python').find_installation(pure: false)
 py_dep = py.dependency()
 openmp = dependency('openmp', language: 'fortran')
+fc = meson.get_compiler('fortran')
 
 fortran_args = []
 if get_option('native')
@@ -16,21 +19,62 @@ if get_option('native')
   fortran_args += ['-march=native']
 endif
 
+# Generated sources: the settings (from the table; its JSON form goes into
+# the Python package) and what the build is.
+settings_generated = custom_target('sph_settings',
+  input: ['fortran/generate_settings.py', 'fortran/settings.toml'],
+  output: ['sph_settings.f90', 'settings.json'],
+  command: [py, '@INPUT0@', '@INPUT1@', '@OUTPUT0@', '@OUTPUT1@'],
+  install: true,
+  install_dir: [false, py.get_install_dir() / 'sphchannel'],
+  install_tag: [false, 'python-runtime'])
+settings_source = settings_generated[0]
+build_info_template = configure_file(
+  input: 'fortran/sph_build_info.f90.in',
+  output: 'sph_build_info.f90.in',
+  configuration: {
+    'VERSION': meson.project_version(),
+    'NATIVE': get_option('native') ? '.true.' : '.false.',
+    'COMPILER': fc.get_id() + ' ' + fc.version(),
+    'VCS_TAG': '@VCS_TAG@',
+  })
+build_info_source = vcs_tag(
+  input: build_info_template,
+  output: 'sph_build_info.f90',
+  command: ['git', '-C', meson.project_source_root(), 'describe', '--always',
+            '--dirty', '--abbrev=12'],
+  fallback: 'unknown')
+
 # Order matters only for readers: meson resolves the module dependencies.
 core_sources = files(
   'fortran/sph_kinds.f90',
+  'fortran/sph_text.f90',
+  'fortran/sph_values.f90',
+  'fortran/sph_namelist.f90',
+  'fortran/sph_case_type.f90',
+  'fortran/sph_case_input.f90',
+  'fortran/sph_case_derive.f90',
+  'fortran/sph_case_checks.f90',
+  'fortran/sph_case.f90',
+  'fortran/sph_schedule.f90',
+  'fortran/sph_report.f90',
+  'fortran/sph_periodic.f90',
   'fortran/sph_kernels.f90',
   'fortran/sph_exact.f90',
-  'fortran/sph_case.f90',
   'fortran/sph_particles.f90',
   'fortran/sph_neighbours.f90',
   'fortran/sph_walls.f90',
   'fortran/sph_equations.f90',
   'fortran/sph_stability.f90',
   'fortran/sph_time_stepping.f90',
+  'fortran/sph_files.f90',
+  'fortran/sph_output.f90',
+  'fortran/sph_provenance.f90',
+  'fortran/sph_run.f90',
+  'fortran/sph_registry.f90',
   'fortran/sph_api.f90',
 )
-core = static_library('sphcore', core_sources,
+core = static_library('sphcore', [core_sources, settings_source, build_info_source],
   pic: true,
   fortran_args: fortran_args,
   dependencies: openmp)
@@ -64,10 +108,12 @@ py.extension_module('_core',
 py.install_sources(
   'python/sphchannel/__init__.py',
   'python/sphchannel/__main__.py',
+  'python/sphchannel/_native.py',
   'python/sphchannel/case.py',
   'python/sphchannel/exact.py',
   'python/sphchannel/output.py',
   'python/sphchannel/plots.py',
   'python/sphchannel/runner.py',
+  'python/sphchannel/settings.py',
   'python/sphchannel/cli.py',
   subdir: 'sphchannel')

@@ -1,145 +1,204 @@
 !> The f2py boundary: plain arrays, scalars and strings in; status codes and
-!> messages out. A case is named by its file path and its overrides
-!> (key=value lines), and read afresh by each call (read_case is cheap), so
-!> no state hides between calls: the caller owns every particle array.
-!> Status: 0 success, 2 bad input (message says why), 3 unstable run.
+!> text replies out. A call that answers with text (JSON, or the message of
+!> a refusal) returns its length, n_reply; fetch_reply then copies it out.
+!> A case crosses as its canonical key=value text (case_load returns it),
+!> never as a path, so nothing is read from disk after case_load.
+!> Status: 0 success, 2 bad input (the reply says why), 3 unstable run.
 module sph_api
   use sph_kinds, only: dp
-  use sph_case, only: case_t, read_case, read_sized_case, case_json, &
-    case_report, output_schedule, message_len
-  use sph_particles, only: setup_state => initial_state
-  use sph_time_stepping, only: advance_state => advance
+  use sph_case, only: case_t, load_case, case_text
+  use sph_report, only: case_json, case_report
+  use sph_provenance, only: provenance_json
   use sph_exact, only: exact_u => exact_velocity, errors_u => velocity_errors
   use sph_kernels, only: kernel_id, kernel_values, kernel_gradient_factors, &
     kernel_table_t, build_kernel_table, table_value, table_force
   use sph_neighbours, only: neighbour_list_t, build_neighbour_list
+  use sph_run, only: start_run, step_run, fluid_state, event_chunk, event_snapshot, &
+    event_finished, event_unstable, event_failed
+  use sph_registry, only: slots, new_slot, free_slot, valid_handle, reply, set_reply
+  use sph_text, only: json_string, number_json, int_text
   implicit none
+  private
+  public :: case_load, build_provenance, fetch_reply
+  public :: exact_profile, profile_errors
+  public :: run_create, run_step, run_fluid, run_free
+  public :: kernel, kernel_table, neighbours
 
 contains
 
-  !> Settings and derived numbers as JSON, and the report both front ends
-  !> print before a run.
-  subroutine load_case(path, overrides, status, message, json, report)
-    character(len=*), intent(in) :: path, overrides
-    integer, intent(out) :: status
-    character(len=1024), intent(out) :: message
-    character(len=16384), intent(out) :: json
-    character(len=4096), intent(out) :: report
+  !> Loads the case file `path` ('' for none) with `overrides` (key=value
+  !> lines). Reply: {"settings", "derived", "report", "text"} (text: the
+  !> canonical key=value lines), or the message of the refusal.
+  subroutine case_load(path, overrides, source, status, n_reply)
+    character(len=*), intent(in) :: path, overrides, source
+    integer, intent(out) :: status, n_reply
     type(case_t) :: case
-    character(len=message_len) :: msg
+    character(len=:), allocatable :: message, json
 
-    json = ''
-    report = ''
-    call read_case(path, overrides, case, status, msg)
-    message = msg
-    if (status /= 0) return
+    call load_case(path, overrides, case, status, message, source)
+    if (status /= 0) then
+      n_reply = set_reply(message)
+      return
+    end if
     json = case_json(case)
-    report = case_report(case)
-  end subroutine load_case
+    n_reply = set_reply(json(:len(json) - 1) // ', "report": ' &
+      // json_string(case_report(case)) // ', "text": ' // json_string(case_text(case)) &
+      // '}')
+  end subroutine case_load
 
-  !> Steps at which snapshots are taken (n_out of them, at most n_max).
-  subroutine output_steps(path, overrides, n_max, steps, n_out, status, message)
-    character(len=*), intent(in) :: path, overrides
-    integer, intent(in) :: n_max
-    integer, intent(out) :: steps(n_max)
-    integer, intent(out) :: n_out, status
-    character(len=1024), intent(out) :: message
-    type(case_t) :: case
-    integer, allocatable :: schedule(:)
-    character(len=message_len) :: msg
+  !> Reply: the build and machine as JSON (sph_provenance).
+  subroutine build_provenance(n_reply)
+    integer, intent(out) :: n_reply
+    n_reply = set_reply(provenance_json())
+  end subroutine build_provenance
 
-    steps = 0
-    n_out = 0
-    call read_case(path, overrides, case, status, msg)
-    message = msg
-    if (status /= 0) return
-    call output_schedule(case, n_out, schedule)
-    n_out = min(n_out, n_max)
-    steps(:n_out) = schedule(:n_out)
-  end subroutine output_steps
-
-  subroutine initial_state(path, overrides, n, x, y, u, v, rho, p, mass, kind, &
-      status, message)
-    character(len=*), intent(in) :: path, overrides
+  !> The bytes of the last reply.
+  subroutine fetch_reply(n, bytes)
     integer, intent(in) :: n
-    real(dp), intent(inout) :: x(n), y(n), u(n), v(n), rho(n), p(n), mass(n)
-    integer, intent(inout) :: kind(n)
-    integer, intent(out) :: status
-    character(len=1024), intent(out) :: message
-    type(case_t) :: case
+    integer(1), intent(out) :: bytes(n)
+    integer :: k, code
+    bytes = 0
+    if (.not. allocated(reply)) return
+    do k = 1, min(n, len(reply))
+      code = iachar(reply(k:k))
+      if (code > 127) code = code - 256
+      bytes(k) = int(code, 1)
+    end do
+  end subroutine fetch_reply
 
-    call read_sized_case(path, overrides, n, case, status, message)
-    if (status /= 0) return
-    call setup_state(case, x, y, u, v, rho, p, mass, kind)
-  end subroutine initial_state
-
-  !> Advances the state from `step` to `target_step`; see sph_time_stepping.
-  subroutine advance(path, overrides, n, x, y, u, v, rho, p, mass, kind, &
-      drho, ax, ay, step, target_step, status, message, diagnosis, change, &
-      rebuilds)
-    character(len=*), intent(in) :: path, overrides
-    integer, intent(in) :: n
-    real(dp), intent(inout) :: x(n), y(n), u(n), v(n), rho(n), p(n), mass(n)
-    integer, intent(inout) :: kind(n)
-    real(dp), intent(inout) :: drho(n), ax(n), ay(n)
-    integer, intent(inout) :: step
-    integer, intent(in) :: target_step
-    integer, intent(out) :: status
-    character(len=1024), intent(out) :: message
-    character(len=2048), intent(out) :: diagnosis
-    real(dp), intent(out) :: change
-    integer, intent(out) :: rebuilds
-    type(case_t) :: case
-
-    diagnosis = ''
-    change = 0
-    rebuilds = 0
-    call read_sized_case(path, overrides, n, case, status, message)
-    if (status /= 0) return
-    call advance_state(case, x, y, u, v, rho, p, mass, kind, drho, ax, ay, &
-      step, target_step, status, diagnosis, change, rebuilds)
-  end subroutine advance
-
-  !> The exact u(y, t) of the case (sph_exact).
-  subroutine exact_velocity(path, overrides, m, y, t, u, status, message)
-    character(len=*), intent(in) :: path, overrides
+  !> The exact u(y, t) of a case (given by its text).
+  subroutine exact_profile(text, m, y, t, u, status, n_reply)
+    character(len=*), intent(in) :: text
     integer, intent(in) :: m
     real(dp), intent(in) :: y(m)
     real(dp), intent(in) :: t
     real(dp), intent(out) :: u(m)
-    integer, intent(out) :: status
-    character(len=1024), intent(out) :: message
+    integer, intent(out) :: status, n_reply
     type(case_t) :: case
-    character(len=message_len) :: msg
+    character(len=:), allocatable :: message
 
     u = 0
-    call read_case(path, overrides, case, status, msg)
-    message = msg
-    if (status /= 0) return
-    call exact_u(case%height, case%nu, case%body_force, case%u_bottom, &
-      case%u_top, y, t, u)
-  end subroutine exact_velocity
+    n_reply = 0
+    call load_case('', text, case, status, message)
+    if (status /= 0) then
+      n_reply = set_reply(message)
+      return
+    end if
+    call exact_u(case%height, case%nu, case%body_force, case%u_bottom, case%u_top, y, t, u)
+  end subroutine exact_profile
 
   !> Relative L2 and Linf errors of u(y) at time t against the exact solution.
-  subroutine velocity_errors(path, overrides, m, y, u, t, l2, linf, status, message)
-    character(len=*), intent(in) :: path, overrides
+  subroutine profile_errors(text, m, y, u, t, l2, linf, status, n_reply)
+    character(len=*), intent(in) :: text
     integer, intent(in) :: m
     real(dp), intent(in) :: y(m), u(m)
     real(dp), intent(in) :: t
     real(dp), intent(out) :: l2, linf
-    integer, intent(out) :: status
-    character(len=1024), intent(out) :: message
+    integer, intent(out) :: status, n_reply
     type(case_t) :: case
-    character(len=message_len) :: msg
+    character(len=:), allocatable :: message
 
     l2 = 0
     linf = 0
-    call read_case(path, overrides, case, status, msg)
-    message = msg
-    if (status /= 0) return
-    call errors_u(case%height, case%nu, case%body_force, case%u_bottom, &
-      case%u_top, case%v_ref, y, u, t, l2, linf)
-  end subroutine velocity_errors
+    n_reply = 0
+    call load_case('', text, case, status, message)
+    if (status /= 0) then
+      n_reply = set_reply(message)
+      return
+    end if
+    call errors_u(case%height, case%nu, case%body_force, case%u_bottom, case%u_top, &
+      case%v_ref, y, u, t, l2, linf)
+  end subroutine profile_errors
+
+  !> Starts a run of the case `text` (source: the case's name in reports
+  !> and files). With write_files, the run writes out_dir. handle > 0 on
+  !> success; else status 2 and the reply says why.
+  subroutine run_create(text, source, out_dir, front_end, write_files, handle, status, &
+      n_reply)
+    character(len=*), intent(in) :: text, source, out_dir, front_end
+    logical, intent(in) :: write_files
+    integer, intent(out) :: handle, status, n_reply
+    type(case_t) :: case
+    character(len=:), allocatable :: message
+
+    handle = 0
+    n_reply = 0
+    call load_case('', text, case, status, message, source)
+    if (status == 0) then
+      handle = new_slot()
+      call start_run(slots(handle)%run, case, out_dir, front_end, write_files, status, &
+        message)
+      if (status /= 0) then
+        call free_slot(handle)
+        handle = 0
+      end if
+    end if
+    if (status /= 0) n_reply = set_reply(message)
+  end subroutine run_create
+
+  !> Advances a run to its next snapshot or for at most max_seconds (0: no
+  !> limit). event: 0 time is up, 1 snapshot, 2 finished, 3 unstable,
+  !> 4 a file could not be written. Reply: a JSON object with the event's
+  !> name, the line to print and the event's numbers.
+  subroutine run_step(handle, max_seconds, event, step, n_reply)
+    integer, intent(in) :: handle
+    real(dp), intent(in) :: max_seconds
+    integer, intent(out) :: event, step, n_reply
+    character(len=:), allocatable :: json
+
+    step = 0
+    if (.not. valid_handle(handle)) then
+      event = event_failed
+      n_reply = set_reply('{"event": "failed", "line": "no run with this handle"}')
+      return
+    end if
+    associate (run => slots(handle)%run)
+      call step_run(run, max_seconds, event)
+      step = run%state%step
+      select case (event)
+      case (event_chunk)
+        json = '{"event": "chunk"'
+      case (event_snapshot)
+        associate (r => run%records(run%n_done))
+          json = '{"event": "snapshot", "t": ' // number_json(r%t) // ', "step": ' &
+            // int_text(r%step) // ', "l2": ' // number_json(r%l2) // ', "linf": ' &
+            // number_json(r%linf) // ', "change": ' // number_json(r%change)
+        end associate
+      case (event_unstable)
+        json = '{"event": "unstable", "diagnosis": ' // trim(run%diagnosis)
+      case (event_finished)
+        json = '{"event": "finished"'
+      case default
+        json = '{"event": "failed"'
+      end select
+      json = json // ', "outcome": ' // json_string(run%outcome) // ', "steps": ' &
+        // int_text(run%state%step) // ', "wall_seconds": ' &
+        // number_json(run%wall_seconds) // ', "write_seconds": ' &
+        // number_json(run%write_seconds) // ', "threads": ' // int_text(run%threads) &
+        // ', "line": ' // json_string(run%line) // '}'
+    end associate
+    n_reply = set_reply(json)
+  end subroutine run_step
+
+  !> The fluid of a run as it is now: after a snapshot, the snapshot; after
+  !> a blow-up, the last state that passed the checks.
+  subroutine run_fluid(handle, n, x, y, u, v, rho, p, status)
+    integer, intent(in) :: handle, n
+    real(dp), intent(out) :: x(n), y(n), u(n), v(n), rho(n), p(n)
+    integer, intent(out) :: status
+
+    x = 0; y = 0; u = 0; v = 0; rho = 0; p = 0
+    status = 2
+    if (.not. valid_handle(handle)) return
+    if (n /= slots(handle)%run%case%n_fluid) return
+    call fluid_state(slots(handle)%run, x, y, u, v, rho, p)
+    status = 0
+  end subroutine run_fluid
+
+  subroutine run_free(handle)
+    integer, intent(in) :: handle
+    call free_slot(handle)
+  end subroutine run_free
 
   !> W(r) and F(r) = (1/r) dW/dr of a named kernel, for tests.
   subroutine kernel(name, h, m, r, w, f, status)

@@ -1,4 +1,4 @@
-!> The rates of change of the fluid particles (PHYSICS.md), with
+!> The rates of change of the fluid particles (docs/physics.md, "Equations"), with
 !> x_ij = x_i - x_j, v_ij = v_i - v_j, grad_i W_ij = x_ij F(r_ij):
 !>
 !> continuity ('mass', the standard form):
@@ -11,7 +11,7 @@
 !>                + s sum_j m_j (mu_i + mu_j) x_ij . grad_i W_ij
 !>                      / (rho_i rho_j (r_ij^2 + eta^2)) v_ij  + F e_x
 !> with mu = rho nu, eta = eta_factor h and s the viscous scale (1, or the
-!> lattice correction of sph_case). Equation of state (paper):
+!> lattice correction, viscous_lattice_sum). Equation of state (paper):
 !>   P = c^2 (rho - rho0).
 !>
 !> With wall_rule = 'mirror' a fluid-virtual pair uses Morris's rule
@@ -20,18 +20,66 @@
 !> mirror_beta_max; the virtual particle carries v_wall).
 module sph_equations
   use sph_kinds, only: dp
-  use sph_case, only: case_t, wall_rule_mirror, continuity_volume
-  use sph_kernels, only: kernel_table_t, table_intervals, table_force
+  use sph_case_type, only: case_t
+  use sph_kernels, only: kernel_table_t, table_intervals, table_force, &
+    kernel_support, kernel_gradient_factors
   use sph_neighbours, only: neighbour_list_t
   use sph_particles, only: bottom_wall
+  use sph_periodic, only: minimum_image
+  use sph_walls, only: wall_rule_mirror
   implicit none
   private
-  public :: fluid_rates, pressure_of_density, n_packed
+  public :: fluid_rates, pressure_of_density, n_packed, viscous_lattice_sum
+  public :: continuity_mass, continuity_volume, continuity_id
+
+  !> The setting continuity_form.
+  integer, parameter :: continuity_mass = 1, continuity_volume = 2
 
   !> Columns of the per-step particle factors: P/rho^2, 1/rho, m/rho.
   integer, parameter :: n_packed = 3
 
 contains
+
+  !> The form for a continuity_form name; 0 if unknown.
+  pure integer function continuity_id(name)
+    character(len=*), intent(in) :: name
+    select case (name)
+    case ('mass')
+      continuity_id = continuity_mass
+    case ('volume')
+      continuity_id = continuity_volume
+    case default
+      continuity_id = 0
+    end select
+  end function continuity_id
+
+  !> Morris's viscous operator applied to u = y^2 on the infinite initial
+  !> lattice, divided by the exact nu d2u/dy2 (docs/physics.md, "Lattice
+  !> sums"): 0.9922 for the quintic, h = 1.1 dx, eta = 0.1 h. Lengths in
+  !> units of dx.
+  real(dp) function viscous_lattice_sum(kernel, h_factor, eta_factor) result(ratio)
+    integer, intent(in) :: kernel
+    real(dp), intent(in) :: h_factor, eta_factor
+    integer :: i, j, reach, m
+    real(dp), allocatable :: r2(:), y2(:), f(:)
+
+    reach = ceiling(kernel_support(kernel) * h_factor) + 1
+    allocate (r2((2 * reach + 1)**2), y2((2 * reach + 1)**2))
+    m = 0
+    do j = -reach, reach
+      do i = -reach, reach
+        if (i == 0 .and. j == 0) cycle
+        m = m + 1
+        r2(m) = real(i * i + j * j, dp)
+        y2(m) = real(j * j, dp)
+      end do
+    end do
+    allocate (f(m))
+    call kernel_gradient_factors(kernel, h_factor, m, r2(:m), f)
+    ! L u = sum_j V_j 2 nu r^2 F / (r^2 + eta^2) (u_i - u_j), with u_i = 0,
+    ! u_j = y_j^2, V_j = 1; the exact value is 2 nu.
+    ratio = -sum(f * r2(:m) * y2(:m) / (r2(:m) + (eta_factor * h_factor)**2))
+  end function viscous_lattice_sum
 
   !> Equation of state P = c^2 (rho - rho0).
   pure elemental real(dp) function pressure_of_density(rho, rho0, c) result(p)
@@ -119,7 +167,7 @@ contains
     real(dp), intent(inout) :: share_div(n_pairs), share_ax(n_pairs)
     real(dp), intent(inout) :: share_ay(n_pairs)
     real(dp), intent(out) :: div_i, ax_i, ay_i
-    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, length, half
+    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, length
     real(dp) :: nu_s, dx, dy, r2, s, frac, f, g, uij, vij, d, pa, pb, wj
     real(dp) :: beta, d_i, d_j
     integer :: j, k, t, k_wall
@@ -130,7 +178,6 @@ contains
     volume_form = case%continuity_kind == continuity_volume
     wi = merge(volume(i), mass(i), volume_form)
     length = case%length
-    half = 0.5_dp * length
     nu_s = case%nu * case%viscous_scale
     k_wall = k_last + 1
     if (case%wall_rule_kind == wall_rule_mirror) then
@@ -143,10 +190,7 @@ contains
     div_i = 0; ax_i = 0; ay_i = 0
     do k = k_first, k_wall - 1
       j = nbr(k)
-      dx = xi - x(j)
-      ! Minimum image along the periodic x (sph_neighbours' periodic_offset,
-      ! written out: gfortran does not inline across modules).
-      dx = dx - merge(length, 0.0_dp, dx > half) + merge(length, 0.0_dp, dx < -half)
+      dx = minimum_image(xi - x(j), length)
       dy = yi - y(j)
       r2 = dx * dx + dy * dy
       ! F and G from the table (0 beyond the support).
@@ -178,8 +222,7 @@ contains
       end if
       beta = case%mirror_beta_max
       if (d_i > 0) beta = min(case%mirror_beta_max, 1 + d_j / d_i)
-      dx = xi - x(j)
-      dx = dx - merge(length, 0.0_dp, dx > half) + merge(length, 0.0_dp, dx < -half)
+      dx = minimum_image(xi - x(j), length)
       dy = yi - y(j)
       call table_force(table, dx * dx + dy * dy, f, g)
       uij = beta * (ui - u(j))

@@ -1,5 +1,5 @@
 !> Exact solution of start-up channel flow between parallel plates
-!> (Morris, Fox & Zhu 1997, Eqs. 21-22; PHYSICS.md), for any body force F
+!> (Morris, Fox & Zhu 1997, Eqs. 21-22; docs/physics.md, "Exact solution"), for any body force F
 !> and wall speeds u_b (bottom, y = 0) and u_t (top, y = L), fluid at rest
 !> at t = 0:
 !>
@@ -50,7 +50,7 @@ contains
   end subroutine exact_velocity
 
   !> Largest |u| of the steady profile over 0 <= y <= L: the V_ref of the
-  !> error measures (PHYSICS.md).
+  !> error measures (docs/physics.md, "Error norms").
   pure real(dp) function steady_reference_speed(height, nu, body_force, &
       u_bottom, u_top) result(v_ref)
     real(dp), intent(in) :: height, nu, body_force, u_bottom, u_top
@@ -67,7 +67,7 @@ contains
   end function steady_reference_speed
 
   !> Relative L2 (root mean square) and Linf errors of u against the exact
-  !> solution at time t, both divided by v_ref (PHYSICS.md).
+  !> solution at time t, both divided by v_ref (docs/physics.md, "Error norms").
   pure subroutine velocity_errors(height, nu, body_force, u_bottom, u_top, &
       v_ref, y, u, t, l2, linf)
     real(dp), intent(in) :: height, nu, body_force, u_bottom, u_top, v_ref

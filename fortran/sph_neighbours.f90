@@ -16,9 +16,14 @@
 module sph_neighbours
   use sph_kinds, only: dp
   use sph_particles, only: fluid
+  use sph_periodic, only: minimum_image
   implicit none
   private
   public :: neighbour_list_t, build_neighbour_list, max_displacement
+  public :: search_cell, search_all_pair, search_id
+
+  !> The setting neighbour_search.
+  integer, parameter :: search_cell = 1, search_all_pair = 2
 
   type :: neighbour_list_t
     integer, allocatable :: start(:)     !< n + 1 offsets into index
@@ -34,16 +39,18 @@ module sph_neighbours
 
 contains
 
-  !> Minimum-image separation along a periodic length.
-  pure elemental real(dp) function periodic_offset(d, length)
-    real(dp), intent(in) :: d, length
-    periodic_offset = d
-    if (periodic_offset > 0.5_dp * length) then
-      periodic_offset = periodic_offset - length
-    else if (periodic_offset < -0.5_dp * length) then
-      periodic_offset = periodic_offset + length
-    end if
-  end function periodic_offset
+  !> The search for a neighbour_search name; 0 if unknown.
+  pure integer function search_id(name)
+    character(len=*), intent(in) :: name
+    select case (name)
+    case ('cell')
+      search_id = search_cell
+    case ('all-pair')
+      search_id = search_all_pair
+    case default
+      search_id = 0
+    end select
+  end function search_id
 
   !> Builds the lists for the positions x, y (x in [0, length)).
   !> all_pair selects the paper's O(N^2) search.
@@ -224,7 +231,7 @@ contains
       real(dp) :: dx, dy
       if (j == i) return
       if (kind(i) /= fluid .and. kind(j) /= fluid) return
-      dx = periodic_offset(x(i) - x(j), length)
+      dx = minimum_image(x(i) - x(j), length)
       dy = y(i) - y(j)
       if (dx * dx + dy * dy >= reach * reach) return
       found = found + 1
@@ -244,7 +251,7 @@ contains
     d2 = 0
     !$omp parallel do schedule(static) reduction(max: d2)
     do i = 1, size(x)
-      d2 = max(d2, periodic_offset(x(i) - list%x0(i), length)**2 &
+      d2 = max(d2, minimum_image(x(i) - list%x0(i), length)**2 &
         + (y(i) - list%y0(i))**2)
     end do
     !$omp end parallel do

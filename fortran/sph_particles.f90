@@ -1,65 +1,86 @@
-!> Particle layout and the initial state (PHYSICS.md geometry convention):
+!> Particle layout and the initial state (docs/physics.md, "Geometry"):
 !> fluid particles at ((i - 1/2) dx, (j - 1/2) dx), i = 1..nx, j = 1..ny,
 !> stored first, row by row; then the virtual particles of the bottom wall at
 !> y = -(k - 1/2) dx and of the top wall at y = L + (k - 1/2) dx, k = 1..layers,
 !> in the same columns. Every particle has mass rho0 dx^2.
 module sph_particles
   use sph_kinds, only: dp
-  use sph_case, only: case_t
+  use sph_case_type, only: case_t
   implicit none
   private
-  public :: fluid, bottom_wall, top_wall, initial_state, wall_speed
+  public :: fluid, bottom_wall, top_wall, state_t, initial_state, copy_state, wall_speed
 
+  !> Particle kinds (also the `kind` field of the VTK output).
   integer, parameter :: fluid = 0
   integer, parameter :: bottom_wall = 1
   integer, parameter :: top_wall = 2
+
+  !> Everything a step reads: all particles, fluid first, and the rates of
+  !> the last evaluation (kdk carries them from one step to the next).
+  type :: state_t
+    integer :: step = 0
+    real(dp), allocatable :: x(:), y(:), u(:), v(:), rho(:), p(:), mass(:)
+    real(dp), allocatable :: drho(:), ax(:), ay(:)
+    integer, allocatable :: kind(:)
+  end type state_t
 
 contains
 
   !> Fluid at rest at uniform density; virtual particles carry their wall's
   !> speed until the wall rule sets them. `jitter` displaces the fluid
   !> particles by up to jitter dx in each direction (a reproducible sequence).
-  subroutine initial_state(case, x, y, u, v, rho, p, mass, kind)
+  subroutine initial_state(case, state)
     type(case_t), intent(in) :: case
-    real(dp), intent(out) :: x(:), y(:), u(:), v(:), rho(:), p(:), mass(:)
-    integer, intent(out) :: kind(:)
+    type(state_t), intent(out) :: state
     integer :: i, j, k, n
     integer(8) :: random_state
 
-    random_state = 88172645463325252_8 + case%seed
-    n = 0
-    do j = 1, case%ny
-      do i = 1, case%nx
-        n = n + 1
-        x(n) = (i - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
-        y(n) = (j - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
-        x(n) = modulo(x(n), case%length)
-        kind(n) = fluid
+    associate (nt => case%n_total)
+      allocate (state%x(nt), state%y(nt), state%u(nt), state%v(nt), state%rho(nt), &
+        state%p(nt), state%mass(nt), state%drho(nt), state%ax(nt), state%ay(nt), &
+        state%kind(nt))
+    end associate
+    state%drho = 0
+    state%ax = 0
+    state%ay = 0
+    state%step = 0
+    associate (x => state%x, y => state%y, u => state%u, v => state%v, &
+        rho => state%rho, p => state%p, mass => state%mass, kind => state%kind)
+      random_state = 88172645463325252_8 + case%seed
+      n = 0
+      do j = 1, case%ny
+        do i = 1, case%nx
+          n = n + 1
+          x(n) = (i - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
+          y(n) = (j - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
+          x(n) = modulo(x(n), case%length)
+          kind(n) = fluid
+        end do
       end do
-    end do
-    do k = 1, case%layers
-      do i = 1, case%nx
-        n = n + 1
-        x(n) = (i - 0.5_dp) * case%dx
-        y(n) = -(k - 0.5_dp) * case%dx
-        kind(n) = bottom_wall
+      do k = 1, case%layers
+        do i = 1, case%nx
+          n = n + 1
+          x(n) = (i - 0.5_dp) * case%dx
+          y(n) = -(k - 0.5_dp) * case%dx
+          kind(n) = bottom_wall
+        end do
       end do
-    end do
-    do k = 1, case%layers
-      do i = 1, case%nx
-        n = n + 1
-        x(n) = (i - 0.5_dp) * case%dx
-        y(n) = case%height + (k - 0.5_dp) * case%dx
-        kind(n) = top_wall
+      do k = 1, case%layers
+        do i = 1, case%nx
+          n = n + 1
+          x(n) = (i - 0.5_dp) * case%dx
+          y(n) = case%height + (k - 0.5_dp) * case%dx
+          kind(n) = top_wall
+        end do
       end do
-    end do
-    do n = 1, case%n_total
-      u(n) = wall_speed(case, kind(n))
-    end do
-    v = 0
-    rho = case%rho0
-    p = 0
-    mass = case%rho0 * case%dx**2
+      do n = 1, case%n_total
+        u(n) = wall_speed(case, kind(n))
+      end do
+      v = 0
+      rho = case%rho0
+      p = 0
+      mass = case%rho0 * case%dx**2
+    end associate
 
   contains
 
@@ -72,6 +93,22 @@ contains
     end function uniform_sym
 
   end subroutine initial_state
+
+  !> to = from, for states of the same case (copies in place, no allocation
+  !> once `to` has been given its arrays).
+  subroutine copy_state(from, to)
+    type(state_t), intent(in) :: from
+    type(state_t), intent(inout) :: to
+    if (.not. allocated(to%x)) then
+      to = from
+      return
+    end if
+    to%step = from%step
+    to%x(:) = from%x; to%y(:) = from%y; to%u(:) = from%u; to%v(:) = from%v
+    to%rho(:) = from%rho; to%p(:) = from%p; to%mass(:) = from%mass
+    to%drho(:) = from%drho; to%ax(:) = from%ax; to%ay(:) = from%ay
+    to%kind(:) = from%kind
+  end subroutine copy_state
 
   !> Speed along x of the wall a particle belongs to (0 for fluid).
   pure real(dp) function wall_speed(case, kind)

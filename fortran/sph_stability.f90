@@ -7,7 +7,8 @@
 !> The check is a single pass over the fluid, run every check_interval steps.
 module sph_stability
   use sph_kinds, only: dp
-  use sph_case, only: case_t, number_text, number_json, int_text
+  use sph_case_type, only: case_t
+  use sph_text, only: number_text, number_json, int_text, json_string
   implicit none
   private
   public :: find_blow_up, diagnosis_len

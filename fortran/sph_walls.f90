@@ -1,4 +1,4 @@
-!> Virtual wall particles (the paper's CSPM step; PHYSICS.md).
+!> Virtual wall particles (the paper's CSPM step; docs/physics.md, "Walls").
 !>
 !> Each virtual particle a takes a Shepard (zeroth-order CSPM) average of its
 !> fluid neighbours f, with V_f = m_f / rho_f:
@@ -14,15 +14,33 @@
 !> equations use Morris's pairwise rule instead (sph_equations).
 module sph_walls
   use sph_kinds, only: dp
-  use sph_case, only: case_t, wall_rule_shepard
+  use sph_case_type, only: case_t
   use sph_kernels, only: kernel_table_t, table_value
   use sph_neighbours, only: neighbour_list_t
   use sph_particles, only: wall_speed
+  use sph_periodic, only: minimum_image
   implicit none
   private
   public :: update_virtual_particles, move_walls
+  public :: wall_rule_shepard, wall_rule_mirror, wall_rule_id
+
+  !> The setting wall_rule.
+  integer, parameter :: wall_rule_shepard = 1, wall_rule_mirror = 2
 
 contains
+
+  !> The rule for a wall_rule name; 0 if unknown.
+  pure integer function wall_rule_id(name)
+    character(len=*), intent(in) :: name
+    select case (name)
+    case ('shepard')
+      wall_rule_id = wall_rule_shepard
+    case ('mirror')
+      wall_rule_id = wall_rule_mirror
+    case default
+      wall_rule_id = 0
+    end select
+  end function wall_rule_id
 
   !> Sets velocity, pressure and density of every virtual particle from the
   !> fluid.
@@ -34,20 +52,16 @@ contains
     real(dp), intent(in) :: x(:), y(:), mass(:)
     real(dp), intent(inout) :: u(:), v(:), rho(:), p(:)
     integer, intent(in) :: kind(:)
-    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx, r2, vw, wall_u, half
+    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx, r2, vw, wall_u
     integer :: a, j, k
 
-    half = 0.5_dp * case%length
     !$omp parallel do schedule(static) private(sum_w, sum_u, sum_v, sum_p, &
     !$omp&   dx, r2, vw, wall_u, j, k)
     do a = case%n_fluid + 1, case%n_total
       sum_w = 0; sum_u = 0; sum_v = 0; sum_p = 0
       do k = list%start(a), list%start(a + 1) - 1
         j = list%index(k)
-        dx = x(a) - x(j)
-        ! Minimum image, as in sph_equations.
-        dx = dx - merge(case%length, 0.0_dp, dx > half) &
-          + merge(case%length, 0.0_dp, dx < -half)
+        dx = minimum_image(x(a) - x(j), case%length)
         r2 = dx * dx + (y(a) - y(j))**2
         ! W_aj V_j
         vw = table_value(table, r2) * mass(j) / rho(j)

@@ -2,8 +2,8 @@
 
 A Fortran core (neighbour search, kernels, virtual wall particles,
 continuity, pressure gradient, Morris viscosity, equation of state, time
-stepping) wrapped with f2py; this package reads case files through it,
-runs cases, and writes and plots the results.
+stepping, the run driver and the writers of every output file) wrapped with
+f2py; this package loads cases through it, runs them, and plots.
 
 >>> import sphchannel
 >>> case = sphchannel.load_case("cases/poiseuille_re0.1.nml", nx=20, ny=40, t_end=0.1)
@@ -13,9 +13,9 @@ runs cases, and writes and plots the results.
 
 from .case import Case, CaseError, load_case
 from .exact import exact_velocity, velocity_errors
-from .runner import Result, Snapshot, UnstableRun, output_steps, run
+from .runner import OutputError, Result, Snapshot, UnstableRun, run
 
 __all__ = [
-    "Case", "CaseError", "Result", "Snapshot", "UnstableRun", "exact_velocity",
-    "load_case", "output_steps", "run", "velocity_errors",
+    "Case", "CaseError", "OutputError", "Result", "Snapshot", "UnstableRun",
+    "exact_velocity", "load_case", "run", "velocity_errors",
 ]

@@ -1,21 +1,24 @@
-"""Case files: Fortran namelists read by the Fortran core.
+"""Case files: Fortran namelists, read by the Fortran core.
 
-The core (``fortran/sph_case.f90``) owns the defaults, the validation and
-the derived numbers; this module only passes a path and ``key=value``
-overrides to it and turns its answer into a :class:`Case`.
+The core (``fortran/sph_case*.f90``, with the settings table
+``fortran/settings.toml``) owns the defaults, the validation and the derived
+numbers. :func:`load_case` passes it a path and ``key=value`` overrides, once;
+the :class:`Case` it returns holds the canonical text of every setting, and
+every later call into the core passes that text, never the path: editing,
+moving or deleting the file after :func:`load_case` changes nothing.
 """
 
 from __future__ import annotations
 
-import json
-from collections.abc import Iterable
+import numbers
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from . import _core
+import numpy as np
 
-_api = _core.sph_api
+from . import _native
 
 
 class CaseError(ValueError):
@@ -23,36 +26,48 @@ class CaseError(ValueError):
     setting, the value given and what is accepted."""
 
 
-def _text(raw: bytes | str) -> str:
-    return (raw.decode() if isinstance(raw, bytes) else raw).rstrip()
+def format_value(name: str, value: Any) -> str:
+    """A setting's value in the namelist syntax the core reads.
+
+    Python and NumPy numbers and booleans, strings (any characters but a
+    newline; quotes are escaped) and sequences of numbers (``output_times``).
+    """
+    if isinstance(value, (bool, np.bool_)):
+        return ".true." if value else ".false."
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    if isinstance(value, numbers.Real):
+        return repr(float(value))
+    if isinstance(value, (str, Path)):
+        text = str(value)
+        if "\n" in text or "\r" in text:
+            raise CaseError(f"setting {name} = {text!r} is not accepted: expected one line")
+        return "'" + text.replace("'", "''") + "'"
+    if isinstance(value, (list, tuple, np.ndarray)):
+        items = []
+        for item in np.ravel(np.asarray(value, dtype=object)):
+            if isinstance(item, (bool, np.bool_)) or not isinstance(item, numbers.Real):
+                raise CaseError(f"setting {name} = {value!r} is not accepted: expected "
+                                "a list of real numbers")
+            items.append(repr(float(item)))
+        return ", ".join(items)
+    raise CaseError(f"setting {name} = {value!r} is not accepted: expected a number, "
+                    "a logical, a text or a list of numbers")
 
 
 def format_override(name: str, value: Any) -> str:
-    """One ``key=value`` entry in the namelist syntax the core reads."""
-    if isinstance(value, bool):
-        text = ".true." if value else ".false."
-    elif isinstance(value, (list, tuple)):
-        # An empty list clears output_times (output_interval applies).
-        text = ", ".join(repr(float(v)) for v in value)
-    elif isinstance(value, float):
-        text = repr(value)
-    else:
-        text = str(value)
-    if "\n" in text or ";" in text:
-        raise CaseError(f"setting {name} = {text!r} is not accepted: no newline or ';'")
-    return f"{name}={text}"
+    """One ``key=value`` line."""
+    return f"{name}={format_value(name, value)}"
 
 
 @dataclass(frozen=True)
 class Case:
-    """A validated case: the file, the overrides, and what the core made of them.
+    """A validated case: what the core made of a file and its overrides.
 
     Attributes
     ----------
     path : str
-        The case file ('' for the built-in defaults).
-    overrides : tuple of str
-        ``key=value`` entries applied after the file.
+        The case file ('' for the built-in defaults); it names the case.
     settings : dict
         Every setting (namelist names) with its value.
     derived : dict
@@ -60,26 +75,25 @@ class Case:
         sound speed c, the time-step limits, the dt used, the output folder.
     report : str
         The lines both front ends print before a run.
+    text : str
+        Every setting as canonical ``key=value`` lines: what the core is given
+        by every later call.
     """
 
     path: str
-    overrides: tuple[str, ...]
     settings: dict[str, Any] = field(repr=False)
     derived: dict[str, Any] = field(repr=False)
     report: str = field(repr=False)
-
-    @property
-    def spec(self) -> tuple[str, str]:
-        """(path, overrides) as the core's API takes them."""
-        return self.path, "\n".join(self.overrides)
+    text: str = field(repr=False)
 
     @property
     def name(self) -> str:
         return Path(self.path).stem if self.path else "case"
 
     def replace(self, **overrides: Any) -> Case:
-        """A copy with more overrides (validated again by the core)."""
-        return load_case(self.path or None, _base=self.overrides, **overrides)
+        """A copy with some settings changed (validated again by the core)."""
+        return _load("", self.text + "".join(format_override(k, v) + "\n"
+                                             for k, v in overrides.items()), self.path)
 
     def __getattr__(self, name: str) -> Any:
         # Settings read as attributes: case.nx, case.body_force, ...
@@ -89,8 +103,7 @@ class Case:
         raise AttributeError(name)
 
 
-def load_case(path: str | Path | None = None, *, _base: Iterable[str] = (),
-              **overrides: Any) -> Case:
+def load_case(path: str | Path | None = None, **overrides: Any) -> Case:
     """Read a namelist case file and apply overrides.
 
     Parameters
@@ -98,30 +111,46 @@ def load_case(path: str | Path | None = None, *, _base: Iterable[str] = (),
     path : str or Path, optional
         The case file; None for the built-in defaults.
     **overrides
-        Settings by their namelist names, e.g. ``nx=20, t_end=0.1``.
+        Settings by their namelist names, e.g. ``nx=20, t_end=0.1``; numbers
+        (NumPy's too), booleans, strings and lists of numbers.
 
     Raises
     ------
     CaseError
         For a missing file, an unknown setting or a bad value.
     """
-    entries = list(_base) + [format_override(k, v) for k, v in overrides.items()]
-    return _load(str(path) if path is not None else "", entries)
+    lines = "".join(format_override(k, v) + "\n" for k, v in overrides.items())
+    return load_case_with_entries(path, [], lines)
 
 
-def load_case_with_entries(path: str | Path | None, entries: Iterable[str]) -> Case:
-    """Like :func:`load_case`, with overrides already as ``key=value`` text."""
-    return _load(str(path) if path is not None else "", list(entries))
-
-
-def _load(path: str, entries: list[str]) -> Case:
+def load_case_with_entries(path: str | Path | None, entries: Iterable[str],
+                           extra: str = "") -> Case:
+    """Like :func:`load_case`, with overrides as ``key=value`` text (the
+    command line's ``--set``)."""
+    text = ""
     for entry in entries:
-        if "\n" in entry or ";" in entry:
-            raise CaseError(f"override {entry!r} is not accepted: one key=value, no ';'")
-    status, message, raw_json, report = _api.load_case(path, "\n".join(entries))
-    if status != 0:
-        raise CaseError(_text(message))
-    data = json.loads(_text(raw_json))
-    return Case(path=path, overrides=tuple(entries), settings=data["settings"],
-                derived=data["derived"], report=_text(report))
+        if "\n" in entry or "\r" in entry:
+            raise CaseError(f"override {entry!r} is not accepted: one key=value a line")
+        text += entry + "\n"
+    path_text = str(path) if path is not None else ""
+    return _load(path_text, text + extra, path_text)
 
+
+def _load(path: str, overrides: str, source: str) -> Case:
+    status, n_reply = _native.api.case_load(_native.encode(path), _native.encode(overrides),
+                                            _native.encode(source))
+    if status != _native.STATUS_OK:
+        raise CaseError(_native.reply(n_reply))
+    data = _native.reply_json(n_reply)
+    return Case(path=source, settings=data["settings"], derived=data["derived"],
+                report=data["report"], text=data["text"])
+
+
+def case_from_text(text: str, source: str = "") -> Case:
+    """The case of canonical ``key=value`` text (a summary's settings, say)."""
+    return _load("", text, source)
+
+
+def settings_as_text(settings: Mapping[str, Any]) -> str:
+    """Settings (a summary's, say) as ``key=value`` lines."""
+    return "".join(format_override(k, v) + "\n" for k, v in settings.items())

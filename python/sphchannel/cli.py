@@ -1,16 +1,16 @@
-"""Command line: ``sphchannel run CASE.nml [--set key=value ...] [--out DIR]``."""
+"""Command line: ``sphchannel run CASE.nml [--set key=value ...] [--out DIR]``
+and ``sphchannel settings``."""
 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
 from .case import CaseError, load_case_with_entries
-from .output import remove_stale, write_diagnosis, write_profiles, write_state, write_summary
 from .plots import plot_profiles
-from .runner import Snapshot, UnstableRun, run
+from .runner import OutputError, UnstableRun, run
+from .settings import settings_listing, settings_markdown
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_UNSTABLE = 0, 2, 3
 
@@ -21,9 +21,10 @@ series solution at every output time."""
 
 RUN_EPILOG = """\
 case files are Fortran namelists with the groups &domain, &fluid, &walls,
-&numerics and &output (see cases/*.nml and the README for every setting).
-Any setting can be overridden, e.g. --set nx=20 --set ny=40 --set t_end=0.1
---set kernel=cubic --set dt=0 (0 = the largest stable step).
+&numerics and &output (see cases/*.nml; `sphchannel settings` lists every
+setting with its default). Any setting can be overridden, e.g. --set nx=20
+--set ny=40 --set t_end=0.1 --set kernel=cubic --set dt=0 (0 = the largest
+stable step).
 
 writes to DIR (default: output_dir of the case, else output/<case name>):
   summary.json   settings, derived numbers, steps, wall time, errors per time
@@ -31,57 +32,42 @@ writes to DIR (default: output_dir of the case, else output/<case name>):
   profiles.png   SPH against the exact profiles, and the error
   on a blow-up also diagnosis.json and last_good_state.csv.
 
-exit status: 0 success, 2 bad input, 3 the run went unstable.
-threads: OMP_NUM_THREADS (default: all cores)."""
+exit status: 0 success, 2 bad input (or a file that cannot be written),
+3 the run went unstable. threads: OMP_NUM_THREADS (default: all cores)."""
 
 
-def _threads() -> int:
-    value = os.environ.get("OMP_NUM_THREADS", "")
-    return int(value) if value.isdigit() and int(value) > 0 else (os.cpu_count() or 1)
-
-
-def _progress_line(snap: Snapshot, errors: dict) -> str:
-    # The same format as the Fortran executable's.
-    return (f"t = {snap.t:10.5f} s  step {snap.step:8d}  L2 = {100 * errors['l2']:9.5f} %  "
-            f"Linf = {100 * errors['linf']:9.5f} %  change {errors['change']:9.2E}")
+def fail(message: str, code: int) -> int:
+    print(f"sphchannel: {message}", file=sys.stderr)
+    return code
 
 
 def command_run(args: argparse.Namespace) -> int:
     try:
         case = load_case_with_entries(args.case, args.set)
     except CaseError as error:
-        print(f"sphchannel: {error}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return fail(str(error), EXIT_BAD_INPUT)
     out = Path(args.out or case.derived["output_dir"])
     print(f"case         {case.path}")
-    print(case.report)
-    threads = _threads()
+    print(case.report, end="", flush=True)
     try:
-        result = run(case, progress=lambda s, e: print(_progress_line(s, e), flush=True))
+        result = run(case, out=out,
+                     snapshot_done=lambda snap, errors, line: print(line, flush=True))
+    except CaseError as error:  # the output folder cannot be made or written
+        return fail(str(error), EXIT_BAD_INPUT)
+    except OutputError as error:
+        return fail(str(error), EXIT_BAD_INPUT)
     except UnstableRun as unstable:
-        out.mkdir(parents=True, exist_ok=True)
-        remove_stale(out, "profiles.csv", "profiles.png")
-        write_state(out, unstable.last_good)
-        write_diagnosis(out, unstable.diagnosis)
-        if unstable.result.snapshots:
-            write_profiles(out, unstable.result)
-        unstable.result.outcome = "unstable"
-        write_summary(out, unstable.result, threads)
-        print(f"sphchannel: {unstable.diagnosis['message']}", file=sys.stderr)
         print(f"wrote {out}/ (diagnosis.json, last_good_state.csv)", file=sys.stderr)
-        return EXIT_UNSTABLE
-    if result.outcome == "steady":
-        print(f"steady: the velocity changed by less than {case.settings['steady_tol']:.2E}"
-              " V_ref over the last output interval")
-    out.mkdir(parents=True, exist_ok=True)
-    remove_stale(out, "diagnosis.json", "last_good_state.csv", "profiles.png")
+        return fail(unstable.diagnosis["message"], EXIT_UNSTABLE)
     if case.settings["write_profiles"]:
-        write_profiles(out, result)
         plot_profiles(result, out / "profiles.png")
-    write_summary(out, result, threads)
-    print(f"wall time {result.wall_seconds:.3f} s, {result.steps} steps, "
-          f"{result.particle_steps_per_second:10.3E} particle-steps/s on {threads} threads")
+    print(result.final_line)
     print(f"wrote {out}/")
+    return EXIT_OK
+
+
+def command_settings(args: argparse.Namespace) -> int:
+    print(settings_markdown() if args.markdown else settings_listing(), end="")
     return EXIT_OK
 
 
@@ -105,6 +91,13 @@ def build_parser() -> argparse.ArgumentParser:
                             help="override a setting (repeatable)")
     run_parser.add_argument("--out", metavar="DIR", help="output folder")
     run_parser.set_defaults(handler=command_run)
+    settings_parser = commands.add_parser(
+        "settings", help="list every setting: group, default, accepted values, meaning",
+        description="List every setting of a case file, with its default, the values "
+                    "accepted and its meaning.")
+    settings_parser.add_argument("--markdown", action="store_true",
+                                 help="as the README's Markdown table")
+    settings_parser.set_defaults(handler=command_settings)
     return parser
 
 

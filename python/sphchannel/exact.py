@@ -1,17 +1,16 @@
-"""The exact solution of start-up channel flow (Morris et al. 1997; PHYSICS.md).
+"""The exact solution of start-up channel flow (Morris et al. 1997;
+docs/physics.md, "Exact solution").
 
 Evaluated by the Fortran core (``fortran/sph_exact.f90``), the same code the
-executable uses for its error figures.
+runs use for their error figures.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from . import _core
-from .case import Case, CaseError, _text
-
-_api = _core.sph_api
+from . import _native
+from .case import Case, CaseError
 
 
 def exact_velocity(case: Case, y: np.ndarray | float, t: float) -> np.ndarray:
@@ -20,18 +19,20 @@ def exact_velocity(case: Case, y: np.ndarray | float, t: float) -> np.ndarray:
     ``y`` is measured from the bottom wall (walls at 0 and ``height``);
     the fluid is at rest at t = 0.
     """
-    y_arr = np.ascontiguousarray(np.atleast_1d(y), dtype=np.float64)
-    u, status, message = _api.exact_velocity(*case.spec, y_arr, float(t))
-    if status != 0:
-        raise CaseError(_text(message))
+    y_arr = np.ascontiguousarray(np.atleast_1d(y), dtype=np.float64).ravel()
+    u, status, n_reply = _native.api.exact_profile(_native.encode(case.text), y_arr, float(t))
+    if status != _native.STATUS_OK:
+        raise CaseError(_native.reply(n_reply))
     return u.reshape(np.shape(y)) if np.ndim(y) else u
 
 
 def velocity_errors(case: Case, y: np.ndarray, u: np.ndarray, t: float) -> tuple[float, float]:
-    """Relative (L2, Linf) errors of u(y) at time t, divided by V_ref."""
+    """Relative (L2, Linf) errors of u(y) at time t, divided by V_ref
+    (docs/physics.md, "Error norms")."""
     y_arr = np.ascontiguousarray(y, dtype=np.float64)
     u_arr = np.ascontiguousarray(u, dtype=np.float64)
-    l2, linf, status, message = _api.velocity_errors(*case.spec, y_arr, u_arr, float(t))
-    if status != 0:
-        raise CaseError(_text(message))
+    l2, linf, status, n_reply = _native.api.profile_errors(_native.encode(case.text), y_arr,
+                                                            u_arr, float(t))
+    if status != _native.STATUS_OK:
+        raise CaseError(_native.reply(n_reply))
     return float(l2), float(linf)

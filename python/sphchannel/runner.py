@@ -1,26 +1,24 @@
-"""Running a case: the state arrays live here, the stepping in Fortran.
+"""Running a case: the core runs it (``fortran/sph_run.f90``, the driver the
+executable uses too), this module steers it and collects the snapshots.
 
-The caller (this module) owns every particle array and passes them to the
-core's ``advance`` once per output time, so two runs can share a process.
+The core advances a run in chunks of bounded wall time, so that Python can
+report progress between them; where a run is cut changes no number.
 """
 
 from __future__ import annotations
 
 import json
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-from . import _core
-from .case import Case, CaseError, _text
-from .exact import exact_velocity, velocity_errors
+from . import _native
+from .case import Case, CaseError
 
-_api = _core.sph_api
-
-#: Status codes of the core's API.
-STATUS_OK, STATUS_BAD_INPUT, STATUS_UNSTABLE = 0, 2, 3
+#: Wall time of one chunk of stepping [s].
+CHUNK_SECONDS = 0.25
 
 
 @dataclass(frozen=True)
@@ -42,8 +40,11 @@ class Result:
     """What a run produced.
 
     ``errors`` holds one dict per snapshot: t, step, l2, linf (relative to
-    V_ref, PHYSICS.md) and change (max velocity change over the interval
-    before it, over V_ref). ``outcome`` is 'completed' or 'steady'.
+    V_ref, docs/physics.md) and change (max velocity change over the
+    interval before it, over V_ref). ``outcome`` is 'completed' or 'steady'
+    ('unstable' on the result an :class:`UnstableRun` carries).
+    ``wall_seconds`` counts the stepping, ``write_seconds`` the files;
+    ``final_line`` is the timing line the command line prints.
     """
 
     case: Case
@@ -51,8 +52,11 @@ class Result:
     errors: list[dict[str, float]] = field(default_factory=list)
     steps: int = 0
     wall_seconds: float = 0.0
-    rebuilds: int = 0
+    write_seconds: float = 0.0
+    threads: int = 1
     outcome: str = "completed"
+    out: Path | None = None
+    final_line: str = ""
 
     @property
     def particle_steps_per_second(self) -> float:
@@ -73,88 +77,107 @@ class UnstableRun(RuntimeError):
             setattr(self, key, value)
 
 
-class _State:
-    """The particle arrays of one run (fluid first, then virtual particles)."""
+class OutputError(OSError):
+    """A file of the run could not be written (the message says which and
+    why); nothing half-written is left under its name."""
 
-    def __init__(self, case: Case):
-        n = case.derived["n_total"]
+
+#: Called between chunks as progress(step, n_steps, result) and after each
+#: snapshot as snapshot_done(snapshot, errors, line).
+ProgressCallback = Callable[[int, int, Result], None]
+SnapshotCallback = Callable[[Snapshot, dict, str], None]
+
+
+class _Run:
+    """One run in the core, by handle."""
+
+    def __init__(self, case: Case, out: Path | None, front_end: str):
+        handle, status, n_reply = _native.api.run_create(
+            _native.encode(case.text), _native.encode(case.path),
+            _native.encode(str(out) if out is not None else ""), _native.encode(front_end),
+            out is not None)
+        if status != _native.STATUS_OK:
+            raise CaseError(_native.reply(n_reply))
+        self.handle = handle
         self.n_fluid = case.derived["n_fluid"]
-        self.arrays = {name: np.zeros(n) for name in
-                       ("x", "y", "u", "v", "rho", "p", "mass", "drho", "ax", "ay")}
-        self.kind = np.zeros(n, dtype=np.int32)
-        self.step = np.array(0, dtype=np.int32)
-        a = self.arrays
-        status, message = _api.initial_state(*case.spec, a["x"], a["y"], a["u"], a["v"],
-                                             a["rho"], a["p"], a["mass"], self.kind)
-        if status != STATUS_OK:
-            raise CaseError(_text(message))
+        self.dt = case.derived["dt"]
 
-    def advance(self, case: Case, target_step: int) -> tuple[int, str, float, int]:
-        a = self.arrays
-        status, message, diagnosis, change, rebuilds = _api.advance(
-            *case.spec, a["x"], a["y"], a["u"], a["v"], a["rho"], a["p"], a["mass"],
-            self.kind, a["drho"], a["ax"], a["ay"], self.step, target_step)
-        if status == STATUS_BAD_INPUT:
-            raise CaseError(_text(message))
-        return status, _text(diagnosis), float(change), int(rebuilds)
+    def step(self, max_seconds: float) -> dict:
+        _, _, n_reply = _native.api.run_step(self.handle, max_seconds)
+        return json.loads(_native.reply(n_reply))
 
-    def snapshot(self, case: Case) -> Snapshot:
-        nf = self.n_fluid
-        step = int(self.step)
-        return Snapshot(t=step * case.derived["dt"], step=step,
-                        **{k: self.arrays[k][:nf].copy()
-                           for k in ("x", "y", "u", "v", "rho", "p")})
+    def fluid(self, step: int) -> Snapshot:
+        x, y, u, v, rho, p, status = _native.api.run_fluid(self.handle, self.n_fluid)
+        if status != _native.STATUS_OK:
+            raise RuntimeError("the core has no such run")
+        return Snapshot(t=step * self.dt, step=step, x=x, y=y, u=u, v=v, rho=rho, p=p)
+
+    def close(self) -> None:
+        _native.api.run_free(self.handle)
 
 
-def output_steps(case: Case) -> list[int]:
-    """The steps at which a run takes snapshots (the last is t_end)."""
-    n_max = 64 + int(case.settings["t_end"] / case.settings["output_interval"]) + 2
-    steps, n_out, status, message = _api.output_steps(*case.spec, n_max)
-    if status != STATUS_OK:
-        raise CaseError(_text(message))
-    return [int(s) for s in steps[:n_out]]
-
-
-def run(case: Case, progress: Callable[[Snapshot, dict], None] | None = None) -> Result:
+def run(case: Case, out: str | Path | None = None,
+        snapshot_done: SnapshotCallback | None = None,
+        progress: ProgressCallback | None = None,
+        chunk_seconds: float = CHUNK_SECONDS, front_end: str = "python") -> Result:
     """Run a case from rest to t_end (or to steady state, if steady_tol > 0).
 
     Parameters
     ----------
     case : Case
         From :func:`sphchannel.load_case`.
+    out : str or Path, optional
+        Write the run's files there (summary.json, profiles.csv, ...), as
+        the command line does. Without it no file is written.
+    snapshot_done : callable, optional
+        Called as ``snapshot_done(snapshot, errors, line)`` after each output
+        time; ``line`` is what the command line prints for it.
     progress : callable, optional
-        Called as ``progress(snapshot, errors)`` after each output time.
+        Called as ``progress(step, n_steps, result)`` after each chunk of
+        stepping (about ``chunk_seconds`` of wall time).
 
     Raises
     ------
     UnstableRun
         When a blow-up check fails (see ``fortran/sph_stability.f90``).
+    OutputError
+        When a file cannot be written (a full disk, say).
+    CaseError
+        When the output folder cannot be made or written.
     """
-    state = _State(case)
-    result = Result(case=case)
-    steady_tol = case.settings["steady_tol"]
-    schedule = output_steps(case)
-    start = time.perf_counter()
-    for k, target in enumerate(schedule):
-        status, diagnosis, change, rebuilds = state.advance(case, target)
-        result.wall_seconds = time.perf_counter() - start
-        result.steps = int(state.step)
-        result.rebuilds += rebuilds
-        if status == STATUS_UNSTABLE:
-            raise UnstableRun(json.loads(diagnosis), state.snapshot(case), result)
-        snap = state.snapshot(case)
-        l2, linf = velocity_errors(case, snap.y, snap.u, snap.t)
-        errors = {"t": snap.t, "step": snap.step, "l2": l2, "linf": linf, "change": change}
-        result.snapshots.append(snap)
-        result.errors.append(errors)
-        if progress is not None:
-            progress(snap, errors)
-        if steady_tol > 0 and change < steady_tol and k < len(schedule) - 1:
-            result.outcome = "steady"
-            break
-    return result
-
-
-def exact_profile(case: Case, snap: Snapshot) -> np.ndarray:
-    """The exact u at the snapshot's particles."""
-    return exact_velocity(case, snap.y, snap.t)
+    out_path = Path(out) if out is not None else None
+    result = Result(case=case, out=out_path)
+    core = _Run(case, out_path, front_end)
+    n_steps = case.derived["n_steps"]
+    try:
+        while True:
+            reply = core.step(chunk_seconds)
+            result.steps = reply["steps"]
+            result.wall_seconds = reply["wall_seconds"]
+            result.write_seconds = reply["write_seconds"]
+            result.threads = reply["threads"]
+            event = reply["event"]
+            if event == "chunk":
+                if progress is not None:
+                    progress(result.steps, n_steps, result)
+            elif event == "snapshot":
+                snap = core.fluid(reply["step"])
+                errors = {k: reply[k] for k in ("t", "step", "l2", "linf", "change")}
+                result.snapshots.append(snap)
+                result.errors.append(errors)
+                if progress is not None:
+                    progress(result.steps, n_steps, result)
+                if snapshot_done is not None:
+                    snapshot_done(snap, errors, reply["line"])
+            elif event == "finished":
+                result.outcome = reply["outcome"]
+                result.final_line = reply["line"]
+                return result
+            elif event == "unstable":
+                # The core keeps the last state that passed the checks.
+                result.outcome = "unstable"
+                raise UnstableRun(reply["diagnosis"], core.fluid(reply["steps"]), result)
+            else:
+                raise OutputError(reply["line"])
+    finally:
+        core.close()

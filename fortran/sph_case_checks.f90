@@ -1,0 +1,161 @@
+!> The checks of a case that are more than a range or a choice (those come
+!> from the table, sph_settings): they need several settings or derived
+!> numbers. Each refusal is one line naming the setting, its value and what
+!> is accepted. A broken stability limit is refused unless allow_unstable,
+!> which turns it into a warning.
+module sph_case_checks
+  use sph_kinds, only: dp
+  use sph_case_type, only: case_t
+  use sph_case_derive, only: support_cells
+  use sph_schedule, only: max_steps, max_output_times
+  use sph_text, only: number_text, int_text
+  implicit none
+  private
+  public :: check_case
+
+  !> Particles a case may hold (memory: about 1 kB a particle with the list).
+  real(dp), parameter :: max_particles = 1.0e7_dp
+
+contains
+
+  subroutine check_case(c, status, message)
+    type(case_t), intent(inout) :: c
+    integer, intent(out) :: status
+    character(len=:), allocatable, intent(out) :: message
+    real(dp) :: dx_y, cells
+    integer :: k, n_out
+    logical :: refused
+
+    status = 2
+    message = ''
+    c%warnings = ''
+
+    ! A choice the table accepts but no module acts on is a defect of the code.
+    if (c%kernel_kind == 0 .or. c%search_kind == 0 .or. c%integrator_kind == 0 &
+        .or. c%wall_rule_kind == 0 .or. c%continuity_kind == 0) then
+      message = 'internal error: a choice of the settings table has no implementation'
+      return
+    end if
+
+    ! Geometry (docs/physics.md, "Geometry").
+    dx_y = c%height / c%ny
+    if (abs(c%dx - dx_y) > 1.0e-9_dp * c%dx) then
+      call refuse('ny', int_text(c%ny), 'particles must be square: length/nx = ' &
+        // number_text(c%dx) // ' m but height/ny = ' // number_text(dx_y) // ' m')
+      return
+    end if
+    cells = support_cells(c)
+    if (c%wall_layers > 0 .and. c%layers < cells - 1.0e-9_dp) then
+      call refuse('wall_layers', int_text(c%wall_layers), 'at least ' &
+        // int_text(ceiling(cells - 1.0e-9_dp)) // ' layers: wall_layers dx must reach' &
+        // ' the ' // c%kernel // ' kernel support ' // number_text(cells) // ' dx')
+      return
+    end if
+    if (c%length <= 2.0_dp * (c%cutoff + c%skin)) then
+      call refuse('nx', int_text(c%nx), 'at least ' &
+        // int_text(floor(2.0_dp * (c%cutoff + c%skin) / c%dx) + 1) &
+        // ' particles along x: the periodic length must exceed twice the' &
+        // ' kernel support plus skin')
+      return
+    end if
+    if (c%height < c%cutoff) then
+      call refuse('ny', int_text(c%ny), 'at least ' // int_text(ceiling(cells)) &
+        // ' particles across: the channel must be as wide as the kernel support')
+      return
+    end if
+    if (real(c%nx, dp) * (real(c%ny, dp) + 2 * real(c%layers, dp)) > max_particles) then
+      call refuse('nx', int_text(c%nx), 'nx x ny (plus wall layers) at most ' &
+        // number_text(max_particles) // ' particles (memory)')
+      return
+    end if
+
+    ! Flow (docs/physics.md, "Reference speed and sound speed").
+    if (.not. (c%v_ref > 0)) then
+      call refuse('body_force', number_text(c%body_force), &
+        'a non-zero force or wall speed: nothing drives this flow')
+      return
+    end if
+    if (.not. (c%v_ref < huge(1.0_dp))) then
+      call refuse('nu', number_text(c%nu), 'a viscosity for which the steady' &
+        // ' speed F L^2 / (8 nu) is finite')
+      return
+    end if
+    if (.not. (c%c < huge(1.0_dp))) then
+      call refuse('body_force', number_text(c%body_force), 'a force for which' &
+        // ' Morris''s sound speed is finite')
+      return
+    end if
+
+    ! Run length and snapshots.
+    if (c%t_end / c%dt_used > max_steps) then
+      call refuse('t_end', number_text(c%t_end), 'at most ' // number_text(max_steps) &
+        // ' steps of dt = ' // number_text(c%dt_used) // ' s')
+      return
+    end if
+    do k = 2, size(c%output_times)
+      if (c%output_times(k) <= c%output_times(k - 1)) then
+        call refuse('output_times', number_text(c%output_times(k)), &
+          'increasing times: it follows ' // number_text(c%output_times(k - 1)))
+        return
+      end if
+    end do
+    if (size(c%output_times) > 0) then
+      n_out = size(c%output_times)
+    else
+      n_out = int(min(c%t_end / c%output_interval, 1.0e9_dp))
+    end if
+    if (n_out > max_output_times) then
+      if (size(c%output_times) > 0) then
+        call refuse('output_times', int_text(n_out) // ' times', 'at most ' &
+          // int_text(max_output_times) // ' output times')
+      else
+        call refuse('output_interval', number_text(c%output_interval), 'at most ' &
+          // int_text(max_output_times) // ' output times up to t_end')
+      end if
+      return
+    end if
+
+    ! Stability (docs/physics.md, "Time-step limits").
+    refused = .false.
+    if (c%dt_used > c%dt_viscous * (1 + 1.0e-12_dp)) &
+      call unstable('dt', c%dt_used, 'the viscous limit 0.125 h^2/nu', c%dt_viscous)
+    if (c%dt_used > c%dt_acoustic * (1 + 1.0e-12_dp) .and. .not. refused) &
+      call unstable('dt', c%dt_used, 'the acoustic limit 0.25 h/c', c%dt_acoustic)
+    if (c%dt_used > c%dt_force * (1 + 1.0e-12_dp) .and. .not. refused) &
+      call unstable('dt', c%dt_used, 'the force limit 0.25 sqrt(h/|F|)', c%dt_force)
+    if (c%mach > 0.1_dp .and. .not. refused) &
+      call unstable('sound_speed', c%c, 'the weakly compressible bound: Mach ' &
+        // number_text(c%mach) // ' > 0.1; it needs c >=', 10 * c%v_ref)
+    if (refused) return
+    status = 0
+
+  contains
+
+    subroutine refuse(name, value, accepted)
+      character(len=*), intent(in) :: name, value, accepted
+      status = 2
+      message = 'setting ' // name // ' = ' // trim(adjustl(value)) &
+        // ' is not accepted: expected ' // accepted
+    end subroutine refuse
+
+    !> A limit is broken: refuse or, with allow_unstable, warn.
+    subroutine unstable(name, value, what, bound)
+      character(len=*), intent(in) :: name, what
+      real(dp), intent(in) :: value, bound
+      character(len=:), allocatable :: text
+
+      text = name // ' = ' // number_text(value) // ' exceeds ' // what // ' ' &
+        // number_text(bound)
+      if (c%allow_unstable) then
+        c%warnings = c%warnings // 'warning: ' // text // ' (allow_unstable = .true.)' &
+          // achar(10)
+      else
+        message = 'setting ' // text // '; lower it, use dt = 0 for the' &
+          // ' largest stable step, or set allow_unstable = .true.'
+        refused = .true.
+      end if
+    end subroutine unstable
+
+  end subroutine check_case
+
+end module sph_case_checks

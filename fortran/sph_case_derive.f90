@@ -1,0 +1,121 @@
+!> The numbers derived from the settings (docs/physics.md): particle counts,
+!> h and the support, the reference speed and Reynolds number, Morris's
+!> sound speed, the three time-step limits and the step used, and the
+!> lattice sum of the viscous operator. No checks here (sph_case_checks):
+!> every number is computed even for inconsistent settings, so the checks
+!> can look at all of them.
+module sph_case_derive
+  use sph_kinds, only: dp
+  use sph_case_type, only: case_t
+  use sph_kernels, only: kernel_id, kernel_support
+  use sph_neighbours, only: search_id
+  use sph_time_stepping, only: integrator_id
+  use sph_walls, only: wall_rule_id
+  use sph_equations, only: continuity_id, viscous_lattice_sum
+  use sph_exact, only: steady_reference_speed
+  use sph_schedule, only: steps_to, max_steps
+  implicit none
+  private
+  public :: derive_case, support_cells, morris_sound_speed
+
+  !> Safety factor on the smallest of the three limits when dt = 0. The
+  !> limits already hold Morris's margins (0.25, 0.125); the stress test
+  !> finds euler stable to 4 times the viscous limit and kdk to 2 times.
+  real(dp), parameter :: auto_dt_safety = 1.0_dp
+
+contains
+
+  subroutine derive_case(c)
+    type(case_t), intent(inout) :: c
+    real(dp) :: limit, particles
+
+    c%kernel_kind = kernel_id(c%kernel)
+    c%search_kind = search_id(c%neighbour_search)
+    c%integrator_kind = integrator_id(c%integrator)
+    c%wall_rule_kind = wall_rule_id(c%wall_rule)
+    c%continuity_kind = continuity_id(c%continuity_form)
+
+    ! Particles (docs/physics.md, "Geometry").
+    c%dx = c%length / c%nx
+    c%h = c%h_factor * c%dx
+    c%cutoff = kernel_support(c%kernel_kind) * c%h
+    c%skin = c%skin_factor * c%h
+    if (c%wall_layers == 0) then
+      ! The wall must be as thick as the support, so that a fluid particle
+      ! at the wall has a full support: 4 layers for the quintic at 1.1 dx.
+      c%layers = ceiling(support_cells(c) - 1.0e-9_dp)
+    else
+      c%layers = c%wall_layers
+    end if
+    particles = real(c%nx, dp) * (real(c%ny, dp) + 2 * real(c%layers, dp))
+    if (particles < huge(1)) then
+      c%n_fluid = c%nx * c%ny
+      c%n_wall = 2 * c%layers * c%nx
+      c%n_total = c%n_fluid + c%n_wall
+    else
+      c%n_fluid = huge(1); c%n_wall = huge(1); c%n_total = huge(1)
+    end if
+
+    ! Flow (docs/physics.md, "Reference speed and sound speed").
+    c%v_ref = steady_reference_speed(c%height, c%nu, c%body_force, c%u_bottom, c%u_top)
+    c%reynolds = c%v_ref * c%height / c%nu
+    if (c%sound_speed > 0) then
+      c%c = c%sound_speed
+    else
+      c%c = morris_sound_speed(c%v_ref, c%nu, c%height, c%body_force)
+    end if
+    c%mach = c%v_ref / c%c
+
+    ! Time-step limits (Morris 1997; docs/physics.md, "Time-step limits").
+    c%dt_acoustic = 0.25_dp * c%h / c%c
+    if (c%body_force /= 0) then
+      c%dt_force = 0.25_dp * sqrt(c%h / abs(c%body_force))
+    else
+      c%dt_force = huge(1.0_dp)
+    end if
+    c%dt_viscous = 0.125_dp * c%h**2 / c%nu
+    limit = min(c%dt_acoustic, c%dt_force, c%dt_viscous)
+    if (c%dt == 0) then
+      c%dt_used = auto_dt_safety * limit
+    else
+      c%dt_used = c%dt
+    end if
+    c%n_steps = 0
+    if (c%dt_used > 0 .and. c%t_end / c%dt_used <= max_steps) &
+      c%n_steps = steps_to(c%t_end, c%dt_used)
+
+    ! Morris's operator on the lattice (docs/physics.md, "Lattice sums").
+    c%viscous_lattice_sum = viscous_lattice_sum(c%kernel_kind, c%h_factor, c%eta_factor)
+    c%viscous_scale = 1.0_dp
+    if (c%viscosity_correction) c%viscous_scale = 1.0_dp / c%viscous_lattice_sum
+
+    c%out_dir = c%output_dir
+    if (len(c%out_dir) == 0) c%out_dir = 'output/' // case_name(c%source)
+  end subroutine derive_case
+
+  !> The kernel support in units of dx.
+  pure real(dp) function support_cells(c)
+    type(case_t), intent(in) :: c
+    support_cells = c%cutoff / c%dx
+  end function support_cells
+
+  !> Morris et al. (1997): c^2 = max(V^2, nu V / L, F L) / 0.01, for density
+  !> variations of about 1 %.
+  pure real(dp) function morris_sound_speed(v_ref, nu, height, body_force) result(c)
+    real(dp), intent(in) :: v_ref, nu, height, body_force
+    c = sqrt(max(v_ref**2, nu * v_ref / height, abs(body_force) * height) / 0.01_dp)
+  end function morris_sound_speed
+
+  !> File name without folder and extension: 'cases/couette.nml' -> 'couette'.
+  pure function case_name(path) result(name)
+    character(len=*), intent(in) :: path
+    character(len=:), allocatable :: name
+    integer :: slash, dot
+    slash = index(path, '/', back=.true.)
+    name = path(slash + 1:)
+    dot = index(name, '.', back=.true.)
+    if (dot > 1) name = name(:dot - 1)
+    if (len_trim(name) == 0) name = 'case'
+  end function case_name
+
+end module sph_case_derive

@@ -1,0 +1,34 @@
+!> A case: its settings (sph_settings, from the table) and the numbers
+!> derived from them (sph_case_derive). Every module of the core reads the
+!> case through this type; only sph_case makes one.
+module sph_case_type
+  use sph_kinds, only: dp
+  use sph_settings, only: settings_t
+  implicit none
+  private
+  public :: case_t
+
+  type, extends(settings_t) :: case_t
+    character(len=:), allocatable :: source   !< the case file, '' for none
+    ! Choices, as the constants of the modules that act on them.
+    integer :: kernel_kind = 0       !< sph_kernels
+    integer :: search_kind = 0       !< sph_neighbours
+    integer :: integrator_kind = 0   !< sph_time_stepping
+    integer :: wall_rule_kind = 0    !< sph_walls
+    integer :: continuity_kind = 0   !< sph_equations
+    ! Particles.
+    integer :: layers = 0            !< virtual layers a wall
+    integer :: n_fluid = 0, n_wall = 0, n_total = 0
+    real(dp) :: dx = 0, h = 0, cutoff = 0, skin = 0
+    ! Flow (docs/physics.md, "Reference speed and sound speed").
+    real(dp) :: v_ref = 0, reynolds = 0, c = 0, mach = 0
+    ! Time step (docs/physics.md, "Time-step limits").
+    real(dp) :: dt_acoustic = 0, dt_force = 0, dt_viscous = 0, dt_used = 0
+    integer :: n_steps = 0
+    ! Morris's operator on the lattice (docs/physics.md, "Lattice sums").
+    real(dp) :: viscous_lattice_sum = 1, viscous_scale = 1
+    character(len=:), allocatable :: out_dir   !< output_dir, or output/<case name>
+    character(len=:), allocatable :: warnings  !< lines printed before a run
+  end type case_t
+
+end module sph_case_type

@@ -1,0 +1,204 @@
+!> Files and folders, without a shell: folders are made with mkdir(2), files
+!> are written under a temporary name (`name.part`) and renamed onto their
+!> own name only once every write and the close have succeeded, so a full
+!> disk or a crash never leaves a half-written file under the final name.
+module sph_files
+  use, intrinsic :: iso_c_binding, only: c_int, c_char, c_null_char, c_ptr, &
+    c_f_pointer, c_associated
+  use sph_text, only: int_text
+  implicit none
+  private
+  public :: output_file_t, open_output, write_line, write_bytes, close_output, &
+    discard_output, make_folders, remove_file, file_exists
+
+  !> A file being written: every write checks its status; the first failure
+  !> is kept in `message` and later writes are skipped.
+  type :: output_file_t
+    integer :: unit = -1
+    character(len=:), allocatable :: path, part
+    logical :: ok = .false.
+    character(len=:), allocatable :: message
+  end type output_file_t
+
+  interface
+    integer(c_int) function c_mkdir(path, mode) bind(c, name='mkdir')
+      import :: c_int, c_char
+      character(kind=c_char), intent(in) :: path(*)
+      integer(c_int), value :: mode
+    end function c_mkdir
+    integer(c_int) function c_rename(old, new) bind(c, name='rename')
+      import :: c_int, c_char
+      character(kind=c_char), intent(in) :: old(*), new(*)
+    end function c_rename
+    integer(c_int) function c_unlink(path) bind(c, name='unlink')
+      import :: c_int, c_char
+      character(kind=c_char), intent(in) :: path(*)
+    end function c_unlink
+    type(c_ptr) function c_errno_location() bind(c, name='__errno_location')
+      import :: c_ptr
+    end function c_errno_location
+    type(c_ptr) function c_strerror(code) bind(c, name='strerror')
+      import :: c_ptr, c_int
+      integer(c_int), value :: code
+    end function c_strerror
+  end interface
+
+  integer(c_int), parameter :: errno_exists = 17
+
+contains
+
+  !> Opens `path`.part for writing: binary (VTK, checkpoints) or text
+  !> (formatted stream: lines of any length).
+  subroutine open_output(file, path, binary)
+    type(output_file_t), intent(out) :: file
+    character(len=*), intent(in) :: path
+    logical, intent(in) :: binary
+    integer :: ios
+    character(len=512) :: iomsg
+
+    file%path = path
+    file%part = path // '.part'
+    file%message = ''
+    if (binary) then
+      open (newunit=file%unit, file=file%part, status='replace', action='write', &
+        access='stream', form='unformatted', iostat=ios, iomsg=iomsg)
+    else
+      open (newunit=file%unit, file=file%part, status='replace', action='write', &
+        access='stream', form='formatted', iostat=ios, iomsg=iomsg)
+    end if
+    file%ok = ios == 0
+    if (.not. file%ok) then
+      file%message = path // ' cannot be written (' // trim(iomsg) // ')'
+      file%unit = -1
+    end if
+  end subroutine open_output
+
+  subroutine write_line(file, text)
+    type(output_file_t), intent(inout) :: file
+    character(len=*), intent(in) :: text
+    integer :: ios
+    character(len=512) :: iomsg
+    if (.not. file%ok) return
+    write (file%unit, '(a)', iostat=ios, iomsg=iomsg) text
+    call note_failure(file, ios, iomsg)
+  end subroutine write_line
+
+  !> Raw bytes (a binary file).
+  subroutine write_bytes(file, bytes)
+    type(output_file_t), intent(inout) :: file
+    character(len=*), intent(in) :: bytes
+    integer :: ios
+    character(len=512) :: iomsg
+    if (.not. file%ok) return
+    write (file%unit, iostat=ios, iomsg=iomsg) bytes
+    call note_failure(file, ios, iomsg)
+  end subroutine write_bytes
+
+  !> Closes the file and, if everything was written, renames it onto its
+  !> name. ok and message say how it went; on failure no file is left.
+  subroutine close_output(file, ok, message)
+    type(output_file_t), intent(inout) :: file
+    logical, intent(out) :: ok
+    character(len=:), allocatable, intent(out) :: message
+    integer :: ios
+    character(len=512) :: iomsg
+
+    if (file%unit /= -1) then
+      iomsg = ''
+      close (file%unit, iostat=ios, iomsg=iomsg)
+      file%unit = -1
+      call note_failure(file, ios, iomsg)
+      if (file%ok) then
+        if (c_rename(c_text(file%part), c_text(file%path)) /= 0) then
+          file%ok = .false.
+          file%message = file%path // ' cannot be written (' // last_error() // ')'
+        end if
+      end if
+      if (.not. file%ok) call remove_file(file%part)
+    end if
+    ok = file%ok
+    message = file%message
+  end subroutine close_output
+
+  !> Drops a file being written (nothing is left under either name).
+  subroutine discard_output(file)
+    type(output_file_t), intent(inout) :: file
+    integer :: ios
+    if (file%unit == -1) return
+    close (file%unit, status='delete', iostat=ios)
+    file%unit = -1
+    file%ok = .false.
+  end subroutine discard_output
+
+  subroutine note_failure(file, ios, iomsg)
+    type(output_file_t), intent(inout) :: file
+    integer, intent(in) :: ios
+    character(len=*), intent(in) :: iomsg
+    if (ios == 0 .or. .not. file%ok) return
+    file%ok = .false.
+    file%message = file%path // ' cannot be written (' // trim(iomsg) // ')'
+  end subroutine note_failure
+
+  !> mkdir -p: makes the folder and any missing parents. status 0, or 2
+  !> with the reason.
+  subroutine make_folders(path, status, message)
+    character(len=*), intent(in) :: path
+    integer, intent(out) :: status
+    character(len=:), allocatable, intent(out) :: message
+    integer :: k
+    integer(c_int), pointer :: errno
+
+    status = 0
+    message = ''
+    do k = 2, len(path) + 1
+      if (k <= len(path)) then
+        if (path(k:k) /= '/') cycle
+      end if
+      if (c_mkdir(c_text(path(:k - 1)), int(o'777', c_int)) == 0) cycle
+      call c_f_pointer(c_errno_location(), errno)
+      if (errno == errno_exists) cycle
+      status = 2
+      message = 'output folder ' // path // ' cannot be made (' // path(:k - 1) &
+        // ': ' // last_error() // ')'
+      return
+    end do
+  end subroutine make_folders
+
+  subroutine remove_file(path)
+    character(len=*), intent(in) :: path
+    integer(c_int) :: ignored
+    ignored = c_unlink(c_text(path))
+  end subroutine remove_file
+
+  logical function file_exists(path)
+    character(len=*), intent(in) :: path
+    inquire (file=path, exist=file_exists)
+  end function file_exists
+
+  !> The C library's text for the current errno.
+  function last_error() result(text)
+    character(len=:), allocatable :: text
+    integer(c_int), pointer :: errno
+    type(c_ptr) :: message
+    character(kind=c_char), pointer :: chars(:)
+    integer :: k
+
+    call c_f_pointer(c_errno_location(), errno)
+    text = 'error ' // int_text(int(errno))
+    message = c_strerror(errno)
+    if (.not. c_associated(message)) return
+    call c_f_pointer(message, chars, [256])
+    text = ''
+    do k = 1, 256
+      if (chars(k) == c_null_char) exit
+      text = text // chars(k)
+    end do
+  end function last_error
+
+  pure function c_text(text) result(c)
+    character(len=*), intent(in) :: text
+    character(kind=c_char, len=len(text) + 1) :: c
+    c = text // c_null_char
+  end function c_text
+
+end module sph_files

@@ -1,0 +1,121 @@
+!> The run's files, each written here and only here, for both front ends:
+!>
+!>   summary.json          settings, derived numbers, outcome, timing, build,
+!>                         and the errors at every snapshot
+!>   profiles.csv          t,x,y,u,v,rho,p,u_exact of every fluid particle at
+!>                         every snapshot (write_profiles)
+!>   diagnosis.json        what failed, where and when (unstable runs)
+!>   last_good_state.csv   t,x,y,u,v,rho,p of the fluid at the last check that
+!>                         passed (unstable runs)
+!>
+!> Numbers are written with 17 significant digits, so they read back to the
+!> same doubles. Every file goes through sph_files (temporary name, checked
+!> writes, rename).
+module sph_output
+  use sph_kinds, only: dp
+  use sph_case_type, only: case_t
+  use sph_report, only: case_json
+  use sph_files, only: output_file_t, open_output, write_line, close_output
+  use sph_text, only: number_json, int_text, json_string
+  implicit none
+  private
+  public :: profile_header, write_profile_rows, write_state_file, write_text_file
+  public :: summary_json, snapshot_record_t
+
+  character(len=*), parameter :: profile_header = 't,x,y,u,v,rho,p,u_exact'
+  character(len=*), parameter :: state_header = 't,x,y,u,v,rho,p'
+  character(len=*), parameter :: row_format = '(es0.16e3, *(:, ",", es0.16e3))'
+
+  !> One snapshot in the summary: its time, step, errors against the exact
+  !> solution and the velocity change since the previous one (over V_ref).
+  type :: snapshot_record_t
+    real(dp) :: t = 0
+    integer :: step = 0
+    real(dp) :: l2 = 0, linf = 0, change = 0
+  end type snapshot_record_t
+
+contains
+
+  !> The rows of one snapshot: one a fluid particle.
+  subroutine write_profile_rows(file, t, x, y, u, v, rho, p, u_exact)
+    type(output_file_t), intent(inout) :: file
+    real(dp), intent(in) :: t
+    real(dp), intent(in) :: x(:), y(:), u(:), v(:), rho(:), p(:), u_exact(:)
+    character(len=256) :: row
+    integer :: i, ios
+
+    do i = 1, size(x)
+      if (.not. file%ok) return
+      write (row, row_format, iostat=ios) t, x(i), y(i), u(i), v(i), rho(i), p(i), &
+        u_exact(i)
+      call write_line(file, trim(row))
+    end do
+  end subroutine write_profile_rows
+
+  !> last_good_state.csv and the like: the fluid at one time.
+  subroutine write_state_file(path, t, x, y, u, v, rho, p, ok, message)
+    character(len=*), intent(in) :: path
+    real(dp), intent(in) :: t
+    real(dp), intent(in) :: x(:), y(:), u(:), v(:), rho(:), p(:)
+    logical, intent(out) :: ok
+    character(len=:), allocatable, intent(out) :: message
+    type(output_file_t) :: file
+    character(len=256) :: row
+    integer :: i, ios
+
+    call open_output(file, path, .false.)
+    call write_line(file, state_header)
+    do i = 1, size(x)
+      if (.not. file%ok) exit
+      write (row, row_format, iostat=ios) t, x(i), y(i), u(i), v(i), rho(i), p(i)
+      call write_line(file, trim(row))
+    end do
+    call close_output(file, ok, message)
+  end subroutine write_state_file
+
+  subroutine write_text_file(path, text, ok, message)
+    character(len=*), intent(in) :: path, text
+    logical, intent(out) :: ok
+    character(len=:), allocatable, intent(out) :: message
+    type(output_file_t) :: file
+    call open_output(file, path, .false.)
+    call write_line(file, text)
+    call close_output(file, ok, message)
+  end subroutine write_text_file
+
+  !> summary.json. Both front ends write the same fields; they differ only
+  !> in front_end and in the timing fields.
+  function summary_json(case, front_end, outcome, steps, threads, wall_seconds, &
+      write_seconds, records, provenance) result(json)
+    type(case_t), intent(in) :: case
+    character(len=*), intent(in) :: front_end, outcome, provenance
+    integer, intent(in) :: steps, threads
+    real(dp), intent(in) :: wall_seconds, write_seconds
+    type(snapshot_record_t), intent(in) :: records(:)
+    character(len=:), allocatable :: json, whole
+    character(len=*), parameter :: nl = achar(10)
+    integer :: k
+
+    json = '{"front_end": ' // json_string(front_end) // ',' // nl &
+      // ' "case": ' // json_string(case%source) // ',' // nl &
+      // ' "outcome": ' // json_string(outcome) // ',' // nl &
+      // ' "steps": ' // int_text(steps) // ', "particles": ' // int_text(case%n_total) &
+      // ', "threads": ' // int_text(threads) // ',' // nl &
+      // ' "wall_seconds": ' // number_json(wall_seconds) // ',' // nl &
+      // ' "write_seconds": ' // number_json(write_seconds) // ',' // nl &
+      // ' "particle_steps_per_second": ' &
+      // number_json(real(steps, dp) * case%n_total / max(wall_seconds, 1.0e-9_dp)) &
+      // ',' // nl // ' "build": ' // provenance // ',' // nl // ' "snapshots": ['
+    do k = 1, size(records)
+      if (k > 1) json = json // ','
+      json = json // nl // '  {"t": ' // number_json(records(k)%t) // ', "step": ' &
+        // int_text(records(k)%step) // ', "l2": ' // number_json(records(k)%l2) &
+        // ', "linf": ' // number_json(records(k)%linf) // ', "change": ' &
+        // number_json(records(k)%change) // '}'
+    end do
+    whole = case_json(case)
+    ! The settings and derived objects, without case_json's outer braces.
+    json = json // nl // ' ],' // nl // ' ' // whole(2:len(whole) - 1) // '}'
+  end function summary_json
+
+end module sph_output

@@ -1,0 +1,70 @@
+"""The settings table (``fortran/settings.toml``, the one place each setting
+is declared), as the build installs it beside the core (``settings.json``):
+for ``sphchannel settings`` and the README's table."""
+
+from __future__ import annotations
+
+import json
+from functools import cache
+from importlib import resources
+from typing import Any
+
+from . import _native
+
+
+@cache
+def settings_schema() -> list[dict[str, Any]]:
+    """One dict a setting: name, group, type, default, range or choices,
+    unit, meaning, accepted (the text of refusals)."""
+    return json.loads(resources.files("sphchannel").joinpath("settings.json").read_text())
+
+
+def default_text(entry: dict[str, Any]) -> str:
+    """A default as a case file writes it."""
+    value = entry["default"]
+    if entry["type"] == "logical":
+        return ".true." if value else ".false."
+    if entry["type"] == "text":
+        return f"'{value}'"
+    if entry["type"] == "reals":
+        return ", ".join(f"{v:g}" for v in value) if value else "none"
+    return f"{value:g}"
+
+
+def accepted_text(entry: dict[str, Any]) -> str:
+    if "choices" in entry:
+        return ", ".join(f"'{c}'" for c in entry["choices"])
+    return entry.get("range", "")
+
+
+def settings_markdown() -> str:
+    """The README's table of settings."""
+    lines = ["| group | setting | default | accepted | unit | meaning |",
+             "|---|---|---|---|---|---|"]
+    group = None
+    for entry in settings_schema():
+        shown = f"`&{entry['group']}`" if entry["group"] != group else ""
+        group = entry["group"]
+        lines.append(f"| {shown} | `{entry['name']}` | {default_text(entry)} "
+                     f"| {accepted_text(entry)} | {entry['unit']} | {entry['meaning']} |")
+    return "\n".join(lines) + "\n"
+
+
+def settings_listing() -> str:
+    """All settings, a line each, for the terminal."""
+    lines = []
+    group = None
+    for entry in settings_schema():
+        if entry["group"] != group:
+            group = entry["group"]
+            lines.append(f"&{group}")
+        unit = f" [{entry['unit']}]" if entry["unit"] else ""
+        accepted = accepted_text(entry)
+        lines.append(f"  {entry['name']:<22} = {default_text(entry):<10} "
+                     f"{entry['meaning']}{unit}" + (f"; accepted {accepted}" if accepted else ""))
+    return "\n".join(lines) + "\n"
+
+
+def provenance() -> dict[str, Any]:
+    """The build and machine: version, commit, native, compiler, cpu, threads."""
+    return json.loads(_native.reply(_native.api.build_provenance()))
