@@ -1,28 +1,25 @@
 """Errors against the exact solution at the paper's settings, per option.
 
-    .venv/bin/python benchmarks/accuracy.py [--quick] [--workers 2]
+    .venv/bin/python benchmarks/accuracy.py [--quick] [--workers 2] [--out DIR]
 
 Runs the paper's four cases (40 x 80 or 20 x 40 particles, h = 1.1 dx,
 dt = 1e-5 s, quintic kernel, t = 0.01, 0.1, 0.5, 1 s) with each variant of
 the wall rule, eta, continuity form, viscous correction and kernel, and
-writes benchmarks/results/accuracy.csv and accuracy.md (relative L2 and
-Linf of V_ref, PHYSICS.md). --quick runs at half resolution and t <= 0.1 s.
-Each run takes one thread; --workers runs that many at once.
+writes accuracy.csv and accuracy.md (relative L2 and Linf of V_ref,
+docs/physics.md, "Error norms") to benchmarks/results. --quick runs at half
+resolution to t = 0.02 s. Each run takes one thread; --workers runs that
+many at once.
 """
 
 from __future__ import annotations
 
-import argparse
-import csv
 import multiprocessing
 import os
 import sys
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "benchmarks" / "results"
+from common import CASES, parser, provenance, provenance_line, results_folder, write_csv, done
 
-CASES = ["poiseuille_re0.1", "poiseuille_re0.05", "couette_re0.1", "shear_re0.1"]
+SCENES = ["poiseuille_re0.1", "poiseuille_re0.05", "couette_re0.1", "shear_re0.1"]
 #: name: (overrides, what it is)
 VARIANTS = {
     "morris-eta": (dict(eta_factor=0.1), "Shepard walls, eta = 0.1 h (Morris's usual eta)"),
@@ -49,10 +46,10 @@ def run_one(job: tuple[str, str, bool]) -> list[dict]:
 
     overrides = dict(VARIANTS[variant][0])
     if quick:
-        base = sphchannel.load_case(ROOT / "cases" / f"{case_name}.nml")
-        overrides |= dict(nx=base.nx // 2, ny=base.ny // 2, dt=4e-5, t_end=0.1,
-                          output_times=[0.01, 0.1])
-    case = sphchannel.load_case(ROOT / "cases" / f"{case_name}.nml", **overrides)
+        base = sphchannel.load_case(CASES / f"{case_name}.nml")
+        overrides |= dict(nx=base.nx // 2, ny=base.ny // 2, dt=4e-5, t_end=0.02,
+                          output_times=[0.01, 0.02])
+    case = sphchannel.load_case(CASES / f"{case_name}.nml", **overrides)
     result = sphchannel.run(case)
     return [dict(case=case_name, variant=variant, t=e["t"], l2=e["l2"], linf=e["linf"],
                  wall_seconds=result.wall_seconds) for e in result.errors]
@@ -64,7 +61,7 @@ def markdown(rows: list[dict]) -> str:
              + " | max L2 | max Linf |",
              "|---|---|" + "---|" * (len(times) + 2)]
     for variant in VARIANTS:
-        for case_name in CASES:
+        for case_name in SCENES:
             sel = [r for r in rows if r["variant"] == variant and r["case"] == case_name]
             if not sel:
                 continue
@@ -80,26 +77,20 @@ def markdown(rows: list[dict]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--quick", action="store_true", help="half resolution, t <= 0.1 s")
-    parser.add_argument("--workers", type=int, default=2, help="runs at once (default 2)")
-    parser.add_argument("--variants", nargs="*", default=list(VARIANTS), choices=list(VARIANTS))
-    args = parser.parse_args(argv)
-    jobs = [(c, v, args.quick) for v in args.variants for c in CASES]
+    cli = parser(__doc__)
+    cli.add_argument("--workers", type=int, default=2, help="runs at once (default 2)")
+    cli.add_argument("--variants", nargs="*", default=list(VARIANTS), choices=list(VARIANTS))
+    args = cli.parse_args(argv)
+    folder = results_folder(args)
+    jobs = [(c, v, args.quick) for v in args.variants for c in SCENES]
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
         rows = [row for rows in pool.imap(run_one, jobs) for row in rows]
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    stem = "accuracy_quick" if args.quick else "accuracy"
-    with open(RESULTS / f"{stem}.csv", "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    table = markdown(rows)
-    (RESULTS / f"{stem}.md").write_text(table)
+    info = provenance(threads=1)
+    write_csv(folder / "accuracy.csv", rows, info)
+    table = markdown(rows) + "\n" + provenance_line(info) + "\n"
+    (folder / "accuracy.md").write_text(table)
     print(table)
-    print(f"wrote {RESULTS / stem}.csv and .md")
-    return 0
+    return done(folder, ["accuracy.csv", "accuracy.md"])
 
 
 if __name__ == "__main__":

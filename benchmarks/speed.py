@@ -1,6 +1,6 @@
 """Run time against error, and how the cost grows with N.
 
-    .venv/bin/python benchmarks/speed.py [--quick]
+    .venv/bin/python benchmarks/speed.py [--quick] [--out DIR]
 
 Part 1: the Poiseuille, Couette and shear cases from rest to t = 1 s at
 20 x 40 (every kernel, fixed dt = 0.42 dt_viscous as in the paper, or dt = 0,
@@ -13,13 +13,14 @@ same case, in the same process, for the ratio.
 Part 2: cost per particle-step from 20 x 40 to 320 x 640 (200 steps, median
 of 3). Part 3: 1 against 2 threads on the paper case (median of 3), in
 separate processes. Part 4: dt = 0 and steady_tol to steady state.
-Writes benchmarks/results/speed.csv, speed.md and speed.png.
+Writes speed.csv, speed.md and speed.png to benchmarks/results. --quick
+shortens every part to a few steps (it checks that the script runs).
+Run it alone on the machine: two OpenMP processes on 2 cores slow each
+other many times over.
 """
 
 from __future__ import annotations
 
-import argparse
-import csv
 import json
 import os
 import statistics
@@ -27,8 +28,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "benchmarks" / "results"
+from common import (CASES, done, parser, provenance, provenance_line, results_folder,
+                    sign_figure, write_csv)
+
 SCENES = {"poiseuille": "poiseuille_re0.1.nml", "couette": "couette_re0.1.nml",
           "shear": "shear_re0.1.nml"}
 
@@ -42,10 +44,10 @@ def timed_run(case_name: str, threads: int = 2, **overrides) -> dict:
         "print(json.dumps(dict(steps=r.steps, seconds=r.wall_seconds,"
         " n=case.derived['n_total'], dt=case.derived['dt'], errors=r.errors)))\n")
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
-    done = subprocess.run([sys.executable, "-c", code, str(ROOT / "cases" / case_name),
-                           json.dumps(overrides)], capture_output=True, text=True, env=env,
-                          check=True)
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    finished = subprocess.run([sys.executable, "-c", code, str(CASES / case_name),
+                               json.dumps(overrides)], capture_output=True, text=True, env=env,
+                              check=True)
+    return json.loads(finished.stdout.strip().splitlines()[-1])
 
 
 def error_at(run: dict, t: float) -> tuple[float, float]:
@@ -59,10 +61,14 @@ def error_at(run: dict, t: float) -> tuple[float, float]:
 
 def part_one(quick: bool) -> list[dict]:
     rows = []
-    t_end = 0.1 if quick else 1.0
-    times = [0.1] if quick else [0.1, 1.0]
+    t_end = 0.004 if quick else 1.0
+    times = [0.004] if quick else [0.1, 1.0]
     configs = []
-    for scene in SCENES:
+    for scene in (["poiseuille"] if quick else SCENES):
+        if quick:
+            configs += [(scene, 20, 40, "quintic", "fixed", "euler", t_end),
+                        (scene, 20, 40, "quintic", "auto", "kdk", t_end)]
+            continue
         for kernel in ("quintic", "cubic", "wendland"):
             for dt_mode in ("fixed", "auto"):
                 for integrator in ("euler", "kdk"):
@@ -76,7 +82,7 @@ def part_one(quick: bool) -> list[dict]:
         dt = 0.42314 * dt_visc if dt_mode == "fixed" else 0.0
         run = timed_run(SCENES[scene], nx=nx, ny=ny, kernel=kernel, integrator=integrator,
                         dt=dt, t_end=t_run, output_times=[t for t in times if t <= t_run])
-        extrapolated = t_run < t_end or t_run < 1.0
+        extrapolated = t_run < 1.0
         seconds = run["seconds"] * (1.0 / t_run if extrapolated else 1.0)
         l2_01, linf_01 = error_at(run, 0.1)
         l2_1, linf_1 = error_at(run, 1.0)
@@ -88,7 +94,8 @@ def part_one(quick: bool) -> list[dict]:
                          l2_t0_1=l2_01, linf_t0_1=linf_01, l2_t1=l2_1, linf_t1=linf_1))
         print(rows[-1], flush=True)
     # The paper's algorithm and the cell list on the paper case, per step.
-    for search, steps in (("all-pair", 20), ("cell", 2000)):
+    for search, steps in ((("all-pair", 2), ("cell", 20)) if quick
+                          else (("all-pair", 20), ("cell", 2000))):
         run = timed_run(SCENES["poiseuille"], neighbour_search=search, dt=1e-5,
                         t_end=steps * 1e-5, output_times=[steps * 1e-5])
         per_step = run["seconds"] / run["steps"]
@@ -102,15 +109,16 @@ def part_one(quick: bool) -> list[dict]:
     return rows
 
 
-def part_two() -> list[dict]:
+def part_two(quick: bool) -> list[dict]:
     rows = []
-    for nx in (20, 40, 80, 160, 320):
+    steps = 20 if quick else 200
+    for nx in ((20, 40) if quick else (20, 40, 80, 160, 320)):
         ny = 2 * nx
         dt = 0.42314 * 0.125 * (1.1 * 5e-4 / nx) ** 2 / 1e-6
         per = []
-        for _ in range(3):
-            run = timed_run(SCENES["poiseuille"], nx=nx, ny=ny, dt=dt, t_end=200 * dt * 1.0000001,
-                            output_times=[])
+        for _ in range(1 if quick else 3):
+            run = timed_run(SCENES["poiseuille"], nx=nx, ny=ny, dt=dt,
+                            t_end=steps * dt * 1.0000001, output_times=[])
             per.append(run["seconds"] / (run["steps"] * run["n"]))
         rows.append(dict(part="scaling", resolution=f"{nx}x{ny}", particles=run["n"],
                          seconds_per_particle_step=statistics.median(per)))
@@ -118,21 +126,24 @@ def part_two() -> list[dict]:
     return rows
 
 
-def part_three() -> list[dict]:
+def part_three(quick: bool) -> list[dict]:
     rows = []
+    t_end = 0.0002 if quick else 0.02
     for threads in (1, 2):
-        secs = [timed_run(SCENES["poiseuille"], threads=threads, t_end=0.02,
-                          output_times=[0.02])["seconds"] for _ in range(3)]
-        rows.append(dict(part="threads", threads=threads, seconds_2000_steps=statistics.median(secs)))
+        secs = [timed_run(SCENES["poiseuille"], threads=threads, t_end=t_end,
+                          output_times=[t_end])["seconds"] for _ in range(1 if quick else 3)]
+        rows.append(dict(part="threads", threads=threads, steps=round(t_end / 1e-5),
+                         seconds=statistics.median(secs)))
         print(rows[-1], flush=True)
     return rows
 
 
-def part_four() -> list[dict]:
+def part_four(quick: bool) -> list[dict]:
     rows = []
-    for nx in (20, 40):
-        run = timed_run(SCENES["poiseuille"], nx=nx, ny=2 * nx, dt=0.0, t_end=5.0,
-                        output_times=[], output_interval=0.05, steady_tol=1e-3)
+    for nx in ((20,) if quick else (20, 40)):
+        run = timed_run(SCENES["poiseuille"], nx=nx, ny=2 * nx, dt=0.0,
+                        t_end=0.02 if quick else 5.0, output_times=[],
+                        output_interval=0.01 if quick else 0.05, steady_tol=1e-3)
         last = run["errors"][-1]
         rows.append(dict(part="steady", resolution=f"{nx}x{2 * nx}", t_stop=last["t"],
                          steps=run["steps"], wall_seconds=run["seconds"], l2=last["l2"],
@@ -141,7 +152,7 @@ def part_four() -> list[dict]:
     return rows
 
 
-def plot(rows: list[dict], path: Path) -> None:
+def plot(rows: list[dict], path: Path, info: dict) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -175,24 +186,20 @@ def plot(rows: list[dict], path: Path) -> None:
     ax.set_ylabel("L2 error at t = 0.1 s [% of V_ref]")
     ax.set_title("Poiseuille Re 0.1: run time against error (filled: euler, open: kdk)")
     ax.legend(fontsize=8)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.02, 1, 1))
+    sign_figure(fig, info)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--quick", action="store_true", help="t <= 0.1 s in part 1")
-    args = parser.parse_args(argv)
-    rows = part_one(args.quick) + part_two() + part_three() + part_four()
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    keys = sorted({k for r in rows for k in r})
-    with open(RESULTS / "speed.csv", "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=keys)
-        writer.writeheader()
-        writer.writerows(rows)
-    plot(rows, RESULTS / "speed.png")
+    args = parser(__doc__).parse_args(argv)
+    folder = results_folder(args)
+    rows = (part_one(args.quick) + part_two(args.quick) + part_three(args.quick)
+            + part_four(args.quick))
+    info = provenance(threads=2)
+    write_csv(folder / "speed.csv", rows, info)
+    plot(rows, folder / "speed.png", info)
     lines = ["## Run time against error (2 threads)", "",
              "| scene | resolution | kernel | search | dt | integrator | steps to 1 s "
              "| wall s to 1 s | particle-steps/s | L2 / Linf % at 0.1 s | at 1 s |",
@@ -218,19 +225,20 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(f"| {r['resolution']} | {r['particles']} "
                      f"| {1e9 * r['seconds_per_particle_step']:.1f} "
                      f"| {r['seconds_per_particle_step'] / ref:.2f} |")
-    threads = {r["threads"]: r["seconds_2000_steps"] for r in rows if r["part"] == "threads"}
-    lines += ["", f"Threads, paper case, 2000 steps: 1 thread {threads[1]:.2f} s, 2 threads "
-              f"{threads[2]:.2f} s, speed-up {threads[1] / threads[2]:.2f}x.", "",
+    threads = {r["threads"]: r for r in rows if r["part"] == "threads"}
+    lines += ["", f"Threads, paper case, {threads[1]['steps']} steps: 1 thread "
+              f"{threads[1]['seconds']:.2f} s, 2 threads {threads[2]['seconds']:.2f} s, "
+              f"speed-up {threads[1]['seconds'] / threads[2]['seconds']:.2f}x.", "",
               "## Steady state with dt = 0 and steady_tol = 1e-3", "",
               "| resolution | stopped at t | steps | wall s | L2 % | Linf % |", "|---|---|---|---|---|---|"]
     for r in rows:
         if r["part"] == "steady":
             lines.append(f"| {r['resolution']} | {r['t_stop']:.2f} | {r['steps']} "
                          f"| {r['wall_seconds']:.2f} | {100 * r['l2']:.3f} | {100 * r['linf']:.3f} |")
-    text = "\n".join(lines) + "\n"
-    (RESULTS / "speed.md").write_text(text)
+    text = "\n".join(lines) + "\n\n" + provenance_line(info) + "\n"
+    (folder / "speed.md").write_text(text)
     print(text)
-    return 0
+    return done(folder, ["speed.csv", "speed.md", "speed.png"])
 
 
 if __name__ == "__main__":

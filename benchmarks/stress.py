@@ -1,6 +1,6 @@
 """Stress test: where the method holds and where it breaks.
 
-    .venv/bin/python benchmarks/stress.py [--workers 2]
+    .venv/bin/python benchmarks/stress.py [--quick] [--workers 2] [--out DIR]
 
 Sweeps, on the Poiseuille case at 20 x 40 particles (unless said), from rest
 to t = 0.5 s:
@@ -16,13 +16,13 @@ errors against the exact solution at the last good time, the largest
 density deviation, and the mass balance (particle masses are fixed, so the
 total mass is exact; the volume sum_i m_i / rho_i against the channel's
 measures how well the continuity equation keeps the density consistent).
-Writes benchmarks/results/stress.csv, stress.md and stability_map.png, and
-prints the predicted stability limits next to the observed ones.
+Writes stress.csv, stress.md and stability_map.png to benchmarks/results,
+and prints the predicted stability limits next to the observed ones.
+--quick runs a few points of each sweep to t = 0.02 s.
 """
 
 from __future__ import annotations
 
-import argparse
 import csv
 import multiprocessing
 import os
@@ -31,18 +31,29 @@ import time
 from pathlib import Path
 
 import numpy as np
+from common import (CASES, done, parser, provenance, provenance_line, results_folder,
+                    sign_figure, write_csv)
 
-ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "benchmarks" / "results"
-POISEUILLE = ROOT / "cases" / "poiseuille_re0.1.nml"
-COUETTE = ROOT / "cases" / "couette_re0.1.nml"
+POISEUILLE = CASES / "poiseuille_re0.1.nml"
+COUETTE = CASES / "couette_re0.1.nml"
 BASE = dict(nx=20, ny=40, t_end=0.5, output_times=[0.1, 0.5], allow_unstable=True,
             wall_layers=0)  # as many wall layers as the kernel support needs
+QUICK = dict(t_end=0.02, output_times=[0.01, 0.02])
 DT_FACTORS = [0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0]
 
 
-def points() -> list[tuple[str, str, float, str, dict]]:
+def points(quick: bool) -> list[tuple[str, str, float, str, dict]]:
     """(sweep, label, value, case file, overrides)."""
+    out = [point + (quick,) for point in all_points()]
+    if not quick:
+        return out
+    # The first and the last point of each sweep.
+    keys = [(p[0], p[1]) for p in out] + [None]
+    return [p for k, p in enumerate(out)
+            if k == 0 or keys[k] != keys[k - 1] or keys[k] != keys[k + 1]]
+
+
+def all_points() -> list[tuple[str, str, float, str, dict]]:
     out = []
     for integrator in ("euler", "kdk"):
         for f in DT_FACTORS:
@@ -67,11 +78,13 @@ def points() -> list[tuple[str, str, float, str, dict]]:
 
 
 def run_point(point) -> dict:
-    sweep, label, value, path, overrides = point
+    sweep, label, value, path, overrides, quick = point
     os.environ["OMP_NUM_THREADS"] = "1"
     import sphchannel
 
     overrides = dict(overrides)
+    if quick:
+        overrides |= QUICK
     probe = sphchannel.load_case(path, **BASE)
     if "dt_factor" in overrides:
         overrides["dt"] = overrides.pop("dt_factor") * probe.derived["dt_viscous"]
@@ -126,7 +139,7 @@ def predicted_limits() -> dict[str, float]:
     return {"euler": 2.0 / lam_max / dt_viscous, "kdk": 1.0 / lam_max / dt_viscous}
 
 
-def stability_map(rows: list[dict], path: Path) -> None:
+def stability_map(rows: list[dict], path: Path, info: dict) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -168,32 +181,31 @@ def stability_map(rows: list[dict], path: Path) -> None:
     fig.colorbar(sc, ax=axes, label="relative L2 error at the last time", shrink=0.6)
     fig.suptitle("Stability map (Poiseuille 20 x 40 from rest to 0.5 s; red x: blow-up,"
                  " with the criterion)", fontsize=10)
+    sign_figure(fig, info)
     fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--replot", action="store_true",
-                        help="only redraw stability_map.png from stress.csv")
-    args = parser.parse_args(argv)
+    cli = parser(__doc__)
+    cli.add_argument("--workers", type=int, default=2)
+    cli.add_argument("--replot", action="store_true",
+                     help="only redraw stability_map.png from stress.csv")
+    args = cli.parse_args(argv)
+    folder = results_folder(args)
+    info = provenance(threads=1)
     if args.replot:
-        with open(RESULTS / "stress.csv") as stream:
+        with open(folder / "stress.csv") as stream:
             rows = [{k: (v if k in ("sweep", "label", "outcome") else float(v))
-                     for k, v in row.items()} for row in csv.DictReader(stream)]
-        stability_map(rows, RESULTS / "stability_map.png")
+                     for k, v in row.items() if not k.startswith("run_")}
+                    for row in csv.DictReader(stream)]
+        stability_map(rows, folder / "stability_map.png", info)
         return 0
     start = time.perf_counter()
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
-        rows = pool.map(run_point, points())
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    with open(RESULTS / "stress.csv", "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    stability_map(rows, RESULTS / "stability_map.png")
+        rows = pool.map(run_point, points(args.quick))
+    write_csv(folder / "stress.csv", rows, info)
+    stability_map(rows, folder / "stability_map.png", info)
 
     lines = ["| sweep | label | value | outcome | dt/dt_visc | t | L2 % | Linf % "
              "| max density dev % | volume balance | seconds |", "|" + "---|" * 11]
@@ -217,10 +229,11 @@ def main(argv: list[str] | None = None) -> int:
     for integrator, (ok, bad) in observed.items():
         summary.append(f"- {integrator}: stable up to {ok}, blows up from {bad}; lattice "
                        f"eigenvalue predicts {predicted[integrator]:.2f}")
-    text = "\n".join(lines + summary) + f"\n\nTotal {time.perf_counter() - start:.0f} s.\n"
-    (RESULTS / "stress.md").write_text(text)
+    text = ("\n".join(lines + summary) + f"\n\nTotal {time.perf_counter() - start:.0f} s.\n\n"
+            + provenance_line(info) + "\n")
+    (folder / "stress.md").write_text(text)
     print(text)
-    return 0
+    return done(folder, ["stress.csv", "stress.md", "stability_map.png"])
 
 
 if __name__ == "__main__":

@@ -158,7 +158,8 @@ def accepted_text(s: dict) -> str:
     noun = {"real": "a number", "integer": "a whole number", "reals": "numbers"}.get(
         s["type"], "a value")
     phrase = range_phrase(s["range"]) if "range" in s else ""
-    return f"{noun} {phrase}".strip() + unit + f" ({s['meaning']})"
+    text = f"a finite {noun[2:]}" if phrase == "finite" else f"{noun} {phrase}".strip()
+    return text + unit + f" ({s['meaning']})"
 
 
 def check_block(s: dict) -> list[str]:

@@ -13,6 +13,9 @@ module sph_case_checks
   private
   public :: check_case
 
+  character(len=*), parameter :: lower_dt = 'lower it, use dt = 0 for the largest' &
+    // ' stable step'
+
   !> Particles a case may hold (memory: about 1 kB a particle with the list).
   real(dp), parameter :: max_particles = 1.0e7_dp
 
@@ -118,14 +121,18 @@ contains
     ! Stability (docs/physics.md, "Time-step limits").
     refused = .false.
     if (c%dt_used > c%dt_viscous * (1 + 1.0e-12_dp)) &
-      call unstable('dt', c%dt_used, 'the viscous limit 0.125 h^2/nu', c%dt_viscous)
+      call unstable('dt', c%dt_used, 'exceeds the viscous limit 0.125 h^2/nu', &
+        c%dt_viscous, lower_dt)
     if (c%dt_used > c%dt_acoustic * (1 + 1.0e-12_dp) .and. .not. refused) &
-      call unstable('dt', c%dt_used, 'the acoustic limit 0.25 h/c', c%dt_acoustic)
+      call unstable('dt', c%dt_used, 'exceeds the acoustic limit 0.25 h/c', &
+        c%dt_acoustic, lower_dt)
     if (c%dt_used > c%dt_force * (1 + 1.0e-12_dp) .and. .not. refused) &
-      call unstable('dt', c%dt_used, 'the force limit 0.25 sqrt(h/|F|)', c%dt_force)
+      call unstable('dt', c%dt_used, 'exceeds the force limit 0.25 sqrt(h/|F|)', &
+        c%dt_force, lower_dt)
     if (c%mach > 0.1_dp .and. .not. refused) &
-      call unstable('sound_speed', c%c, 'the weakly compressible bound: Mach ' &
-        // number_text(c%mach) // ' > 0.1; it needs c >=', 10 * c%v_ref)
+      call unstable('sound_speed', c%c, 'is below the weakly compressible bound: Mach ' &
+        // number_text(c%mach) // ' > 0.1 needs c >=', 10 * c%v_ref, &
+        'raise it, use sound_speed = 0 for Morris''s choice')
     if (refused) return
     status = 0
 
@@ -139,19 +146,17 @@ contains
     end subroutine refuse
 
     !> A limit is broken: refuse or, with allow_unstable, warn.
-    subroutine unstable(name, value, what, bound)
-      character(len=*), intent(in) :: name, what
+    subroutine unstable(name, value, what, bound, remedy)
+      character(len=*), intent(in) :: name, what, remedy
       real(dp), intent(in) :: value, bound
       character(len=:), allocatable :: text
 
-      text = name // ' = ' // number_text(value) // ' exceeds ' // what // ' ' &
-        // number_text(bound)
+      text = name // ' = ' // number_text(value) // ' ' // what // ' ' // number_text(bound)
       if (c%allow_unstable) then
         c%warnings = c%warnings // 'warning: ' // text // ' (allow_unstable = .true.)' &
           // achar(10)
       else
-        message = 'setting ' // text // '; lower it, use dt = 0 for the' &
-          // ' largest stable step, or set allow_unstable = .true.'
+        message = 'setting ' // text // '; ' // remedy // ', or set allow_unstable = .true.'
         refused = .true.
       end if
     end subroutine unstable

@@ -10,7 +10,7 @@ module sph_text
 
 contains
 
-  !> A real for messages, short: 0.0125, 1.5e-05, 100.
+  !> A real for messages, short: 0.0125, 1.5e-05, 100, inf, NaN.
   function number_text(x) result(text)
     real(dp), intent(in) :: x
     character(len=:), allocatable :: text
@@ -22,7 +22,7 @@ contains
       return
     end if
     if (.not. (abs(x) < huge(1.0_dp))) then
-      text = 'infinite or NaN'
+      text = 'NaN'
       if (x > 0) text = 'inf'
       if (x < 0) text = '-inf'
       return

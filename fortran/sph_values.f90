@@ -110,7 +110,9 @@ contains
     ok = .true.
   end subroutine parse_real
 
-  !> [sign] (digits [. [digits]] | . digits) [(e|d) [sign] digits]
+  !> [sign] (digits [. [digits]] | . digits) [(e|d) [sign] digits], or
+  !> [sign] inf, infinity, nan (so that the range check, not the reader,
+  !> says what is wrong with them).
   pure logical function is_real_text(t) result(ok)
     character(len=*), intent(in) :: t
     integer :: k, mantissa_digits
@@ -118,6 +120,11 @@ contains
     ok = .false.
     k = 1
     if (len(t) == 0) return
+    select case (lower(t))
+    case ('inf', '+inf', '-inf', 'infinity', '+infinity', '-infinity', 'nan')
+      ok = .true.
+      return
+    end select
     if (t(1:1) == '+' .or. t(1:1) == '-') k = 2
     mantissa_digits = 0
     do while (k <= len(t))

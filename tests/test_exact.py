@@ -54,5 +54,5 @@ def test_poiseuille_peak_is_v_ref_and_re_is_0_1():
     case = load_case("cases/poiseuille_re0.1.nml")
     assert case.derived["v_ref"] == pytest.approx(1e-4, rel=1e-12)
     assert case.derived["reynolds"] == pytest.approx(0.1, rel=1e-12)
-    assert case.derived["c"] == pytest.approx(8.944e-3, rel=1e-3)  # PHYSICS.md
+    assert case.derived["c"] == pytest.approx(8.944e-3, rel=1e-3)  # docs/physics.md, "Reference speed and sound speed"
     assert exact_velocity(case, 0.5e-3, 10.0) == pytest.approx(1e-4, rel=1e-12)

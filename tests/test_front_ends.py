@@ -1,92 +1,119 @@
-"""The Fortran executable and the Python front end run the same case file to
-the same numbers (1e-12 relative, issue 2), write the same files and fields,
-and the neighbour search and thread count do not change the results."""
+"""The Fortran executable and the Python front end run a case through the
+same core driver and the same writers: their profiles.csv are the same
+bytes, their summary.json the same but for the front end's name and the
+timing fields. Also the neighbour search and the thread count do not change
+the results, and JSON stays valid whatever the folder is called."""
 
 import json
+import sys
 
 import numpy as np
 import pytest
 import sphchannel
-from conftest import CASES, run_command
-from sphchannel.output import PROFILE_COLUMNS, read_profiles
+from conftest import CASES, fortran_executable, run_command
+from sphchannel.output import read_profiles
 
 CASE = CASES / "couette_re0.1.nml"
 SETTINGS = ["nx=16", "ny=32", "dt=5e-5", "t_end=0.02", "output_times=0.01"]
+TIMING = {"front_end", "wall_seconds", "write_seconds", "particle_steps_per_second"}
 
 
-def python_cli(tmp_path, *extra, threads=2):
-    import sys
-    args = [sys.executable, "-m", "sphchannel", "run", str(CASE)]
-    for entry in SETTINGS + list(extra):
-        args += ["--set", entry]
-    return run_command(args + ["--out", str(tmp_path)], threads=threads)
-
-
-def fortran_cli(fortran, tmp_path, *extra, threads=2):
-    args = [fortran, str(CASE)]
-    for entry in SETTINGS + list(extra):
-        args += ["--set", entry]
-    return run_command(args + ["--out", str(tmp_path)], threads=threads)
+def cli(front, out, *extra, threads=2, case=CASE):
+    head = ([fortran_executable(), str(case)] if front == "fortran"
+            else [sys.executable, "-m", "sphchannel", "run", str(case)])
+    args = head + [a for entry in SETTINGS + list(extra) for a in ("--set", entry)]
+    return run_command(args + ["--out", str(out)], threads=threads)
 
 
 @pytest.fixture(scope="module")
 def both(tmp_path_factory):
-    from conftest import fortran_executable
-    py_dir, f_dir = tmp_path_factory.mktemp("py"), tmp_path_factory.mktemp("f")
-    py_done = python_cli(py_dir)
-    f_done = fortran_cli(fortran_executable(), f_dir)
-    assert py_done.returncode == 0, py_done.stderr
-    assert f_done.returncode == 0, f_done.stderr
-    return py_dir, f_dir, py_done.stdout, f_done.stdout
+    dirs = {}
+    for front in ("python", "fortran"):
+        dirs[front] = tmp_path_factory.mktemp(front)
+        done = cli(front, dirs[front])
+        assert done.returncode == 0, done.stderr
+        dirs[front + "_stdout"] = done.stdout
+    return dirs
 
 
-def test_both_front_ends_give_the_same_particle_velocities(both):
-    py_dir, f_dir, _, _ = both
-    py, f = read_profiles(py_dir / "profiles.csv"), read_profiles(f_dir / "profiles.csv")
-    assert sorted(py) == sorted(f) == pytest.approx([0.01, 0.02])
-    for t in py:
-        for column in PROFILE_COLUMNS:
-            scale = np.max(np.abs(py[t][column])) or 1.0
-            np.testing.assert_allclose(f[t][column], py[t][column], rtol=1e-12,
-                                       atol=1e-12 * scale, err_msg=column)
+def test_both_front_ends_write_the_same_profiles_bytes(both):
+    python = (both["python"] / "profiles.csv").read_bytes()
+    assert python == (both["fortran"] / "profiles.csv").read_bytes()
+    profiles = read_profiles(both["python"] / "profiles.csv")
+    assert sorted(profiles) == pytest.approx([0.01, 0.02])
 
 
-def test_python_api_matches_the_executable(both):
-    _, f_dir, _, _ = both
+def test_summaries_are_equal_but_for_front_end_and_timing(both):
+    py = json.loads((both["python"] / "summary.json").read_text())
+    f = json.loads((both["fortran"] / "summary.json").read_text())
+    assert (py["front_end"], f["front_end"]) == ("python", "fortran")
+    assert {k: v for k, v in py.items() if k not in TIMING} == \
+        {k: v for k, v in f.items() if k not in TIMING}
+    assert py["build"]["version"] == sphchannel.__version__
+    for key in ("version", "commit", "native", "compiler", "cpu", "threads"):
+        assert key in py["build"]
+    assert (both["python"] / "profiles.png").stat().st_size > 10_000
+
+
+def test_python_api_gives_the_executables_numbers(both):
     case = sphchannel.load_case(CASE, nx=16, ny=32, dt=5e-5, t_end=0.02, output_times=[0.01])
     result = sphchannel.run(case)
-    f = read_profiles(f_dir / "profiles.csv")
+    profiles = read_profiles(both["fortran"] / "profiles.csv")
     for snap in result.snapshots:
-        np.testing.assert_allclose(f[snap.t]["u"], snap.u, rtol=1e-12, atol=1e-16)
-        np.testing.assert_allclose(f[snap.t]["v"], snap.v, rtol=1e-12, atol=1e-16)
+        # 17 significant digits in the file: the same doubles.
+        np.testing.assert_array_equal(profiles[snap.t]["u"], snap.u)
+        np.testing.assert_array_equal(profiles[snap.t]["rho"], snap.rho)
 
 
-def test_summaries_hold_the_same_fields_and_numbers(both):
-    py_dir, f_dir, _, _ = both
-    py = json.loads((py_dir / "summary.json").read_text())
-    f = json.loads((f_dir / "summary.json").read_text())
-    assert set(f) == set(py)
-    assert (py["front_end"], f["front_end"]) == ("python", "fortran")
-    for key in ("steps", "particles", "outcome", "settings", "derived"):
-        assert f[key] == py[key], key
-    for a, b in zip(py["snapshots"], f["snapshots"]):
-        assert a.keys() == b.keys()
-        for key in a:
-            assert a[key] == pytest.approx(b[key], rel=1e-12, abs=1e-15), key
-    assert (py_dir / "profiles.png").stat().st_size > 10_000
+def test_both_print_the_same_report_and_lines(both):
+    py, f = both["python_stdout"], both["fortran_stdout"]
+    for expected in ("V_ref", "Re", "c = ", "h = ", "acoustic", "force", "viscous",
+                     "particle-steps/s", "L2 =", "Linf ="):
+        assert expected in py and expected in f, expected
+    same = lambda out: [line for line in out.splitlines()
+                        if not line.startswith(("wall time", "wrote"))]
+    assert same(py) == same(f)
 
 
-def test_both_print_the_derived_numbers_and_error_lines(both):
-    _, _, py_out, f_out = both
-    for out in (py_out, f_out):
-        for expected in ("V_ref", "Re", "c = ", "h = ", "acoustic", "force", "viscous",
-                         "particle-steps/s", "L2 =", "Linf ="):
-            assert expected in out, expected
-    lines = lambda out: [line for line in out.splitlines() if line.startswith("t = ")]
-    assert lines(py_out) == lines(f_out)
+@pytest.mark.parametrize("front", ["python", "fortran"])
+def test_json_is_valid_whatever_the_folder_is_called(tmp_path, front):
+    out = tmp_path / 'odd "name" \\ with é'
+    case = tmp_path / 'case "x" é.nml'
+    case.write_bytes(CASE.read_bytes())
+    done = cli(front, out, "dt=8e-4", "allow_unstable=.true.", "max_speed_factor=2",
+               "check_interval=1", case=case)
+    assert done.returncode == 3, done.stderr   # unstable: summary and diagnosis
+    for name in ("summary.json", "diagnosis.json"):
+        data = json.loads((out / name).read_text(encoding="utf-8"))
+        assert data
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert summary["case"] == str(case)
+    assert summary["outcome"] == "unstable"
 
 
-def test_neighbour_search_does_not_change_the_numbers(tmp_path):
+@pytest.mark.parametrize("front", ["python", "fortran"])
+def test_write_profiles_false_writes_no_profiles_even_on_a_blow_up(tmp_path, front):
+    for extra, code in (((), 0), (("dt=8e-4", "allow_unstable=.true.", "max_speed_factor=2",
+                                   "check_interval=1"), 3)):
+        out = tmp_path / str(code)
+        done = cli(front, out, "write_profiles=.false.", *extra)
+        assert done.returncode == code, done.stderr
+        assert not (out / "profiles.csv").exists() and not (out / "profiles.png").exists()
+        assert json.loads((out / "summary.json").read_text())["snapshots"] or code == 3
+
+
+@pytest.mark.parametrize("front", ["python", "fortran"])
+def test_output_dir_setting_chooses_the_folder(tmp_path, front):
+    target = tmp_path / "chosen" / "deeper"
+    head = ([fortran_executable(), str(CASE)] if front == "fortran"
+            else [sys.executable, "-m", "sphchannel", "run", str(CASE)])
+    args = head + [a for entry in SETTINGS + [f"output_dir={target}"] for a in ("--set", entry)]
+    done = run_command(args)
+    assert done.returncode == 0, done.stderr
+    assert (target / "summary.json").exists() and (target / "profiles.csv").exists()
+
+
+def test_neighbour_search_does_not_change_the_numbers():
     # Sorted neighbour lists: all-pair and cell lists sum in the same order,
     # and pairs in the skin add exact zeros, so results are bit-identical.
     base = dict(nx=16, ny=32, dt=5e-5, t_end=0.005, output_times=[0.005])
@@ -97,9 +124,9 @@ def test_neighbour_search_does_not_change_the_numbers(tmp_path):
     np.testing.assert_array_equal(cell.rho, pair.rho)
 
 
-def test_one_and_two_threads_give_bit_identical_particles(fortran, tmp_path):
+def test_one_and_two_threads_give_bit_identical_particles(tmp_path):
     one, two = tmp_path / "one", tmp_path / "two"
     for folder, threads in ((one, 1), (two, 2)):
-        done = fortran_cli(fortran, folder, threads=threads)
+        done = cli("fortran", folder, threads=threads)
         assert done.returncode == 0, done.stderr
     assert (one / "profiles.csv").read_bytes() == (two / "profiles.csv").read_bytes()

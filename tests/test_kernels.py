@@ -1,7 +1,7 @@
 """The kernels' moments by quadrature, as PySPH checks them: W integrates to
-1, its first moment is 0 by symmetry, and the gradient's first moment is -1
-(int x dW/dx dA = -1). Also the table the force loops read, and Morris's
-lattice sums quoted in PHYSICS.md."""
+1 and the gradient's first moment is -1 (int x dW/dx dA = -1); the second
+moment (the kernel's width) matches the closed form of each kernel's formula. Also the table the force loops read, and Morris's
+lattice sums quoted in docs/physics.md."""
 
 import numpy as np
 import pytest
@@ -40,17 +40,46 @@ def test_kernel_integrates_to_one_and_gradient_moment_is_minus_one(name, h):
     assert np.pi * np.sum(r**3 * f * wr) == pytest.approx(-1.0, abs=1e-12)
 
 
+#: The kernels as the literature writes them, W(q) h^2 with q = r / h, as
+#: (normalisation, [(power, coefficient, knot)]) of sum c (knot - q)_+^p, and
+#: Wendland's (1 - q/2)_+^4 (2q + 1) written out the same way below.
+SPLINES = {
+    "quintic": (7 / (478 * np.pi), [(5, 1.0, 3.0), (5, -6.0, 2.0), (5, 15.0, 1.0)]),
+    "cubic": (10 / (7 * np.pi) / 4, [(3, 1.0, 2.0), (3, -4.0, 1.0)]),
+}
+
+
+def second_moment_closed_form(name):
+    """int r^2 W dA / h^2, by exact polynomial integration of the formula."""
+    from numpy.polynomial import Polynomial as P
+
+    q = P([0.0, 1.0])
+    if name == "wendland":
+        w = (7 / (4 * np.pi)) * (1 - q / 2) ** 4 * (2 * q + 1)
+        integrand = (2 * np.pi * q**3 * w).integ()
+        return integrand(2.0) - integrand(0.0)
+    sigma, terms = SPLINES[name]
+    total = 0.0
+    for power, coefficient, knot in terms:
+        integrand = (2 * np.pi * sigma * coefficient * q**3 * (knot - q) ** power).integ()
+        total += integrand(knot) - integrand(0.0)
+    return total
+
+
 @pytest.mark.parametrize("name", KERNELS)
-def test_kernel_first_moment_vanishes_and_support_is_compact(name):
-    h = 2.0
+@pytest.mark.parametrize("h", [1.0, 1.375e-5])
+def test_kernel_width_matches_the_closed_form_and_support_is_compact(name, h):
+    # The second moment int r^2 W dA = h^2 * (a number of the kernel's
+    # shape): it fails for a wrong exponent, knot or coefficient even where
+    # the normalisation holds. Gauss-Legendre of order 12 on each piece is
+    # exact for these polynomials, to rounding.
+    q, wq = radial_nodes(KERNELS[name])
+    r, wr = q * h, wq * h
+    w, _ = kernel(name, h, r)
+    moment = 2 * np.pi * np.sum(w * r**3 * wr)
+    assert moment == pytest.approx(h * h * second_moment_closed_form(name), rel=1e-12)
     support = KERNELS[name] * h
-    # First moment int x W dA on a symmetric grid: zero by symmetry of W(r).
-    g = np.linspace(-support, support, 401)
-    xx, yy = np.meshgrid(g, g)
-    w, _ = kernel(name, h, np.hypot(xx, yy).ravel())
-    cell = (g[1] - g[0]) ** 2
-    assert abs(np.sum(xx.ravel() * w) * cell) < 1e-13
-    w_out, f_out = kernel(name, h, np.array([support, support * 1.01, 10 * support]))
+    w_out, f_out = kernel(name, h, np.array([support * 1.001, support * 1.01, 10 * support]))
     assert np.all(w_out == 0) and np.all(f_out == 0)
 
 
@@ -68,7 +97,7 @@ def test_unknown_kernel_is_refused():
 
 
 @pytest.mark.parametrize(("kernel_name", "h_factor", "eta_factor", "expected"), [
-    # PHYSICS.md: Morris's operator on u = y^2 over the exact Laplacian.
+    # docs/physics.md, "Lattice sums": Morris's operator on u = y^2 over the exact Laplacian.
     ("quintic", 1.1, 0.1, 0.9922),
     ("quintic", 1.1, 0.01, 0.9994),
     ("quintic", 1.1, 0.0, 0.9995),

@@ -3,11 +3,11 @@ solution, during the transient and near steady state.
 
 Resolution 20 x 40 (dx = 2.5e-5 m, twice the paper's), dt = 4e-5 s: the
 same fraction (0.42) of the viscous limit as the paper's dt at 40 x 80.
-Tolerance: the accuracy bar of the paper-resolution runs (issue 2: L2 <=
-0.2 %, Linf <= 0.5 % of V_ref). Measured at this resolution: L2 <= 0.15 %,
+Tolerance: the accuracy bar of the paper-resolution runs (L2 <= 0.2 %,
+Linf <= 0.5 % of V_ref). Measured at this resolution: L2 <= 0.15 %,
 Linf <= 0.29 % (the Couette and shear starts at t = 0.01 s are the worst),
 so the bar holds with a margin while a 1 % error in the viscous term, a
-wrong wall rule or a sign slip (PHYSICS.md) breaks it many times over.
+wrong wall rule or a sign slip (docs/physics.md) breaks it many times over.
 """
 
 import numpy as np

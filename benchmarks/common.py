@@ -1,0 +1,67 @@
+"""What every benchmark shares: the command line (--quick, --out), where the
+results go, and the provenance every results file carries (version, commit,
+native or portable build, compiler, CPU model, threads)."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+CASES = ROOT / "cases"
+
+
+def parser(doc: str) -> argparse.ArgumentParser:
+    out = argparse.ArgumentParser(description=doc,
+                                  formatter_class=argparse.RawDescriptionHelpFormatter)
+    out.add_argument("--quick", action="store_true",
+                     help="shorten every part (seconds; checks that the script runs)")
+    out.add_argument("--out", type=Path, default=None,
+                     help=f"results folder (default {RESULTS.relative_to(ROOT)}; with "
+                          "--quick, a 'quick' folder inside it)")
+    return out
+
+
+def results_folder(args: argparse.Namespace) -> Path:
+    folder = args.out or (RESULTS / "quick" if args.quick else RESULTS)
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+def provenance(threads: int) -> dict:
+    """The build and machine, with the thread count the timed runs used."""
+    import sphchannel.settings
+
+    info = dict(sphchannel.settings.provenance())
+    info["threads"] = threads
+    info["build"] = "native" if info.pop("native") else "portable"
+    return info
+
+
+def provenance_line(info: dict) -> str:
+    return (f"sphchannel {info['version']} (commit {info['commit']}, {info['build']} build, "
+            f"{info['compiler']}), {info['cpu']}, {info['threads']} threads")
+
+
+def write_csv(path: Path, rows: list[dict], info: dict) -> None:
+    """Rows with the provenance in columns of their own."""
+    keys = list(dict.fromkeys(k for r in rows for k in r)) + [f"run_{k}" for k in info]
+    with open(path, "w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=keys)
+        writer.writeheader()
+        for row in rows:
+            writer.writerow(row | {f"run_{k}": v for k, v in info.items()})
+
+
+def sign_figure(fig, info: dict) -> None:
+    """The provenance in small print at the foot of a figure."""
+    fig.text(0.005, 0.003, provenance_line(info), fontsize=6, color="0.45", ha="left",
+             va="bottom")
+
+
+def done(folder: Path, names: list[str]) -> int:
+    print("wrote " + ", ".join(str(folder / n) for n in names), file=sys.stderr)
+    return 0

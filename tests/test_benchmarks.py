@@ -1,0 +1,40 @@
+"""Every benchmark script runs in its quick mode (seconds), so none can rot,
+and every results file it writes says where it ran: version, commit,
+native or portable build, compiler, CPU model and threads."""
+
+import csv
+import subprocess
+import sys
+
+import pytest
+import sphchannel
+from conftest import ROOT
+
+SCRIPTS = {
+    "accuracy.py": ["accuracy.csv", "accuracy.md"],
+    "speed.py": ["speed.csv", "speed.md", "speed.png"],
+    "stress.py": ["stress.csv", "stress.md", "stability_map.png"],
+}
+
+
+@pytest.mark.parametrize("script", SCRIPTS)
+def test_benchmark_runs_quickly_and_records_its_provenance(script, tmp_path):
+    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), "--quick",
+                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    for name in SCRIPTS[script]:
+        assert (tmp_path / name).stat().st_size > 100, name
+    version = sphchannel.__version__
+    for name in SCRIPTS[script]:
+        if name.endswith(".md"):
+            text = (tmp_path / name).read_text()
+            assert f"sphchannel {version} (commit " in text and " threads" in text
+            assert "native build" in text or "portable build" in text
+        if name.endswith(".csv"):
+            with open(tmp_path / name) as stream:
+                rows = list(csv.DictReader(stream))
+            assert rows
+            for key in ("run_version", "run_commit", "run_build", "run_compiler", "run_cpu",
+                        "run_threads"):
+                assert rows[0][key], key
+            assert rows[0]["run_version"] == version
