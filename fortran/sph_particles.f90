@@ -6,6 +6,7 @@
 module sph_particles
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
+  use sph_periodic, only: wrap_periodic
   implicit none
   private
   public :: fluid, bottom_wall, top_wall, state_t, initial_state, copy_state, wall_speed
@@ -53,7 +54,7 @@ contains
           n = n + 1
           x(n) = (i - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
           y(n) = (j - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
-          x(n) = modulo(x(n), case%length)
+          x(n) = wrap_periodic(x(n), case%length)
           kind(n) = fluid
         end do
       end do

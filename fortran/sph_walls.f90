@@ -18,7 +18,7 @@ module sph_walls
   use sph_kernels, only: kernel_table_t, table_value
   use sph_neighbours, only: neighbour_list_t
   use sph_particles, only: wall_speed
-  use sph_periodic, only: minimum_image
+  use sph_periodic, only: minimum_image, wrap_periodic
   implicit none
   private
   public :: update_virtual_particles, move_walls
@@ -103,7 +103,7 @@ contains
     if (case%u_bottom == 0 .and. case%u_top == 0) return
     do a = case%n_fluid + 1, case%n_total
       speed = wall_speed(case, kind(a))
-      if (speed /= 0) x(a) = modulo(x(a) + dt * speed, case%length)
+      if (speed /= 0) x(a) = wrap_periodic(x(a) + dt * speed, case%length)
     end do
   end subroutine move_walls
 
