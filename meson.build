@@ -69,6 +69,8 @@ core_sources = files(
   'fortran/sph_time_stepping.f90',
   'fortran/sph_files.f90',
   'fortran/sph_output.f90',
+  'fortran/sph_vtk.f90',
+  'fortran/sph_checkpoint.f90',
   'fortran/sph_provenance.f90',
   'fortran/sph_run.f90',
   'fortran/sph_registry.f90',
@@ -79,9 +81,13 @@ core = static_library('sphcore', [core_sources, settings_source, build_info_sour
   fortran_args: fortran_args,
   dependencies: openmp)
 
+# -fno-backtrace: gfortran's runtime would otherwise replace the handling of
+# signals such as SIGXFSZ that the executable inherits (an ignored SIGXFSZ
+# lets a write past a file-size limit fail with EFBIG, reported as an error,
+# instead of killing the run).
 executable('sphchannel-fortran', 'fortran/sphchannel_main.f90',
   link_with: core,
-  fortran_args: fortran_args,
+  fortran_args: fortran_args + ['-fno-backtrace'],
   dependencies: openmp,
   install: true)
 

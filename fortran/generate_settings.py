@@ -196,16 +196,16 @@ def json_entry(s: dict) -> str:
     return f"'\"{name}\": ' // trim({value})"
 
 
-def text_entry(s: dict) -> str:
+def value_entry(s: dict) -> str:
+    """The value of setting s as text (`exact`: reals to 17 digits)."""
     name = s["name"]
-    value = {
-        "real": f"trim(number_json(s%{name}))",
-        "integer": f"trim(int_text(s%{name}))",
-        "logical": f"trim(logical_text(s%{name}))",
+    return {
+        "real": f"real_text(s%{name}, exact)",
+        "integer": f"int_text(s%{name})",
+        "logical": f"logical_text(s%{name})",
         "text": f"quoted(s%{name})",
-        "reals": f"reals_text(s%{name})",
+        "reals": f"reals_text(s%{name}, exact)",
     }[s["type"]]
-    return f"'{name}=' // {value}"
 
 
 def schema(settings: list[dict]) -> str:
@@ -233,13 +233,13 @@ def generate(settings: list[dict], source: str) -> str:
         "module sph_settings",
         "  use sph_kinds, only: dp",
         "  use sph_text, only: number_text, number_json, int_text, json_string, &",
-        "    logical_json, logical_text, quoted",
+        "    logical_json, logical_text, quoted, real_text",
         "  use sph_values, only: value_t, read_real, read_integer, read_logical, &",
         "    read_text, read_reals, reals_json, reals_text",
         "  implicit none",
         "  private",
         "  public :: settings_t, default_settings, assign_setting, check_settings",
-        "  public :: settings_json, settings_text",
+        "  public :: settings_json, settings_text, setting_value",
         "  public :: setting_count, setting_names, setting_groups, setting_types, group_names",
         "",
         f"  integer, parameter :: setting_count = {n}",
@@ -310,15 +310,29 @@ def generate(settings: list[dict], source: str) -> str:
     out += [f"      // {json_entry(s)}" + (" // ', ' &" if k < n - 1 else " // '}'")
             for k, s in enumerate(settings)]
     out += ["  end function settings_json", "",
-            "  !> Every setting as canonical key=value lines (reals to 17 digits, texts",
-            "  !> quoted): read back as overrides they give the same settings bit for bit.",
+            "  !> The value of setting k as text: exact (reals to 17 digits, texts",
+            "  !> quoted; it reads back bit for bit) or short (for messages).",
+            "  function setting_value(s, k, exact) result(text)",
+            "    type(settings_t), intent(in) :: s",
+            "    integer, intent(in) :: k",
+            "    logical, intent(in) :: exact",
+            "    character(len=:), allocatable :: text",
+            "    select case (k)"]
+    out += [f"    case ({k}); text = {value_entry(s)}" for k, s in enumerate(settings, start=1)]
+    out += ["    case default", "      text = ''", "    end select",
+            "  end function setting_value", "",
+            "  !> Every setting as canonical key=value lines: read back as overrides",
+            "  !> they give the same settings bit for bit.",
             "  function settings_text(s) result(text)",
             "    type(settings_t), intent(in) :: s",
             "    character(len=:), allocatable :: text",
-            "    character(len=*), parameter :: nl = achar(10)",
-            "    text = ''"]
-    out += [f"    text = text // {text_entry(s)} // nl" for s in settings]
-    out += ["  end function settings_text", "", "end module sph_settings", ""]
+            "    integer :: k",
+            "    text = ''",
+            "    do k = 1, setting_count",
+            "      text = text // trim(setting_names(k)) // '=' // setting_value(s, k, .true.) &",
+            "        // achar(10)",
+            "    end do",
+            "  end function settings_text", "", "end module sph_settings", ""]
     text = "\n".join(out)
     for number, line in enumerate(text.splitlines(), start=1):
         if len(line) > 132:

@@ -13,15 +13,15 @@ module sph_api
   use sph_kernels, only: kernel_id, kernel_values, kernel_gradient_factors, &
     kernel_table_t, build_kernel_table, table_value, table_force
   use sph_neighbours, only: neighbour_list_t, build_neighbour_list
-  use sph_run, only: start_run, step_run, fluid_state, event_chunk, event_snapshot, &
-    event_finished, event_unstable, event_failed
+  use sph_run, only: run_t, start_run, step_run, interrupt_run, fluid_state, event_chunk, &
+    event_snapshot, event_finished, event_unstable, event_interrupted
   use sph_registry, only: slots, new_slot, free_slot, valid_handle, reply, set_reply
   use sph_text, only: json_string, number_json, int_text
   implicit none
   private
   public :: case_load, build_provenance, fetch_reply
   public :: exact_profile, profile_errors
-  public :: run_create, run_step, run_fluid, run_free
+  public :: run_create, run_step, run_interrupt, run_fluid, run_free
   public :: kernel, kernel_table, neighbours
 
 contains
@@ -111,23 +111,26 @@ contains
   end subroutine profile_errors
 
   !> Starts a run of the case `text` (source: the case's name in reports
-  !> and files). With write_files, the run writes out_dir. handle > 0 on
-  !> success; else status 2 and the reply says why.
-  subroutine run_create(text, source, out_dir, front_end, write_files, handle, status, &
-      n_reply)
-    character(len=*), intent(in) :: text, source, out_dir, front_end
+  !> and files), from rest or (restart /= '') from a checkpoint. With
+  !> write_files, the run writes out_dir. handle > 0 on success (step: the
+  !> step it starts from); else status 2 and the reply says why.
+  subroutine run_create(text, source, out_dir, front_end, restart, write_files, handle, &
+      step, status, n_reply)
+    character(len=*), intent(in) :: text, source, out_dir, front_end, restart
     logical, intent(in) :: write_files
-    integer, intent(out) :: handle, status, n_reply
+    integer, intent(out) :: handle, step, status, n_reply
     type(case_t) :: case
     character(len=:), allocatable :: message
 
     handle = 0
+    step = 0
     n_reply = 0
     call load_case('', text, case, status, message, source)
     if (status == 0) then
       handle = new_slot()
-      call start_run(slots(handle)%run, case, out_dir, front_end, write_files, status, &
-        message)
+      call start_run(slots(handle)%run, case, out_dir, front_end, write_files, restart, &
+        status, message)
+      step = slots(handle)%run%state%step
       if (status /= 0) then
         call free_slot(handle)
         handle = 0
@@ -144,17 +147,37 @@ contains
     integer, intent(in) :: handle
     real(dp), intent(in) :: max_seconds
     integer, intent(out) :: event, step, n_reply
-    character(len=:), allocatable :: json
 
     step = 0
-    if (.not. valid_handle(handle)) then
-      event = event_failed
-      n_reply = set_reply('{"event": "failed", "line": "no run with this handle"}')
-      return
-    end if
-    associate (run => slots(handle)%run)
-      call step_run(run, max_seconds, event)
-      step = run%state%step
+    event = 4
+    n_reply = set_reply('{"event": "failed", "line": "no run with this handle"}')
+    if (.not. valid_handle(handle)) return
+    call step_run(slots(handle)%run, max_seconds, event)
+    step = slots(handle)%run%state%step
+    n_reply = set_reply(event_json(slots(handle)%run, event))
+  end subroutine run_step
+
+  !> Stops a run where it is: with files, a checkpoint, the snapshots so
+  !> far and the summary (outcome 'interrupted'). event 5, or 3 if the
+  !> state fails the blow-up checks, or 4 if a file cannot be written.
+  subroutine run_interrupt(handle, event, n_reply)
+    integer, intent(in) :: handle
+    integer, intent(out) :: event, n_reply
+
+    event = 4
+    n_reply = set_reply('{"event": "failed", "line": "no run with this handle"}')
+    if (.not. valid_handle(handle)) return
+    call interrupt_run(slots(handle)%run, event)
+    n_reply = set_reply(event_json(slots(handle)%run, event))
+  end subroutine run_interrupt
+
+  !> A run's event as JSON: its name, the line to print and its numbers.
+  function event_json(run, event) result(json)
+    type(run_t), intent(in) :: run
+    integer, intent(in) :: event
+    character(len=:), allocatable :: json
+
+    associate (run => run)
       select case (event)
       case (event_chunk)
         json = '{"event": "chunk"'
@@ -168,6 +191,8 @@ contains
         json = '{"event": "unstable", "diagnosis": ' // trim(run%diagnosis)
       case (event_finished)
         json = '{"event": "finished"'
+      case (event_interrupted)
+        json = '{"event": "interrupted"'
       case default
         json = '{"event": "failed"'
       end select
@@ -175,10 +200,10 @@ contains
         // int_text(run%state%step) // ', "wall_seconds": ' &
         // number_json(run%wall_seconds) // ', "write_seconds": ' &
         // number_json(run%write_seconds) // ', "threads": ' // int_text(run%threads) &
+        // ', "checkpoint": ' // json_string(run%checkpoint) &
         // ', "line": ' // json_string(run%line) // '}'
     end associate
-    n_reply = set_reply(json)
-  end subroutine run_step
+  end function event_json
 
   !> The fluid of a run as it is now: after a snapshot, the snapshot; after
   !> a blow-up, the last state that passed the checks.

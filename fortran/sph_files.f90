@@ -5,19 +5,29 @@
 module sph_files
   use, intrinsic :: iso_c_binding, only: c_int, c_char, c_null_char, c_ptr, &
     c_f_pointer, c_associated
-  use sph_text, only: int_text
+  use sph_kinds, only: dp
+  use sph_text, only: int_text, long_text
   implicit none
   private
-  public :: output_file_t, open_output, write_line, write_bytes, close_output, &
-    discard_output, make_folders, remove_file, file_exists
+  public :: output_file_t, open_output, write_line, write_bytes, write_values, &
+    close_output, discard_output, make_folders, remove_file, file_exists
+
+  !> Raw values into a binary file (native byte order).
+  interface write_values
+    module procedure write_reals, write_int64s, write_int32s, write_int8s
+  end interface write_values
 
   !> A file being written: every write checks its status; the first failure
-  !> is kept in `message` and later writes are skipped.
+  !> is kept in `message` and later writes are skipped. The bytes written
+  !> are counted and checked against the file's size once it is closed:
+  !> gfortran's formatted writes can lose data to a full disk without an
+  !> error status.
   type :: output_file_t
     integer :: unit = -1
     character(len=:), allocatable :: path, part
     logical :: ok = .false.
     character(len=:), allocatable :: message
+    integer(8) :: bytes = 0
   end type output_file_t
 
   interface
@@ -59,6 +69,7 @@ contains
     file%path = path
     file%part = path // '.part'
     file%message = ''
+    file%bytes = 0
     if (binary) then
       open (newunit=file%unit, file=file%part, status='replace', action='write', &
         access='stream', form='unformatted', iostat=ios, iomsg=iomsg)
@@ -80,6 +91,7 @@ contains
     character(len=512) :: iomsg
     if (.not. file%ok) return
     write (file%unit, '(a)', iostat=ios, iomsg=iomsg) text
+    file%bytes = file%bytes + len(text) + 1
     call note_failure(file, ios, iomsg)
   end subroutine write_line
 
@@ -91,8 +103,53 @@ contains
     character(len=512) :: iomsg
     if (.not. file%ok) return
     write (file%unit, iostat=ios, iomsg=iomsg) bytes
+    file%bytes = file%bytes + len(bytes)
     call note_failure(file, ios, iomsg)
   end subroutine write_bytes
+
+  subroutine write_reals(file, values)
+    type(output_file_t), intent(inout) :: file
+    real(dp), intent(in) :: values(:)
+    integer :: ios
+    character(len=512) :: iomsg
+    if (.not. file%ok) return
+    write (file%unit, iostat=ios, iomsg=iomsg) values
+    file%bytes = file%bytes + 8_8 * size(values)
+    call note_failure(file, ios, iomsg)
+  end subroutine write_reals
+
+  subroutine write_int64s(file, values)
+    type(output_file_t), intent(inout) :: file
+    integer(8), intent(in) :: values(:)
+    integer :: ios
+    character(len=512) :: iomsg
+    if (.not. file%ok) return
+    write (file%unit, iostat=ios, iomsg=iomsg) values
+    file%bytes = file%bytes + 8_8 * size(values)
+    call note_failure(file, ios, iomsg)
+  end subroutine write_int64s
+
+  subroutine write_int32s(file, values)
+    type(output_file_t), intent(inout) :: file
+    integer(4), intent(in) :: values(:)
+    integer :: ios
+    character(len=512) :: iomsg
+    if (.not. file%ok) return
+    write (file%unit, iostat=ios, iomsg=iomsg) values
+    file%bytes = file%bytes + 4_8 * size(values)
+    call note_failure(file, ios, iomsg)
+  end subroutine write_int32s
+
+  subroutine write_int8s(file, values)
+    type(output_file_t), intent(inout) :: file
+    integer(1), intent(in) :: values(:)
+    integer :: ios
+    character(len=512) :: iomsg
+    if (.not. file%ok) return
+    write (file%unit, iostat=ios, iomsg=iomsg) values
+    file%bytes = file%bytes + 1_8 * size(values)
+    call note_failure(file, ios, iomsg)
+  end subroutine write_int8s
 
   !> Closes the file and, if everything was written, renames it onto its
   !> name. ok and message say how it went; on failure no file is left.
@@ -101,6 +158,7 @@ contains
     logical, intent(out) :: ok
     character(len=:), allocatable, intent(out) :: message
     integer :: ios
+    integer(8) :: size_on_disk
     character(len=512) :: iomsg
 
     if (file%unit /= -1) then
@@ -108,6 +166,15 @@ contains
       close (file%unit, iostat=ios, iomsg=iomsg)
       file%unit = -1
       call note_failure(file, ios, iomsg)
+      if (file%ok) then
+        inquire (file=file%part, size=size_on_disk)
+        if (size_on_disk /= file%bytes) then
+          file%ok = .false.
+          file%message = file%path // ' cannot be written (only ' &
+            // long_text(max(size_on_disk, 0_8)) // ' of ' // long_text(file%bytes) &
+            // ' bytes reached the disk: is it full, or a file size limit set?)'
+        end if
+      end if
       if (file%ok) then
         if (c_rename(c_text(file%part), c_text(file%path)) /= 0) then
           file%ok = .false.

@@ -1,13 +1,14 @@
 !> The run's files, each written here and only here, for both front ends:
 !>
 !>   summary.json          settings, derived numbers, outcome, timing, build,
-!>                         and the errors at every snapshot
+!>                         restart and checkpoint, the errors at every snapshot
 !>   profiles.csv          t,x,y,u,v,rho,p,u_exact of every fluid particle at
 !>                         every snapshot (write_profiles)
 !>   diagnosis.json        what failed, where and when (unstable runs)
 !>   last_good_state.csv   t,x,y,u,v,rho,p of the fluid at the last check that
 !>                         passed (unstable runs)
 !>
+!> (The ParaView series is written by sph_vtk, checkpoints by sph_checkpoint.)
 !> Numbers are written with 17 significant digits, so they read back to the
 !> same doubles. Every file goes through sph_files (temporary name, checked
 !> writes, rename).
@@ -86,9 +87,10 @@ contains
   !> summary.json. Both front ends write the same fields; they differ only
   !> in front_end and in the timing fields.
   function summary_json(case, front_end, outcome, steps, threads, wall_seconds, &
-      write_seconds, records, provenance) result(json)
+      write_seconds, records, provenance, restarted_from, checkpoint) result(json)
     type(case_t), intent(in) :: case
     character(len=*), intent(in) :: front_end, outcome, provenance
+    character(len=*), intent(in) :: restarted_from, checkpoint  !< '' for none
     integer, intent(in) :: steps, threads
     real(dp), intent(in) :: wall_seconds, write_seconds
     type(snapshot_record_t), intent(in) :: records(:)
@@ -99,6 +101,8 @@ contains
     json = '{"front_end": ' // json_string(front_end) // ',' // nl &
       // ' "case": ' // json_string(case%source) // ',' // nl &
       // ' "outcome": ' // json_string(outcome) // ',' // nl &
+      // ' "restarted_from": ' // optional_string(restarted_from) // ',' // nl &
+      // ' "checkpoint": ' // optional_string(checkpoint) // ',' // nl &
       // ' "steps": ' // int_text(steps) // ', "particles": ' // int_text(case%n_total) &
       // ', "threads": ' // int_text(threads) // ',' // nl &
       // ' "wall_seconds": ' // number_json(wall_seconds) // ',' // nl &
@@ -117,5 +121,16 @@ contains
     ! The settings and derived objects, without case_json's outer braces.
     json = json // nl // ' ],' // nl // ' ' // whole(2:len(whole) - 1) // '}'
   end function summary_json
+
+  !> A JSON string, or null for ''.
+  function optional_string(text) result(json)
+    character(len=*), intent(in) :: text
+    character(len=:), allocatable :: json
+    if (len(text) == 0) then
+      json = 'null'
+    else
+      json = json_string(text)
+    end if
+  end function optional_string
 
 end module sph_output

@@ -1,58 +1,80 @@
-!> A run from rest to t_end: the one driver both front ends use.
+!> A run from rest (or from a checkpoint) to t_end: the one driver both
+!> front ends use.
 !>
-!>   call start_run(run, case, out_dir, front_end, files, status, message)
+!>   call start_run(run, case, out_dir, front_end, files, restart, status, message)
 !>   do
 !>     call step_run(run, max_seconds, event)
 !>     ! print run%line for event_snapshot, event_finished, event_unstable
-!>   end do until event is finished, unstable or failed
+!>   end do until event is finished, unstable, interrupted or failed
 !>
 !> step_run advances to the next snapshot, or for at most max_seconds of
 !> wall time (0: no limit) and returns event_chunk, so that a front end can
-!> show progress or handle an interrupt in between; where the stepping is
-!> cut changes no number. With files, the run writes its folder through
-!> sph_output: profiles.csv grows with each snapshot (under its temporary
-!> name until the run ends), summary.json at the end, and on a blow-up
-!> diagnosis.json and last_good_state.csv.
+!> show progress or handle an interrupt (interrupt_run) in between; where
+!> the stepping is cut changes no number. With files, the run writes its
+!> folder: profiles.csv grows with each snapshot (under its temporary name
+!> until the run ends), particles_NNNN.vtu and particles.pvd at t = 0 and
+!> each snapshot, checkpoint.sphc every checkpoint_interval and at the end,
+!> summary.json at the end, and on a blow-up diagnosis.json and
+!> last_good_state.csv.
 module sph_run
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
-  use sph_particles, only: state_t, initial_state
+  use sph_case, only: load_case, case_text
+  use sph_settings, only: setting_count, setting_names, setting_value
+  use sph_particles, only: state_t, initial_state, copy_state, wall_speed
   use sph_time_stepping, only: stepper_t, start_stepper, advance, diagnosis_len
-  use sph_schedule, only: output_schedule
+  use sph_stability, only: find_blow_up
+  use sph_schedule, only: output_schedule, steps_to
   use sph_exact, only: exact_velocity, velocity_errors
   use sph_output, only: profile_header, write_profile_rows, write_state_file, &
     write_text_file, summary_json, snapshot_record_t
+  use sph_vtk, only: write_vtu, write_pvd, vtu_name
+  use sph_checkpoint, only: checkpoint_t, write_checkpoint, read_checkpoint
   use sph_files, only: output_file_t, open_output, write_line, close_output, &
-    discard_output, make_folders, remove_file
+    discard_output, make_folders, remove_file, file_exists
   use sph_provenance, only: provenance_json, thread_count
-  use sph_text, only: number_text
+  use sph_build_info, only: build_version
+  use sph_text, only: number_text, int_text
   implicit none
   private
-  public :: run_t, start_run, step_run, fluid_state
-  public :: event_chunk, event_snapshot, event_finished, event_unstable, event_failed
+  public :: run_t, start_run, step_run, interrupt_run, fluid_state
+  public :: event_chunk, event_snapshot, event_finished, event_unstable, event_failed, &
+    event_interrupted
 
-  !> What step_run returns.
-  integer, parameter :: event_chunk = 0     !< time is up, no snapshot yet
-  integer, parameter :: event_snapshot = 1  !< a snapshot was taken (run%line)
-  integer, parameter :: event_finished = 2  !< done: completed or steady (run%line)
-  integer, parameter :: event_unstable = 3  !< blew up (run%diagnosis, run%line)
-  integer, parameter :: event_failed = 4    !< a file could not be written (run%line)
+  !> What step_run and interrupt_run return.
+  integer, parameter :: event_chunk = 0        !< time is up, no snapshot yet
+  integer, parameter :: event_snapshot = 1     !< a snapshot was taken (run%line)
+  integer, parameter :: event_finished = 2     !< done: completed or steady (run%line)
+  integer, parameter :: event_unstable = 3     !< blew up (run%diagnosis, run%line)
+  integer, parameter :: event_failed = 4       !< a file could not be written (run%line)
+  integer, parameter :: event_interrupted = 5  !< stopped with a checkpoint (run%line)
+
+  !> Settings a restart may change; every other must be the checkpoint's.
+  character(len=*), parameter :: restart_may_change(11) = [character(len=21) :: &
+    't_end', 'output_interval', 'output_times', 'output_dir', 'write_profiles', &
+    'write_vtk', 'checkpoint_interval', 'steady_tol', 'max_density_deviation', &
+    'max_speed_factor', 'check_interval']
 
   type :: run_t
     type(case_t) :: case
     type(state_t) :: state
     type(stepper_t) :: work
     integer, allocatable :: out_steps(:)
-    integer :: n_done = 0                        !< snapshots taken
-    logical :: steady = .false.                  !< steady_tol was met
+    integer :: next_out = 1                      !< the next snapshot, in out_steps
+    integer :: n_done = 0                        !< snapshots taken by this run
     type(snapshot_record_t), allocatable :: records(:)
     real(dp), allocatable :: u_last(:), v_last(:)  !< fluid at the last snapshot
-    character(len=:), allocatable :: outcome     !< running, completed, steady, unstable, failed
+    logical :: steady = .false.                  !< steady_tol was met
+    integer :: next_checkpoint = 0               !< step of the next periodic checkpoint
+    character(len=:), allocatable :: outcome     !< running, completed, steady, unstable,
+                                                 !< interrupted, failed
     character(len=diagnosis_len) :: diagnosis = ''
     character(len=:), allocatable :: line        !< what the front end prints
     logical :: files = .false.
-    character(len=:), allocatable :: out_dir, front_end
+    character(len=:), allocatable :: out_dir, front_end, restarted_from, checkpoint
     type(output_file_t) :: profiles
+    real(dp), allocatable :: series_times(:)     !< every VTK file of the series so far
+    logical, allocatable :: series_listed(:)     !< ... and whether particles.pvd lists it
     real(dp) :: wall_seconds = 0                 !< stepping only
     real(dp) :: write_seconds = 0                !< writing files
     integer :: threads = 1
@@ -60,17 +82,19 @@ module sph_run
 
 contains
 
-  !> Sets up a run of `case` at rest. With files, the folder out_dir is made
-  !> (and checked writable) before any step. status 0, or 2 with a message.
-  subroutine start_run(run, case, out_dir, front_end, files, status, message)
+  !> Sets up a run of `case`, at rest or (restart /= '') from a checkpoint.
+  !> With files, the folder out_dir is made (and checked writable) before
+  !> any step. status 0, or 2 with a one-line message.
+  subroutine start_run(run, case, out_dir, front_end, files, restart, status, message)
     type(run_t), intent(out) :: run
     type(case_t), intent(in) :: case
-    character(len=*), intent(in) :: out_dir, front_end
+    character(len=*), intent(in) :: out_dir, front_end, restart
     logical, intent(in) :: files
     integer, intent(out) :: status
     character(len=:), allocatable, intent(out) :: message
+    type(checkpoint_t) :: checkpoint
     integer(8) :: t0
-    integer :: nf
+    integer :: nf, k
 
     run%case = case
     run%out_dir = out_dir
@@ -78,32 +102,102 @@ contains
     run%files = files
     run%outcome = 'running'
     run%line = ''
+    run%restarted_from = restart
+    run%checkpoint = ''
     run%threads = thread_count()
-    status = 0
-    message = ''
+    allocate (run%series_times(0), run%series_listed(0))
+    nf = case%n_fluid
+    if (len(restart) > 0) then
+      call read_checkpoint(restart, checkpoint, status, message)
+      if (status == 0) call check_restart(case, restart, checkpoint, status, message)
+      if (status /= 0) return
+    end if
     if (files) then
-      call prepare_folder(run, status, message)
+      call prepare_folder(run, len(restart) > 0, status, message)
       if (status /= 0) return
     end if
     t0 = clock()
-    call initial_state(case, run%state)
+    if (len(restart) > 0) then
+      run%state = checkpoint%state
+      run%u_last = checkpoint%u_last
+      run%v_last = checkpoint%v_last
+      run%series_times = checkpoint%series_times
+      ! The files of the series before the checkpoint are listed if the
+      ! restart writes into the folder that holds them.
+      run%series_listed = [(files .and. file_exists(run%out_dir // '/' // vtu_name(k - 1)), &
+        k = 1, size(run%series_times))]
+    else
+      call initial_state(case, run%state)
+      run%u_last = run%state%u(:nf)
+      run%v_last = run%state%v(:nf)
+    end if
     call output_schedule(case, run%out_steps)
+    run%next_out = 1 + count(run%out_steps <= run%state%step)
     allocate (run%records(size(run%out_steps)))
-    nf = case%n_fluid
-    run%u_last = run%state%u(:nf)
-    run%v_last = run%state%v(:nf)
-    call start_stepper(case, run%state, run%work, .false.)
+    call schedule_checkpoint(run)
+    call start_stepper(case, run%state, run%work, rates_known=len(restart) > 0)
     run%wall_seconds = seconds_since(t0)
+    if (files .and. len(restart) == 0 .and. case%write_vtk) then
+      call write_series_file(run, status, message)
+      if (status /= 0) call discard_output(run%profiles)
+    end if
   end subroutine start_run
 
-  !> Makes the folder, removes the files an earlier run's other outcome
-  !> left (they would mislead), and opens profiles.csv (or probes that the
-  !> folder can be written).
-  subroutine prepare_folder(run, status, message)
+  !> A restart continues the checkpoint's run: its settings must be the
+  !> checkpoint's but for restart_may_change, and its end must not be before.
+  subroutine check_restart(case, path, checkpoint, status, message)
+    type(case_t), intent(in) :: case
+    character(len=*), intent(in) :: path
+    type(checkpoint_t), intent(in) :: checkpoint
+    integer, intent(out) :: status
+    character(len=:), allocatable, intent(out) :: message
+    type(case_t) :: old
+    character(len=:), allocatable :: now, then
+    integer :: k
+
+    call load_case('', checkpoint%text, old, status, message)
+    if (status /= 0) then
+      message = 'checkpoint ' // path // ' holds settings this sphchannel refuses: ' // message
+      return
+    end if
+    status = 2
+    do k = 1, setting_count
+      if (any(restart_may_change == setting_names(k))) cycle
+      now = setting_value(case%settings_t, k, .true.)
+      then = setting_value(old%settings_t, k, .true.)
+      if (now /= then) then
+        message = 'setting ' // trim(setting_names(k)) // ' = ' &
+          // setting_value(case%settings_t, k, .false.) // ' differs from the checkpoint''s ' &
+          // setting_value(old%settings_t, k, .false.) // ' (' // path // '); a restart may' &
+          // ' change only t_end, the output settings, checkpoint_interval, steady_tol and' &
+          // ' the blow-up settings'
+        return
+      end if
+    end do
+    if (size(checkpoint%state%x) /= case%n_total .or. size(checkpoint%u_last) /= case%n_fluid) then
+      message = 'checkpoint ' // path // ' holds another number of particles than its settings'
+      return
+    end if
+    if (checkpoint%state%step > case%n_steps) then
+      message = 'setting t_end = ' // number_text(case%t_end) // ' is not accepted: expected' &
+        // ' at least the checkpoint''s time ' // number_text(checkpoint%state%step &
+        * case%dt_used) // ' s (' // path // ')'
+      return
+    end if
+    status = 0
+    message = ''
+  end subroutine check_restart
+
+  !> Makes the folder and removes the files an earlier run left that this
+  !> one will not write (they would mislead); opens profiles.csv, or probes
+  !> that the folder can be written.
+  subroutine prepare_folder(run, restart, status, message)
     type(run_t), intent(inout) :: run
+    logical, intent(in) :: restart
     integer, intent(out) :: status
     character(len=:), allocatable, intent(out) :: message
     type(output_file_t) :: probe
+    integer :: k
     logical :: ok
 
     call make_folders(run%out_dir, status, message)
@@ -112,6 +206,16 @@ contains
     call remove_file(run%out_dir // '/last_good_state.csv')
     call remove_file(run%out_dir // '/profiles.csv')
     call remove_file(run%out_dir // '/profiles.png')
+    if (.not. restart) then
+      call remove_file(run%out_dir // '/checkpoint.sphc')
+      call remove_file(run%out_dir // '/particles.pvd')
+      ! Series files of an earlier run of this folder: this run numbers from 0.
+      k = 0
+      do while (file_exists(run%out_dir // '/' // vtu_name(k)))
+        call remove_file(run%out_dir // '/' // vtu_name(k))
+        k = k + 1
+      end do
+    end if
     if (run%case%write_profiles) then
       call open_output(run%profiles, run%out_dir // '/profiles.csv', .false.)
       call write_line(run%profiles, profile_header)
@@ -127,6 +231,21 @@ contains
     if (ok) message = ''
   end subroutine prepare_folder
 
+  !> The step of the next periodic checkpoint after the current one (0: none).
+  subroutine schedule_checkpoint(run)
+    type(run_t), intent(inout) :: run
+    integer :: m
+    run%next_checkpoint = 0
+    if (.not. (run%files .and. run%case%checkpoint_interval > 0)) return
+    m = int(run%state%step * run%case%dt_used / run%case%checkpoint_interval)
+    do
+      m = m + 1
+      run%next_checkpoint = steps_to(m * run%case%checkpoint_interval, run%case%dt_used)
+      if (run%next_checkpoint > run%state%step) exit
+    end do
+    if (run%next_checkpoint >= run%case%n_steps) run%next_checkpoint = 0
+  end subroutine schedule_checkpoint
+
   !> Advances to the next snapshot, or for at most max_seconds (0: no
   !> limit). See the module header for the events.
   subroutine step_run(run, max_seconds, event)
@@ -135,19 +254,18 @@ contains
     integer, intent(out) :: event
     integer(8) :: t0, deadline, rate
     integer :: status, target
+    character(len=:), allocatable :: message
 
     run%line = ''
     if (run%outcome /= 'running') then
-      event = event_finished
-      if (run%outcome == 'unstable') event = event_unstable
-      if (run%outcome == 'failed') event = event_failed
+      event = outcome_event(run%outcome)
       return
     end if
     if (run%steady) then
       call finish(run, 'steady', event)
       return
     end if
-    if (run%n_done == size(run%out_steps)) then
+    if (run%next_out > size(run%out_steps)) then
       call finish(run, 'completed', event)
       return
     end if
@@ -157,23 +275,67 @@ contains
       call system_clock(count_rate=rate)
       deadline = t0 + max(1_8, int(max_seconds * rate, 8))
     end if
-    target = run%out_steps(run%n_done + 1)
+    target = run%out_steps(run%next_out)
+    if (run%next_checkpoint > 0) target = min(target, run%next_checkpoint)
     call advance(run%case, run%state, run%work, target, deadline, status, run%diagnosis)
     run%wall_seconds = run%wall_seconds + seconds_since(t0)
     if (status /= 0) then
       call blow_up(run, event)
       return
     end if
-    if (run%state%step < target) then
-      event = event_chunk
-      return
+    event = event_chunk
+    if (run%state%step < target) return
+    if (run%state%step == run%next_checkpoint) then
+      call save_checkpoint(run, status, message)
+      if (status /= 0) then
+        call fail(run, message, event)
+        return
+      end if
+      call schedule_checkpoint(run)
     end if
-    call take_snapshot(run)
-    event = event_snapshot
-    if (run%files .and. run%case%write_profiles) then
-      if (.not. run%profiles%ok) call fail(run, run%profiles%message, event)
+    if (run%state%step == run%out_steps(run%next_out)) then
+      call take_snapshot(run, status, message)
+      event = event_snapshot
+      if (status /= 0) call fail(run, message, event)
     end if
   end subroutine step_run
+
+  !> Stops the run where it is (a front end's interrupt): with files, a
+  !> checkpoint at the current step, the snapshots so far and the summary
+  !> with outcome 'interrupted'. A state that fails the blow-up checks is
+  !> reported as the blow-up it is instead.
+  subroutine interrupt_run(run, event)
+    type(run_t), intent(inout) :: run
+    integer, intent(out) :: event
+    integer :: status
+    character(len=:), allocatable :: message
+
+    run%line = ''
+    if (run%outcome /= 'running') then
+      event = outcome_event(run%outcome)
+      return
+    end if
+    call find_blow_up(run%case, run%state%step, run%state%x, run%state%y, run%state%u, &
+      run%state%v, run%state%rho, run%state%p, status, run%diagnosis)
+    if (status /= 0) then
+      call copy_state(run%work%good, run%state)
+      call blow_up(run, event)
+      return
+    end if
+    run%outcome = 'interrupted'
+    event = event_interrupted
+    if (run%files) then
+      call save_checkpoint(run, status, message)
+      if (status == 0) call write_files(run, status, message)
+      if (status /= 0) then
+        call fail(run, message, event)
+        return
+      end if
+    end if
+    run%line = 'interrupted at t = ' // number_text(run%state%step * run%case%dt_used) &
+      // ' s, step ' // int_text(run%state%step)
+    if (run%files) run%line = run%line // '; continue with --restart ' // run%checkpoint
+  end subroutine interrupt_run
 
   !> The fluid as it is now (the arrays are of n_fluid).
   subroutine fluid_state(run, x, y, u, v, rho, p)
@@ -185,15 +347,20 @@ contains
     v = run%state%v(:nf); rho = run%state%rho(:nf); p = run%state%p(:nf)
   end subroutine fluid_state
 
-  subroutine take_snapshot(run)
+  subroutine take_snapshot(run, status, message)
     type(run_t), intent(inout) :: run
+    integer, intent(out) :: status
+    character(len=:), allocatable, intent(out) :: message
     integer :: nf
     real(dp) :: t
     real(dp), allocatable :: u_exact(:)
     integer(8) :: t0
 
+    status = 0
+    message = ''
     nf = run%case%n_fluid
     run%n_done = run%n_done + 1
+    run%next_out = run%next_out + 1
     t = run%state%step * run%case%dt_used
     associate (c => run%case, s => run%state, record => run%records(run%n_done))
       record%t = t
@@ -208,18 +375,75 @@ contains
       ! Steady: the velocity changed by less than steady_tol V_ref over the
       ! interval (not at the last snapshot: the run ends there anyway).
       run%steady = c%steady_tol > 0 .and. record%change < c%steady_tol &
-        .and. run%n_done < size(run%out_steps)
-      if (run%files .and. c%write_profiles) then
-        t0 = clock()
+        .and. run%next_out <= size(run%out_steps)
+      if (.not. run%files) return
+      t0 = clock()
+      if (c%write_profiles) then
         allocate (u_exact(nf))
         call exact_velocity(c%height, c%nu, c%body_force, c%u_bottom, c%u_top, &
           s%y(:nf), t, u_exact)
         call write_profile_rows(run%profiles, t, s%x(:nf), s%y(:nf), s%u(:nf), &
           s%v(:nf), s%rho(:nf), s%p(:nf), u_exact)
-        run%write_seconds = run%write_seconds + seconds_since(t0)
+        if (.not. run%profiles%ok) then
+          status = 2
+          message = run%profiles%message
+        end if
       end if
+      if (status == 0 .and. c%write_vtk) call write_series_file(run, status, message)
+      run%write_seconds = run%write_seconds + seconds_since(t0)
     end associate
   end subroutine take_snapshot
+
+  !> The next particles_NNNN.vtu of the series (every particle as it is
+  !> now) and particles.pvd listing the series.
+  subroutine write_series_file(run, status, message)
+    type(run_t), intent(inout) :: run
+    integer, intent(out) :: status
+    character(len=:), allocatable, intent(out) :: message
+    real(dp), allocatable :: u_exact(:)
+    character(len=32), allocatable :: names(:)
+    integer :: a, k, nf, n
+    real(dp) :: t
+    logical :: ok
+
+    associate (c => run%case, s => run%state)
+      nf = c%n_fluid
+      t = s%step * c%dt_used
+      allocate (u_exact(c%n_total))
+      call exact_velocity(c%height, c%nu, c%body_force, c%u_bottom, c%u_top, s%y(:nf), t, &
+        u_exact(:nf))
+      do a = nf + 1, c%n_total
+        u_exact(a) = wall_speed(c, s%kind(a))
+      end do
+      n = size(run%series_times)
+      call write_vtu(run%out_dir // '/' // vtu_name(n), t, s%x, s%y, s%u, s%v, s%rho, &
+        s%p, u_exact, s%kind, ok, message)
+    end associate
+    if (ok) then
+      run%series_times = [run%series_times, t]
+      run%series_listed = [run%series_listed, .true.]
+      names = [character(len=32) :: (vtu_name(k - 1), k = 1, size(run%series_times))]
+      names = pack(names, run%series_listed)
+      call write_pvd(run%out_dir // '/particles.pvd', pack(run%series_times, &
+        run%series_listed), names, ok, message)
+    end if
+    status = merge(0, 2, ok)
+  end subroutine write_series_file
+
+  subroutine save_checkpoint(run, status, message)
+    type(run_t), intent(inout) :: run
+    integer, intent(out) :: status
+    character(len=:), allocatable, intent(out) :: message
+    integer(8) :: t0
+    logical :: ok
+
+    t0 = clock()
+    run%checkpoint = run%out_dir // '/checkpoint.sphc'
+    call write_checkpoint(run%checkpoint, build_version, case_text(run%case), run%state, &
+      run%u_last, run%v_last, run%series_times, ok, message)
+    run%write_seconds = run%write_seconds + seconds_since(t0)
+    status = merge(0, 2, ok)
+  end subroutine save_checkpoint
 
   !> The line both front ends print for a snapshot.
   function snapshot_line(record) result(line)
@@ -232,19 +456,20 @@ contains
     line = trim(buffer)
   end function snapshot_line
 
-  !> Completed or steady: closes profiles.csv and writes summary.json.
+  !> Completed or steady: the last checkpoint, profiles.csv and summary.json.
   subroutine finish(run, outcome, event)
     type(run_t), intent(inout) :: run
     character(len=*), intent(in) :: outcome
     integer, intent(out) :: event
     character(len=:), allocatable :: message
-    logical :: ok
+    integer :: status
 
     run%outcome = outcome
     event = event_finished
     if (run%files) then
-      call write_files(run, ok, message)
-      if (.not. ok) then
+      call save_checkpoint(run, status, message)
+      if (status == 0) call write_files(run, status, message)
+      if (status /= 0) then
         call fail(run, message, event)
         return
       end if
@@ -263,7 +488,7 @@ contains
     integer, intent(out) :: event
     character(len=:), allocatable :: message
     logical :: ok
-    integer :: nf
+    integer :: nf, status
     integer(8) :: t0
 
     run%outcome = 'unstable'
@@ -279,8 +504,9 @@ contains
       if (ok) call write_text_file(run%out_dir // '/diagnosis.json', trim(run%diagnosis), &
         ok, message)
       run%write_seconds = run%write_seconds + seconds_since(t0)
-      if (ok) call write_files(run, ok, message)
-      if (.not. ok) then
+      status = merge(0, 2, ok)
+      if (ok) call write_files(run, status, message)
+      if (status /= 0) then
         call fail(run, message, event)
         return
       end if
@@ -289,11 +515,12 @@ contains
   end subroutine blow_up
 
   !> profiles.csv (kept if any snapshot was taken) and summary.json.
-  subroutine write_files(run, ok, message)
+  subroutine write_files(run, status, message)
     type(run_t), intent(inout) :: run
-    logical, intent(out) :: ok
+    integer, intent(out) :: status
     character(len=:), allocatable, intent(out) :: message
     integer(8) :: t0
+    logical :: ok
 
     t0 = clock()
     ok = .true.
@@ -307,8 +534,10 @@ contains
     end if
     if (ok) call write_text_file(run%out_dir // '/summary.json', summary_json(run%case, &
       run%front_end, run%outcome, run%state%step, run%threads, run%wall_seconds, &
-      run%write_seconds, run%records(:run%n_done), provenance_json()), ok, message)
+      run%write_seconds, run%records(:run%n_done), provenance_json(), run%restarted_from, &
+      run%checkpoint), ok, message)
     run%write_seconds = run%write_seconds + seconds_since(t0)
+    status = merge(0, 2, ok)
   end subroutine write_files
 
   !> A file could not be written: nothing half-written stays behind.
@@ -321,6 +550,20 @@ contains
     run%line = message
     event = event_failed
   end subroutine fail
+
+  integer function outcome_event(outcome) result(event)
+    character(len=*), intent(in) :: outcome
+    select case (outcome)
+    case ('unstable')
+      event = event_unstable
+    case ('failed')
+      event = event_failed
+    case ('interrupted')
+      event = event_interrupted
+    case default
+      event = event_finished
+    end select
+  end function outcome_event
 
   function timing_line(run) result(line)
     type(run_t), intent(in) :: run

@@ -5,7 +5,7 @@ module sph_text
   use sph_kinds, only: dp
   implicit none
   private
-  public :: number_text, number_json, int_text, long_text, sci, fixed
+  public :: number_text, number_json, real_text, int_text, long_text, sci, fixed
   public :: json_string, logical_json, logical_text, quoted, lower
 
 contains
@@ -68,6 +68,18 @@ contains
       text = 'null'
     end if
   end function number_json
+
+  !> number_json (exact) or number_text (short).
+  function real_text(x, exact) result(text)
+    real(dp), intent(in) :: x
+    logical, intent(in) :: exact
+    character(len=:), allocatable :: text
+    if (exact) then
+      text = number_json(x)
+    else
+      text = number_text(x)
+    end if
+  end function real_text
 
   function int_text(i) result(text)
     integer, intent(in) :: i

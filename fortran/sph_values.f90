@@ -5,7 +5,7 @@
 !> rather than read in part.
 module sph_values
   use sph_kinds, only: dp
-  use sph_text, only: number_json, lower
+  use sph_text, only: number_json, number_text, lower
   implicit none
   private
   public :: value_t, read_real, read_integer, read_logical, read_text, read_reals
@@ -175,15 +175,21 @@ contains
     json = json // ']'
   end function reals_json
 
-  !> The list as a namelist value: `a, b, c` ('' for an empty list).
-  function reals_text(list) result(text)
+  !> The list as a namelist value: `a, b, c` ('' for an empty list), each
+  !> number exact (17 digits) or short.
+  function reals_text(list, exact) result(text)
     real(dp), intent(in) :: list(:)
+    logical, intent(in) :: exact
     character(len=:), allocatable :: text
     integer :: k
     text = ''
     do k = 1, size(list)
       if (k > 1) text = text // ', '
-      text = text // number_json(list(k))
+      if (exact) then
+        text = text // number_json(list(k))
+      else
+        text = text // number_text(list(k))
+      end if
     end do
   end function reals_text
 

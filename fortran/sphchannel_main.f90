@@ -1,6 +1,6 @@
 !> sphchannel-fortran: runs a namelist case file with the Fortran core alone.
 !>
-!>   sphchannel-fortran CASE.nml [--set key=value ...] [--out DIR]
+!>   sphchannel-fortran CASE.nml [--set key=value ...] [--out DIR] [--restart FILE]
 !>
 !> The same core, driver (sph_run) and writers (sph_output) as the Python
 !> front end: the same report, lines and files. Exit status: 0 success,
@@ -15,7 +15,7 @@ program sphchannel_fortran
   use, intrinsic :: iso_fortran_env, only: output_unit, error_unit
   implicit none
 
-  character(len=:), allocatable :: path, overrides, out_dir, message
+  character(len=:), allocatable :: path, overrides, out_dir, restart, message
   type(case_t) :: case
   type(run_t), allocatable :: run
   integer :: status, event
@@ -26,7 +26,7 @@ program sphchannel_fortran
   if (len(out_dir) == 0) out_dir = case%out_dir
 
   allocate (run)
-  call start_run(run, case, out_dir, 'fortran', .true., status, message)
+  call start_run(run, case, out_dir, 'fortran', .true., restart, status, message)
   if (status /= 0) call fail(message, 2)
   call say('case         ' // path)
   call say(case_report(case), advance=.false.)
@@ -53,6 +53,7 @@ contains
     path = ''
     overrides = ''
     out_dir = ''
+    restart = ''
     n_args = command_argument_count()
     i = 1
     do while (i <= n_args)
@@ -72,9 +73,13 @@ contains
         if (i == n_args) call fail('--out needs a folder', 2)
         i = i + 1
         out_dir = argument(i)
+      case ('--restart')
+        if (i == n_args) call fail('--restart needs a checkpoint file', 2)
+        i = i + 1
+        restart = argument(i)
       case default
         if (arg(1:min(1, len(arg))) == '-') call fail('unknown option ' // arg &
-          // ' (accepted: --set key=value, --out DIR, --version, --help)', 2)
+          // ' (accepted: --set key=value, --out DIR, --restart FILE, --version, --help)', 2)
         if (len(path) > 0) call fail('one case file only, got ' // path &
           // ' and ' // arg, 2)
         path = arg
@@ -96,7 +101,7 @@ contains
 
   subroutine print_help()
     write (output_unit, '(a)') &
-      'usage: sphchannel-fortran CASE.nml [--set key=value ...] [--out DIR]', &
+      'usage: sphchannel-fortran CASE.nml [--set key=value ...] [--out DIR] [--restart FILE]', &
       '', &
       'Runs a channel-flow case (a Fortran namelist file, see cases/) with the', &
       'Fortran SPH core alone and compares it with the exact solution at every', &
@@ -106,13 +111,18 @@ contains
       '                   e.g. --set nx=20 --set ny=40 --set t_end=0.1', &
       '  --out DIR        output folder (default: output_dir of the case, or', &
       '                   output/<case name>)', &
+      '  --restart FILE   continue from a checkpoint (checkpoint.sphc); the case''s', &
+      '                   settings must be the checkpoint''s but for t_end, the', &
+      '                   output settings, checkpoint_interval, steady_tol and the', &
+      '                   blow-up settings', &
       '  --version        print the version and exit', &
       '  -h, --help       print this help and exit', &
       '', &
-      'Writes summary.json and profiles.csv (t,x,y,u,v,rho,p,u_exact per fluid', &
-      'particle and output time); on a blow-up also diagnosis.json and', &
-      'last_good_state.csv. Every setting, its default and its meaning:', &
-      '`sphchannel settings`, or the README.', &
+      'Writes summary.json, profiles.csv (t,x,y,u,v,rho,p,u_exact per fluid', &
+      'particle and output time), particles_NNNN.vtu and particles.pvd (ParaView),', &
+      'checkpoint.sphc (every checkpoint_interval and at the end); on a blow-up', &
+      'also diagnosis.json and last_good_state.csv. Every setting, its default', &
+      'and its meaning: `sphchannel settings`, or the README.', &
       '', &
       'exit status: 0 success, 2 bad input, 3 the run went unstable.', &
       'threads: OMP_NUM_THREADS (default: all cores).'

@@ -47,8 +47,12 @@ def test_summaries_are_equal_but_for_front_end_and_timing(both):
     py = json.loads((both["python"] / "summary.json").read_text())
     f = json.loads((both["fortran"] / "summary.json").read_text())
     assert (py["front_end"], f["front_end"]) == ("python", "fortran")
-    assert {k: v for k, v in py.items() if k not in TIMING} == \
-        {k: v for k, v in f.items() if k not in TIMING}
+    # The checkpoint's path names each run's own folder.
+    assert py["checkpoint"] == str(both["python"] / "checkpoint.sphc")
+    assert f["checkpoint"] == str(both["fortran"] / "checkpoint.sphc")
+    same = TIMING | {"checkpoint"}
+    assert {k: v for k, v in py.items() if k not in same} == \
+        {k: v for k, v in f.items() if k not in same}
     assert py["build"]["version"] == sphchannel.__version__
     for key in ("version", "commit", "native", "compiler", "cpu", "threads"):
         assert key in py["build"]

@@ -13,13 +13,14 @@ f2py; this package loads cases through it, runs them, and plots.
 
 from .case import Case, CaseError, load_case
 from .exact import exact_velocity, velocity_errors
-from .runner import OutputError, Result, Snapshot, UnstableRun, run
+from .output import load_output
+from .runner import OutputError, Result, RunInterrupted, Snapshot, UnstableRun, run
 from .settings import provenance
 
 #: The version meson's project() declares, as the core was built with it.
 __version__: str = provenance()["version"]
 
 __all__ = [
-    "Case", "CaseError", "OutputError", "Result", "Snapshot", "UnstableRun",
-    "exact_velocity", "load_case", "run", "velocity_errors",
+    "Case", "CaseError", "OutputError", "Result", "RunInterrupted", "Snapshot", "UnstableRun",
+    "exact_velocity", "load_case", "load_output", "run", "velocity_errors",
 ]

@@ -1,18 +1,20 @@
-"""Command line: ``sphchannel run CASE.nml [--set key=value ...] [--out DIR]``
-and ``sphchannel settings``."""
+"""Command line: ``sphchannel run``, ``plot``, ``settings`` (see --help)."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
+from . import __version__
 from .case import CaseError, load_case_with_entries
-from .plots import plot_profiles
-from .runner import OutputError, UnstableRun, run
+from .output import load_output
+from .plots import plot_all
+from .runner import OutputError, Result, RunInterrupted, UnstableRun, run
 from .settings import settings_listing, settings_markdown
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_UNSTABLE = 0, 2, 3
+EXIT_OK, EXIT_BAD_INPUT, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0, 2, 3, 130
 
 DESCRIPTION = """\
 SPH simulation of viscous flow between parallel plates (Poiseuille, Couette,
@@ -27,18 +29,69 @@ setting with its default). Any setting can be overridden, e.g. --set nx=20
 stable step).
 
 writes to DIR (default: output_dir of the case, else output/<case name>):
-  summary.json   settings, derived numbers, steps, wall time, errors per time
-  profiles.csv   t,x,y,u,v,rho,p,u_exact for every fluid particle and time
-  profiles.png   SPH against the exact profiles, and the error
+  summary.json         settings, derived numbers, outcome, timing, errors per time
+  profiles.csv         t,x,y,u,v,rho,p,u_exact for every fluid particle and time
+  particles_NNNN.vtu   every particle at t = 0 and each output time (ParaView),
+  particles.pvd        listed with their times: open particles.pvd in ParaView
+  checkpoint.sphc      every checkpoint_interval and at the end; --restart it
+  profiles.png, errors.png, particles.png   the figures (sphchannel plot DIR)
   on a blow-up also diagnosis.json and last_good_state.csv.
 
+Ctrl-C stops the run with a checkpoint at the current step, the snapshots so
+far and summary.json (outcome "interrupted"); --restart continues it, bit for
+bit. On a terminal a progress bar shows on stderr.
+
 exit status: 0 success, 2 bad input (or a file that cannot be written),
-3 the run went unstable. threads: OMP_NUM_THREADS (default: all cores)."""
+3 the run went unstable, 130 interrupted. threads: OMP_NUM_THREADS (default:
+all cores)."""
 
 
 def fail(message: str, code: int) -> int:
     print(f"sphchannel: {message}", file=sys.stderr)
     return code
+
+
+class _Progress:
+    """A progress bar on stderr when it is a terminal (tqdm), and the lines
+    of the output times on stdout, unless quiet."""
+
+    def __init__(self, quiet: bool, n_steps: int, dt: float):
+        self.quiet = quiet
+        self.bar = None
+        self.n_steps = n_steps
+        self.dt = dt
+        self.terminal = not quiet and sys.stderr.isatty()
+
+    def _start(self, step: int) -> None:
+        from tqdm import tqdm
+
+        # A terminal that reports no size (a bare pty) gets 80 x 24: tqdm
+        # hides a bar below a screen of no lines.
+        size = os.get_terminal_size(sys.stderr.fileno())
+        self.bar = tqdm(total=self.n_steps, initial=step, unit=" steps", file=sys.stderr,
+                        ncols=size.columns or 80, nrows=size.lines or 24, leave=False,
+                        bar_format="{percentage:3.0f}% |{bar}| {desc} "
+                                   "[{elapsed} < {remaining}]")
+
+    def say(self, line: str) -> None:
+        if self.quiet:
+            return
+        if self.bar is not None:
+            self.bar.write(line, file=sys.stdout)
+        else:
+            print(line, flush=True)
+
+    def update(self, step: int, n_steps: int, result: Result) -> None:
+        if self.terminal and self.bar is None:
+            self._start(result.start_step)
+        if self.bar is not None:
+            self.bar.n = step
+            self.bar.set_description_str(f"t = {step * self.dt:.5g} s", refresh=False)
+            self.bar.refresh()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def command_run(args: argparse.Namespace) -> int:
@@ -47,22 +100,45 @@ def command_run(args: argparse.Namespace) -> int:
     except CaseError as error:
         return fail(str(error), EXIT_BAD_INPUT)
     out = Path(args.out or case.derived["output_dir"])
-    print(f"case         {case.path}")
-    print(case.report, end="", flush=True)
+    if not args.quiet:
+        print(f"case         {case.path}")
+        print(case.report, end="", flush=True)
+    progress = _Progress(args.quiet, case.derived["n_steps"], case.derived["dt"])
     try:
-        result = run(case, out=out,
-                     snapshot_done=lambda snap, errors, line: print(line, flush=True))
-    except CaseError as error:  # the output folder cannot be made or written
-        return fail(str(error), EXIT_BAD_INPUT)
-    except OutputError as error:
+        result = run(case, out=out, restart=args.restart,
+                     snapshot_done=lambda snap, errors, line: progress.say(line),
+                     progress=progress.update)
+    except (CaseError, OutputError) as error:
         return fail(str(error), EXIT_BAD_INPUT)
     except UnstableRun as unstable:
-        print(f"wrote {out}/ (diagnosis.json, last_good_state.csv)", file=sys.stderr)
+        progress.close()
+        if not args.quiet:
+            print(f"wrote {out}/ (diagnosis.json, last_good_state.csv)", file=sys.stderr)
         return fail(unstable.diagnosis["message"], EXIT_UNSTABLE)
-    if case.settings["write_profiles"]:
-        plot_profiles(result, out / "profiles.png")
-    print(result.final_line)
-    print(f"wrote {out}/")
+    except RunInterrupted as interrupted:
+        progress.close()
+        return fail(interrupted.message, EXIT_INTERRUPTED)
+    finally:
+        progress.close()
+    try:
+        plot_all(result, out)
+    except OutputError as error:
+        return fail(str(error), EXIT_BAD_INPUT)
+    progress.say(result.final_line)
+    progress.say(f"wrote {out}/")
+    return EXIT_OK
+
+
+def command_plot(args: argparse.Namespace) -> int:
+    folder = Path(args.folder)
+    if not (folder / "summary.json").exists():
+        return fail(f"{folder} holds no summary.json: not the output folder of a run",
+                    EXIT_BAD_INPUT)
+    try:
+        written = plot_all(load_output(folder), folder)
+    except (OSError, ValueError, KeyError) as error:
+        return fail(f"{folder}: {error}", EXIT_BAD_INPUT)
+    print("wrote " + ", ".join(str(folder / name) for name in written))
     return EXIT_OK
 
 
@@ -81,6 +157,8 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sphchannel", description=DESCRIPTION,
                      formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"sphchannel {__version__}",
+                        help="print the version and exit")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     run_parser = commands.add_parser(
         "run", help="run a case file and compare with the exact solution",
@@ -90,7 +168,18 @@ def build_parser() -> argparse.ArgumentParser:
     run_parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                             help="override a setting (repeatable)")
     run_parser.add_argument("--out", metavar="DIR", help="output folder")
+    run_parser.add_argument("--restart", metavar="FILE",
+                            help="continue from a checkpoint (checkpoint.sphc); the settings "
+                                 "must be its own but for t_end, the output settings, "
+                                 "checkpoint_interval, steady_tol and the blow-up settings")
+    run_parser.add_argument("--quiet", action="store_true", help="print only errors")
     run_parser.set_defaults(handler=command_run)
+    plot_parser = commands.add_parser(
+        "plot", help="redraw the figures of a run from its output folder",
+        description="Redraw profiles.png, errors.png and particles.png from the files of a "
+                    "run (summary.json, profiles.csv, the ParaView series), without rerunning.")
+    plot_parser.add_argument("folder", metavar="DIR", help="the output folder of a run")
+    plot_parser.set_defaults(handler=command_plot)
     settings_parser = commands.add_parser(
         "settings", help="list every setting: group, default, accepted values, meaning",
         description="List every setting of a case file, with its default, the values "
@@ -107,7 +196,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_BAD_INPUT
-    return args.handler(args)
+    try:
+        return args.handler(args)
+    except KeyboardInterrupt:  # outside a run (a run handles its own)
+        return fail("interrupted", EXIT_INTERRUPTED)
 
 
 if __name__ == "__main__":

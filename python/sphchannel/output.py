@@ -1,11 +1,21 @@
-"""Reading a run's files back. The core writes them (``fortran/sph_output.f90``)
-for both front ends; this module only reads."""
+"""Reading a run's files back, without the core. The core writes them
+(``fortran/sph_output.f90``, ``sph_vtk.f90``, ``sph_checkpoint.f90``) for
+both front ends; this module only reads, with its own readers of each
+format."""
 
 from __future__ import annotations
 
+import json
+import struct
+import xml.etree.ElementTree as ElementTree
+import zlib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+
+from .case import Case, settings_as_text
+from .runner import Result, Snapshot
 
 PROFILE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p", "u_exact")
 STATE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p")
@@ -19,3 +29,112 @@ def read_profiles(path: Path) -> dict[float, dict[str, np.ndarray]]:
         rows = data[data[:, 0] == t]
         out[float(t)] = {name: rows[:, k] for k, name in enumerate(PROFILE_COLUMNS)}
     return out
+
+
+_VTK_TYPES = {"Float64": "<f8", "Int64": "<i8", "Int32": "<i4", "UInt8": "u1"}
+
+
+def read_vtu(path: Path) -> dict[str, Any]:
+    """A particles_NNNN.vtu of sphchannel's (appended raw data, UInt64
+    headers) as {"t", "x", "y", "velocity", "density", "pressure", "u_exact",
+    "kind"}."""
+    raw = Path(path).read_bytes()
+    marker = raw.index(b'<AppendedData encoding="raw">')
+    start = raw.index(b"_", marker) + 1
+    header = raw[:marker].decode() + "</VTKFile>"
+    root = ElementTree.fromstring(header)
+    if root.get("byte_order") != "LittleEndian" or root.get("header_type") != "UInt64":
+        raise ValueError(f"{path}: not a little-endian UInt64-header VTK file")
+    out: dict[str, Any] = {}
+    time = root.find(".//FieldData/DataArray[@Name='TimeValue']")
+    out["t"] = float(time.text) if time is not None else float("nan")
+    for element in root.iter("DataArray"):
+        if element.get("format") != "appended":
+            continue
+        at = start + int(element.get("offset"))
+        (size,) = struct.unpack("<Q", raw[at:at + 8])
+        values = np.frombuffer(raw[at + 8:at + 8 + size], dtype=_VTK_TYPES[element.get("type")])
+        components = int(element.get("NumberOfComponents", "1"))
+        out[element.get("Name")] = values.reshape(-1, components) if components > 1 else values
+    out["x"], out["y"] = out["Points"][:, 0].copy(), out["Points"][:, 1].copy()
+    return out
+
+
+def read_pvd(path: Path) -> list[tuple[float, Path]]:
+    """particles.pvd as [(t, file)], in its order."""
+    root = ElementTree.parse(path).getroot()
+    return [(float(d.get("timestep")), Path(path).parent / d.get("file"))
+            for d in root.iter("DataSet")]
+
+
+def read_checkpoint(path: Path) -> dict[str, Any]:
+    """checkpoint.sphc as {"version", "text", "step", "x", "y", "u", "v",
+    "rho", "p", "mass", "drho", "ax", "ay", "kind", "u_last", "v_last",
+    "series_times"}, after checking its CRC-32 (layout:
+    ``fortran/sph_checkpoint.f90``)."""
+    raw = Path(path).read_bytes()
+    if raw[:8] != b"SPHCHKPT":
+        raise ValueError(f"{path} is not a sphchannel checkpoint")
+    version, payload_bytes = struct.unpack("<iq", raw[8:20])
+    if payload_bytes < 0 or len(raw) != 28 + payload_bytes:
+        raise ValueError(f"{path} is truncated or damaged")
+    payload = raw[20:20 + payload_bytes]
+    (crc,) = struct.unpack("<q", raw[20 + payload_bytes:])
+    if crc != zlib.crc32(payload):
+        raise ValueError(f"{path} is corrupted")
+    at = 0
+
+    def take(fmt: str, count: int = 1):
+        nonlocal at
+        size = struct.calcsize("<" + fmt) * count
+        chunk = payload[at:at + size]
+        at += size
+        return chunk
+
+    out: dict[str, Any] = {"format_version": version}
+    (length,) = struct.unpack("<i", take("i"))
+    out["version"] = take("c", length).decode()
+    (length,) = struct.unpack("<q", take("q"))
+    out["text"] = take("c", length).decode()
+    out["step"], n, n_fluid, n_series = struct.unpack("<4i", take("4i"))
+    for name in ("x", "y", "u", "v", "rho", "p", "mass", "drho", "ax", "ay"):
+        out[name] = np.frombuffer(take("d", n), dtype="<f8")
+    out["kind"] = np.frombuffer(take("i", n), dtype="<i4")
+    out["u_last"] = np.frombuffer(take("d", n_fluid), dtype="<f8")
+    out["v_last"] = np.frombuffer(take("d", n_fluid), dtype="<f8")
+    out["series_times"] = np.frombuffer(take("d", n_series), dtype="<f8")
+    return out
+
+
+def load_output(folder: str | Path) -> Result:
+    """A run's result from its folder, without the core: the settings and
+    derived numbers and the errors from summary.json, the snapshots (the
+    same fields as :func:`sphchannel.run`'s) from profiles.csv, or from the
+    ParaView series when the run wrote no profiles."""
+    folder = Path(folder)
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    case = Case(path=summary["case"], settings=summary["settings"],
+                derived=summary["derived"], report="", text=settings_as_text(summary["settings"]))
+    result = Result(case=case, errors=summary["snapshots"], steps=summary["steps"],
+                    wall_seconds=summary["wall_seconds"],
+                    write_seconds=summary["write_seconds"], threads=summary["threads"],
+                    outcome=summary["outcome"], out=folder,
+                    checkpoint=Path(summary["checkpoint"]) if summary["checkpoint"] else None,
+                    restarted_from=(Path(summary["restarted_from"])
+                                    if summary["restarted_from"] else None))
+    steps = {e["t"]: e["step"] for e in result.errors}
+    if (folder / "profiles.csv").exists():
+        for t, columns in read_profiles(folder / "profiles.csv").items():
+            result.snapshots.append(Snapshot(t=t, step=steps[t], **{
+                k: columns[k] for k in ("x", "y", "u", "v", "rho", "p")}))
+    elif (folder / "particles.pvd").exists():
+        for t, path in read_pvd(folder / "particles.pvd"):
+            if t not in steps:
+                continue  # the initial state, or a file of the run before a restart
+            data = read_vtu(path)
+            fluid = data["kind"] == 0
+            result.snapshots.append(Snapshot(
+                t=t, step=steps[t], x=data["x"][fluid], y=data["y"][fluid],
+                u=data["velocity"][fluid, 0].copy(), v=data["velocity"][fluid, 1].copy(),
+                rho=data["density"][fluid], p=data["pressure"][fluid]))
+    return result

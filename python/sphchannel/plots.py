@@ -1,4 +1,6 @@
-"""Velocity profiles against the exact solution, like the paper's Figs. 2-4."""
+"""The figures of a run, like the paper's: velocity profiles against the
+exact solution (Figs. 2-4), the particle distributions (Fig. 1), and the
+errors against time. Each is written under a temporary name and renamed."""
 
 from __future__ import annotations
 
@@ -7,20 +9,38 @@ from pathlib import Path
 import numpy as np
 
 from .exact import exact_velocity
-from .runner import Result
+from .runner import OutputError, Result
 
 #: At most this many output times are drawn, spread over the run.
 MAX_CURVES = 8
 
 
-def plot_profiles(result: Result, path: Path) -> None:
-    """Left: u(y) of every fluid particle (dots) and the exact profile (line)
-    at the output times. Right: the error u - u_exact over V_ref, in %."""
+def _pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def _save(fig, path: Path) -> None:
+    plt = _pyplot()
+    part = path.with_name(path.stem + ".part.png")
+    try:
+        fig.savefig(part, dpi=120)
+        part.replace(path)
+    except OSError as error:
+        part.unlink(missing_ok=True)
+        raise OutputError(f"{path} cannot be written ({error.strerror or error})") from error
+    finally:
+        plt.close(fig)
+
+
+def plot_profiles(result: Result, path: Path) -> None:
+    """Left: u(y) of every fluid particle (dots) and the exact profile (line)
+    at the output times. Right: the error u - u_exact over V_ref, in %."""
+    plt = _pyplot()
     case = result.case
     height, v_ref = case.settings["height"], case.derived["v_ref"]
     snaps = result.snapshots
@@ -43,13 +63,78 @@ def plot_profiles(result: Result, path: Path) -> None:
     ax_u.legend(fontsize=8, loc="best")
     ax_e.set_xlabel("(u - u_exact) / V_ref [%]")
     ax_e.axvline(0.0, color="0.6", lw=0.8)
-    last = result.errors[-1]
-    fig.suptitle(f"{case.name}: {case.derived['n_fluid']} particles, "
-                 f"{case.settings['kernel']} kernel, dt = {case.derived['dt']:.3g} s; "
-                 f"at t = {last['t']:g} s L2 = {100 * last['l2']:.3f} %, "
-                 f"Linf = {100 * last['linf']:.3f} %", fontsize=10)
+    title = (f"{case.name}: {case.derived['n_fluid']} particles, "
+             f"{case.settings['kernel']} kernel, dt = {case.derived['dt']:.3g} s")
+    if result.errors:
+        last = result.errors[-1]
+        title += (f"; at t = {last['t']:g} s L2 = {100 * last['l2']:.3f} %, "
+                  f"Linf = {100 * last['linf']:.3f} %")
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    part = path.with_name(path.stem + ".part.png")
-    fig.savefig(part, dpi=120)
-    plt.close(fig)
-    part.replace(path)
+    _save(fig, path)
+
+
+def plot_particles(first: dict, last: dict, result: Result, path: Path) -> None:
+    """The initial and final particle distributions, virtual layers
+    included, coloured by u (the paper's Fig. 1). first and last are
+    particles_NNNN.vtu files as :func:`sphchannel.output.read_vtu` reads them."""
+    plt = _pyplot()
+    case = result.case
+    height = case.settings["height"]
+    u_all = np.concatenate([first["velocity"][:, 0], last["velocity"][:, 0]])
+    scale = max(np.max(np.abs(u_all)), 1e-300)
+    fig, axes = plt.subplots(1, 2, figsize=(9, 7), sharey=True)
+    for ax, data, label in ((axes[0], first, "initial"), (axes[1], last, "final")):
+        fluid = data["kind"] == 0
+        for mask, marker in ((fluid, "o"), (~fluid, "s")):
+            shown = ax.scatter(1e3 * data["x"][mask], 1e3 * data["y"][mask],
+                               c=data["velocity"][mask, 0], cmap="coolwarm", vmin=-scale,
+                               vmax=scale, marker=marker, linewidths=0,
+                               s=float(np.clip(8000 / data["x"].size, 0.5, 12)))
+        for wall in (0.0, 1e3 * height):
+            ax.axhline(wall, color="k", lw=0.8)
+        ax.set_title(f"{label}, t = {data['t']:g} s (squares: virtual particles)", fontsize=9)
+        ax.set_xlabel("x [mm]")
+        ax.set_aspect("equal")
+    axes[0].set_ylabel("y [mm]")
+    fig.colorbar(shown, ax=axes, label="u [m/s]", shrink=0.8)
+    fig.suptitle(f"{case.name}: particle distributions", fontsize=10)
+    _save(fig, path)
+
+
+def plot_errors(result: Result, path: Path) -> None:
+    """L2 and Linf against the exact solution at every output time."""
+    plt = _pyplot()
+    t = np.array([e["t"] for e in result.errors])
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.plot(t, [100 * e["l2"] for e in result.errors], "o-", label="L2")
+    ax.plot(t, [100 * e["linf"] for e in result.errors], "s-", label="Linf")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("error [% of V_ref]")
+    if len(t) and np.min(t) > 0 and np.max(t) / np.min(t) > 20:
+        ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    ax.set_title(f"{result.case.name}: error against the exact solution", fontsize=10)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def plot_all(result: Result, folder: Path) -> list[str]:
+    """Every figure the run's files allow; returns the names written."""
+    from .output import read_pvd, read_vtu
+
+    written = []
+    if result.snapshots and result.case.settings["write_profiles"]:
+        plot_profiles(result, folder / "profiles.png")
+        written.append("profiles.png")
+    if result.errors:
+        plot_errors(result, folder / "errors.png")
+        written.append("errors.png")
+    series = read_pvd(folder / "particles.pvd") if (folder / "particles.pvd").exists() else []
+    if series and (folder / "particles_0000.vtu").exists():
+        plot_particles(read_vtu(folder / "particles_0000.vtu"), read_vtu(series[-1][1]),
+                       result, folder / "particles.png")
+        written.append("particles.png")
+    return written

@@ -44,7 +44,9 @@ class Result:
     interval before it, over V_ref). ``outcome`` is 'completed' or 'steady'
     ('unstable' on the result an :class:`UnstableRun` carries).
     ``wall_seconds`` counts the stepping, ``write_seconds`` the files;
-    ``final_line`` is the timing line the command line prints.
+    ``final_line`` is the timing line the command line prints;
+    ``checkpoint`` the last checkpoint written (with ``out``); ``start_step``
+    the step the run started from (a restart's checkpoint).
     """
 
     case: Case
@@ -57,6 +59,9 @@ class Result:
     outcome: str = "completed"
     out: Path | None = None
     final_line: str = ""
+    checkpoint: Path | None = None
+    restarted_from: Path | None = None
+    start_step: int = 0
 
     @property
     def particle_steps_per_second(self) -> float:
@@ -77,6 +82,19 @@ class UnstableRun(RuntimeError):
             setattr(self, key, value)
 
 
+class RunInterrupted(KeyboardInterrupt):
+    """The run was interrupted (Ctrl-C). With an output folder, the core
+    wrote a checkpoint at the current step (``checkpoint``), the snapshots so
+    far and summary.json (outcome 'interrupted'); ``run(case,
+    restart=checkpoint)`` continues it, bit for bit."""
+
+    def __init__(self, message: str, result: Result):
+        super().__init__(message)
+        self.message = message
+        self.result = result
+        self.checkpoint = result.checkpoint
+
+
 class OutputError(OSError):
     """A file of the run could not be written (the message says which and
     why); nothing half-written is left under its name."""
@@ -91,19 +109,24 @@ SnapshotCallback = Callable[[Snapshot, dict, str], None]
 class _Run:
     """One run in the core, by handle."""
 
-    def __init__(self, case: Case, out: Path | None, front_end: str):
-        handle, status, n_reply = _native.api.run_create(
+    def __init__(self, case: Case, out: Path | None, restart: Path | None, front_end: str):
+        handle, step, status, n_reply = _native.api.run_create(
             _native.encode(case.text), _native.encode(case.path),
             _native.encode(str(out) if out is not None else ""), _native.encode(front_end),
-            out is not None)
+            _native.encode(str(restart) if restart is not None else ""), out is not None)
         if status != _native.STATUS_OK:
             raise CaseError(_native.reply(n_reply))
         self.handle = handle
+        self.start_step = step
         self.n_fluid = case.derived["n_fluid"]
         self.dt = case.derived["dt"]
 
     def step(self, max_seconds: float) -> dict:
         _, _, n_reply = _native.api.run_step(self.handle, max_seconds)
+        return json.loads(_native.reply(n_reply))
+
+    def interrupt(self) -> dict:
+        _, n_reply = _native.api.run_interrupt(self.handle)
         return json.loads(_native.reply(n_reply))
 
     def fluid(self, step: int) -> Snapshot:
@@ -116,19 +139,25 @@ class _Run:
         _native.api.run_free(self.handle)
 
 
-def run(case: Case, out: str | Path | None = None,
+def run(case: Case, out: str | Path | None = None, restart: str | Path | None = None,
         snapshot_done: SnapshotCallback | None = None,
         progress: ProgressCallback | None = None,
         chunk_seconds: float = CHUNK_SECONDS, front_end: str = "python") -> Result:
-    """Run a case from rest to t_end (or to steady state, if steady_tol > 0).
+    """Run a case from rest (or from a checkpoint) to t_end, or to steady
+    state if steady_tol > 0.
 
     Parameters
     ----------
     case : Case
         From :func:`sphchannel.load_case`.
     out : str or Path, optional
-        Write the run's files there (summary.json, profiles.csv, ...), as
-        the command line does. Without it no file is written.
+        Write the run's files there (summary.json, profiles.csv, the
+        ParaView series, checkpoint.sphc, ...), as the command line does.
+        Without it no file is written.
+    restart : str or Path, optional
+        A checkpoint to continue from; the case's settings must be the
+        checkpoint's but for t_end, the output settings,
+        checkpoint_interval, steady_tol and the blow-up settings.
     snapshot_done : callable, optional
         Called as ``snapshot_done(snapshot, errors, line)`` after each output
         time; ``line`` is what the command line prints for it.
@@ -140,44 +169,70 @@ def run(case: Case, out: str | Path | None = None,
     ------
     UnstableRun
         When a blow-up check fails (see ``fortran/sph_stability.f90``).
+    RunInterrupted
+        On Ctrl-C (a KeyboardInterrupt), after the core has written a
+        checkpoint and the summary (with ``out``).
     OutputError
         When a file cannot be written (a full disk, say).
     CaseError
-        When the output folder cannot be made or written.
+        When the output folder cannot be made or written, or the checkpoint
+        cannot be read or does not match the case.
     """
     out_path = Path(out) if out is not None else None
-    result = Result(case=case, out=out_path)
-    core = _Run(case, out_path, front_end)
+    restart_path = Path(restart) if restart is not None else None
+    result = Result(case=case, out=out_path, restarted_from=restart_path)
+    core = _Run(case, out_path, restart_path, front_end)
+    result.start_step = result.steps = core.start_step
     n_steps = case.derived["n_steps"]
+    interrupted = False
     try:
         while True:
-            reply = core.step(chunk_seconds)
-            result.steps = reply["steps"]
-            result.wall_seconds = reply["wall_seconds"]
-            result.write_seconds = reply["write_seconds"]
-            result.threads = reply["threads"]
-            event = reply["event"]
-            if event == "chunk":
-                if progress is not None:
-                    progress(result.steps, n_steps, result)
-            elif event == "snapshot":
-                snap = core.fluid(reply["step"])
-                errors = {k: reply[k] for k in ("t", "step", "l2", "linf", "change")}
-                result.snapshots.append(snap)
-                result.errors.append(errors)
-                if progress is not None:
-                    progress(result.steps, n_steps, result)
-                if snapshot_done is not None:
-                    snapshot_done(snap, errors, reply["line"])
-            elif event == "finished":
-                result.outcome = reply["outcome"]
-                result.final_line = reply["line"]
-                return result
-            elif event == "unstable":
-                # The core keeps the last state that passed the checks.
-                result.outcome = "unstable"
-                raise UnstableRun(reply["diagnosis"], core.fluid(reply["steps"]), result)
-            else:
-                raise OutputError(reply["line"])
+            try:
+                # After Ctrl-C (wherever it struck), the core stops the run
+                # where it is; a second Ctrl-C only asks again.
+                reply = core.interrupt() if interrupted else core.step(chunk_seconds)
+                if _take(reply, core, result, n_steps, snapshot_done, progress):
+                    return result
+            except KeyboardInterrupt as error:
+                if isinstance(error, RunInterrupted):
+                    raise
+                interrupted = True
     finally:
         core.close()
+
+
+def _take(reply: dict, core: _Run, result: Result, n_steps: int,
+          snapshot_done: SnapshotCallback | None, progress: ProgressCallback | None) -> bool:
+    """Records what the core replied; True when the run is over."""
+    result.steps = reply["steps"]
+    result.wall_seconds = reply["wall_seconds"]
+    result.write_seconds = reply["write_seconds"]
+    result.threads = reply["threads"]
+    result.checkpoint = Path(reply["checkpoint"]) if reply["checkpoint"] else None
+    event = reply["event"]
+    if event == "chunk":
+        if progress is not None:
+            progress(result.steps, n_steps, result)
+    elif event == "snapshot":
+        snap = core.fluid(reply["step"])
+        errors = {k: reply[k] for k in ("t", "step", "l2", "linf", "change")}
+        result.snapshots.append(snap)
+        result.errors.append(errors)
+        if progress is not None:
+            progress(result.steps, n_steps, result)
+        if snapshot_done is not None:
+            snapshot_done(snap, errors, reply["line"])
+    elif event == "finished":
+        result.outcome = reply["outcome"]
+        result.final_line = reply["line"]
+        return True
+    elif event == "unstable":
+        # The core keeps the last state that passed the checks.
+        result.outcome = "unstable"
+        raise UnstableRun(reply["diagnosis"], core.fluid(reply["steps"]), result)
+    elif event == "interrupted":
+        result.outcome = "interrupted"
+        raise RunInterrupted(reply["line"], result)
+    else:
+        raise OutputError(reply["line"])
+    return False

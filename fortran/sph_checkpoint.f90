@@ -1,0 +1,209 @@
+!> Checkpoints (checkpoint.sphc): everything the next step reads, so that a
+!> restart continues bit for bit. Written and read here for both front ends.
+!>
+!> Layout, in the machine's byte order:
+!>   8 bytes    'SPHCHKPT'
+!>   int32      format version (format_version)
+!>   int64      payload bytes
+!>   payload    int32 length + the writing version's text,
+!>              int64 length + the settings as canonical key=value text,
+!>              int32 step, n (particles stored), n_fluid, n_series,
+!>              float64 x, y, u, v, rho, p, mass, drho, ax, ay (n each),
+!>              int32 kind (n), float64 u_last, v_last (n_fluid: the fluid
+!>              at the last snapshot, which steady_tol compares against),
+!>              float64 the times of the n_series VTK files written so far
+!>   int64      CRC-32 of the payload (zlib's), so a corrupted file is refused
+module sph_checkpoint
+  use sph_kinds, only: dp
+  use sph_particles, only: state_t
+  use sph_files, only: output_file_t, open_output, write_bytes, close_output
+  use sph_case_input, only: read_file_text
+  use sph_text, only: int_text
+  implicit none
+  private
+  public :: checkpoint_t, write_checkpoint, read_checkpoint, format_version
+
+  character(len=*), parameter :: magic = 'SPHCHKPT'
+  integer, parameter :: format_version = 1
+
+  type :: checkpoint_t
+    character(len=:), allocatable :: version   !< sphchannel version that wrote it
+    character(len=:), allocatable :: text      !< the settings
+    type(state_t) :: state
+    real(dp), allocatable :: u_last(:), v_last(:)
+    real(dp), allocatable :: series_times(:)
+  end type checkpoint_t
+
+contains
+
+  subroutine write_checkpoint(path, version, text, state, u_last, v_last, series_times, &
+      ok, message)
+    character(len=*), intent(in) :: path, version, text
+    type(state_t), intent(in) :: state
+    real(dp), intent(in) :: u_last(:), v_last(:), series_times(:)
+    logical, intent(out) :: ok
+    character(len=:), allocatable, intent(out) :: message
+    type(output_file_t) :: file
+    character(len=:), allocatable :: payload
+    integer :: n
+
+    n = size(state%x)
+    payload = i4(len(version)) // version // i8(int(len(text), 8)) // text &
+      // i4(state%step) // i4(n) // i4(size(u_last)) // i4(size(series_times)) &
+      // r8(state%x) // r8(state%y) // r8(state%u) // r8(state%v) // r8(state%rho) &
+      // r8(state%p) // r8(state%mass) // r8(state%drho) // r8(state%ax) &
+      // r8(state%ay) // transfer(int(state%kind, 4), repeat(' ', 4 * n)) &
+      // r8(u_last) // r8(v_last) // r8(series_times)
+    call open_output(file, path, .true.)
+    call write_bytes(file, magic // i4(format_version) // i8(int(len(payload), 8)) &
+      // payload // i8(crc32(payload)))
+    call close_output(file, ok, message)
+  end subroutine write_checkpoint
+
+  !> Reads and verifies a checkpoint. status 0, or 2 with a one-line
+  !> message: missing, unreadable, not a checkpoint, of a newer format,
+  !> truncated or corrupted.
+  subroutine read_checkpoint(path, checkpoint, status, message)
+    character(len=*), intent(in) :: path
+    type(checkpoint_t), intent(out) :: checkpoint
+    integer, intent(out) :: status
+    character(len=:), allocatable, intent(out) :: message
+    character(len=:), allocatable :: bytes, reason
+    integer(8) :: payload_bytes, at, stored_crc
+    integer :: version, n, n_fluid, n_series, length
+
+    call read_file_text(path, bytes, status, reason)
+    if (status /= 0) then
+      message = 'checkpoint ' // path // ' cannot be read (' // reason // ')'
+      return
+    end if
+    status = 2
+    if (len(bytes) < 20) then
+      call refuse('is not a sphchannel checkpoint')
+      return
+    end if
+    if (bytes(1:8) /= magic) then
+      call refuse('is not a sphchannel checkpoint')
+      return
+    end if
+    version = transfer(bytes(9:12), 1_4)
+    if (version > format_version .or. version < 1) then
+      call refuse('has format version ' // int_text(version) // '; this sphchannel reads' &
+        // ' version ' // int_text(format_version) // ' (written by a newer sphchannel?)')
+      return
+    end if
+    payload_bytes = transfer(bytes(13:20), 1_8)
+    if (payload_bytes < 0 .or. 20 + payload_bytes + 8 /= len(bytes)) then
+      call refuse('is truncated or damaged (its length does not match its header)')
+      return
+    end if
+    stored_crc = transfer(bytes(21 + payload_bytes:28 + payload_bytes), 1_8)
+    if (stored_crc /= crc32(bytes(21:20 + payload_bytes))) then
+      call refuse('is corrupted (its checksum does not match)')
+      return
+    end if
+    at = 21
+    length = get_i4()
+    checkpoint%version = take(int(length, 8))
+    checkpoint%text = take(get_i8())
+    associate (s => checkpoint%state)
+      s%step = get_i4()
+      n = get_i4()
+      n_fluid = get_i4()
+      n_series = get_i4()
+      if (n < 0 .or. n_fluid < 0 .or. n_series < 0 .or. n_fluid > n .or. &
+          at - 1 + (10_8 * 8 + 4) * n + 16_8 * n_fluid + 8_8 * n_series /= 20 + payload_bytes) then
+        call refuse('is damaged (its particle counts do not match its length)')
+        return
+      end if
+      s%x = get_r8(n); s%y = get_r8(n); s%u = get_r8(n); s%v = get_r8(n)
+      s%rho = get_r8(n); s%p = get_r8(n); s%mass = get_r8(n); s%drho = get_r8(n)
+      s%ax = get_r8(n); s%ay = get_r8(n)
+      s%kind = transfer(take(4_8 * n), [1_4], n)
+    end associate
+    checkpoint%u_last = get_r8(n_fluid)
+    checkpoint%v_last = get_r8(n_fluid)
+    checkpoint%series_times = get_r8(n_series)
+    status = 0
+    message = ''
+
+  contains
+
+    subroutine refuse(what)
+      character(len=*), intent(in) :: what
+      status = 2
+      message = 'checkpoint ' // path // ' ' // what
+    end subroutine refuse
+
+    function take(count) result(piece)
+      integer(8), intent(in) :: count
+      character(len=:), allocatable :: piece
+      piece = bytes(at:at + count - 1)
+      at = at + count
+    end function take
+
+    integer function get_i4()
+      get_i4 = transfer(take(4_8), 1_4)
+    end function get_i4
+
+    integer(8) function get_i8()
+      get_i8 = transfer(take(8_8), 1_8)
+    end function get_i8
+
+    function get_r8(count) result(values)
+      integer, intent(in) :: count
+      real(dp), allocatable :: values(:)
+      allocate (values(count))
+      if (count > 0) values = transfer(take(8_8 * count), 1.0_dp, count)
+    end function get_r8
+
+  end subroutine read_checkpoint
+
+  function i4(value) result(bytes)
+    integer, intent(in) :: value
+    character(len=4) :: bytes
+    bytes = transfer(int(value, 4), bytes)
+  end function i4
+
+  function i8(value) result(bytes)
+    integer(8), intent(in) :: value
+    character(len=8) :: bytes
+    bytes = transfer(value, bytes)
+  end function i8
+
+  function r8(values) result(bytes)
+    real(dp), intent(in) :: values(:)
+    character(len=8 * size(values)) :: bytes
+    if (size(values) > 0) bytes = transfer(values, bytes)
+  end function r8
+
+  !> CRC-32 as zlib computes it (reflected polynomial 0xEDB88320).
+  integer(8) function crc32(bytes) result(crc)
+    character(len=*), intent(in) :: bytes
+    integer(8), save :: table(0:255)
+    logical, save :: ready = .false.
+    integer(8) :: c
+    integer :: k, bit
+
+    if (.not. ready) then
+      do k = 0, 255
+        c = k
+        do bit = 1, 8
+          if (iand(c, 1_8) /= 0) then
+            c = ieor(3988292384_8, shiftr(c, 1))
+          else
+            c = shiftr(c, 1)
+          end if
+        end do
+        table(k) = c
+      end do
+      ready = .true.
+    end if
+    crc = 4294967295_8
+    do k = 1, len(bytes)
+      crc = ieor(table(iand(ieor(crc, int(iachar(bytes(k:k)), 8)), 255_8)), shiftr(crc, 8))
+    end do
+    crc = ieor(crc, 4294967295_8)
+  end function crc32
+
+end module sph_checkpoint

@@ -1,0 +1,262 @@
+"""Checkpoint and restart: a run from rest to t2 and a run to t1 continued
+to t2 give bit-identical particle data (every particle's x, y, u, v, rho, p,
+compared as arrays), for both integrators, both wall rules, 1 and 2
+threads, and across front ends. Ctrl-C stops a run with a checkpoint from
+which it resumes bit for bit. Settings that may not change, and bad
+checkpoints, are refused with one line."""
+
+import json
+import os
+import signal
+import struct
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import sphchannel
+from conftest import CASES, ROOT, fortran_executable, run_command
+from sphchannel.output import read_checkpoint, read_profiles
+
+CASE = ROOT / "tests" / "reference" / "small_mixed.nml"   # t_end 0.012 s, 300 steps
+PARTICLES = ("x", "y", "u", "v", "rho", "p")
+
+
+def front(name):
+    return ([fortran_executable()] if name == "fortran"
+            else [sys.executable, "-m", "sphchannel", "run"])
+
+
+def cli(name, out, *settings, restart=None, threads=2):
+    args = front(name) + [str(CASE), "--out", str(out)]
+    for entry in settings:
+        args += ["--set", entry]
+    if restart is not None:
+        args += ["--restart", str(restart)]
+    return run_command(args, threads=threads)
+
+
+def assert_same_particles(a, b):
+    assert a["step"] == b["step"]
+    for name in PARTICLES + ("drho", "ax", "ay", "kind"):
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
+@pytest.mark.parametrize("integrator", ["euler", "kdk"])
+@pytest.mark.parametrize("wall_rule", ["shepard", "mirror"])
+@pytest.mark.parametrize("threads", [1, 2])
+def test_restart_continues_bit_for_bit(tmp_path, integrator, wall_rule, threads):
+    options = [f"integrator={integrator}", f"wall_rule={wall_rule}"]
+    done = cli("fortran", tmp_path / "whole", *options, "t_end=0.02", threads=threads)
+    assert done.returncode == 0, done.stderr
+    done = cli("fortran", tmp_path / "first", *options, "t_end=0.01", threads=threads)
+    assert done.returncode == 0, done.stderr
+    done = cli("fortran", tmp_path / "second", *options, "t_end=0.02", threads=threads,
+               restart=tmp_path / "first" / "checkpoint.sphc")
+    assert done.returncode == 0, done.stderr
+    assert_same_particles(read_checkpoint(tmp_path / "whole" / "checkpoint.sphc"),
+                          read_checkpoint(tmp_path / "second" / "checkpoint.sphc"))
+    # The restarted run's profiles hold the snapshots after the restart point.
+    whole = read_profiles(tmp_path / "whole" / "profiles.csv")
+    second = read_profiles(tmp_path / "second" / "profiles.csv")
+    assert sorted(second) == [t for t in sorted(whole) if t > 0.0100001]
+    for t in second:
+        np.testing.assert_array_equal(second[t]["u"], whole[t]["u"])
+    summary = json.loads((tmp_path / "second" / "summary.json").read_text())
+    assert summary["restarted_from"] == str(tmp_path / "first" / "checkpoint.sphc")
+
+
+@pytest.mark.parametrize(("writer", "reader"), [("python", "fortran"), ("fortran", "python")])
+def test_a_checkpoint_of_one_front_end_restarts_in_the_other(tmp_path, writer, reader):
+    assert cli("fortran", tmp_path / "whole", "t_end=0.02").returncode == 0
+    assert cli(writer, tmp_path / "first", "t_end=0.01").returncode == 0
+    done = cli(reader, tmp_path / "second", "t_end=0.02",
+               restart=tmp_path / "first" / "checkpoint.sphc")
+    assert done.returncode == 0, done.stderr
+    assert_same_particles(read_checkpoint(tmp_path / "whole" / "checkpoint.sphc"),
+                          read_checkpoint(tmp_path / "second" / "checkpoint.sphc"))
+
+
+def test_periodic_checkpoints_restart_bit_for_bit_through_the_api(tmp_path):
+    whole = sphchannel.run(sphchannel.load_case(CASE, t_end=0.02))
+    case = sphchannel.load_case(CASE, t_end=0.02, checkpoint_interval=0.005)
+    path = tmp_path / "run" / "checkpoint.sphc"
+    kept = {}
+
+    def keep(step, n_steps, result):
+        # Each periodic checkpoint replaces the last: keep a copy of each.
+        if path.exists():
+            data = path.read_bytes()
+            kept.setdefault(read_checkpoint(path)["step"], data)
+
+    sphchannel.run(case, out=tmp_path / "run", progress=keep, chunk_seconds=1e-5)
+    assert sorted(kept)[:3] == [125, 250, 375]     # every 0.005 s of 4e-5 s steps
+    middle = tmp_path / "at_250.sphc"
+    middle.write_bytes(kept[250])
+    again = sphchannel.run(case, restart=middle)
+    assert [s.step for s in again.snapshots] == [500]   # snapshots at 100, 200 came before
+    for name in PARTICLES:
+        np.testing.assert_array_equal(getattr(again.snapshots[-1], name),
+                                      getattr(whole.snapshots[-1], name))
+
+
+def test_an_interrupt_through_the_api_resumes_bit_for_bit(tmp_path):
+    case = sphchannel.load_case(CASE, t_end=0.02)
+    whole = sphchannel.run(case)
+
+    def interrupt(step, n_steps, result):
+        if step >= 220:
+            raise KeyboardInterrupt
+
+    with pytest.raises(sphchannel.RunInterrupted) as caught:
+        sphchannel.run(case, out=tmp_path, progress=interrupt, chunk_seconds=1e-5)
+    assert caught.value.checkpoint == tmp_path / "checkpoint.sphc"
+    step = read_checkpoint(caught.value.checkpoint)["step"]
+    assert 220 <= step < 500
+    assert json.loads((tmp_path / "summary.json").read_text())["outcome"] == "interrupted"
+    again = sphchannel.run(case, restart=caught.value.checkpoint)
+    for name in PARTICLES:
+        np.testing.assert_array_equal(getattr(again.snapshots[-1], name),
+                                      getattr(whole.snapshots[-1], name))
+
+
+def test_chunking_changes_no_number():
+    case = sphchannel.load_case(CASE)
+    whole = sphchannel.run(case, chunk_seconds=0.0)
+    chunked = sphchannel.run(case, chunk_seconds=1e-6)
+    for a, b in zip(whole.snapshots, chunked.snapshots, strict=True):
+        for name in PARTICLES:
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert whole.errors == chunked.errors
+
+
+def test_ctrl_c_writes_a_checkpoint_and_resumes_bit_for_bit(tmp_path):
+    paper = CASES / "poiseuille_re0.1.nml"
+    settings = ["t_end=0.08", "output_times=0.005, 0.04", "dt=1e-5"]
+    sets = [a for entry in settings for a in ("--set", entry)]
+    assert run_command(front("fortran") + [str(paper), "--out", str(tmp_path / "whole")]
+                       + sets).returncode == 0
+    out = tmp_path / "interrupted"
+    env = dict(os.environ, OMP_NUM_THREADS="2")
+    child = subprocess.Popen(front("python") + [str(paper), "--out", str(out)] + sets,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    for line in child.stdout:           # wait for the first snapshot, then Ctrl-C
+        if line.startswith("t = "):
+            break
+    time.sleep(0.3)
+    child.send_signal(signal.SIGINT)
+    stdout, stderr = child.communicate(timeout=120)
+    assert child.returncode == 130, stderr
+    assert len(stderr.strip().splitlines()) == 1 and "interrupted at t = " in stderr, stderr
+    assert "--restart" in stderr and "Traceback" not in stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["outcome"] == "interrupted"
+    checkpoint = read_checkpoint(out / "checkpoint.sphc")
+    assert 500 <= checkpoint["step"] < 8000 and summary["steps"] == checkpoint["step"]
+    done = run_command(front("python") + [str(paper), "--out", str(tmp_path / "resumed"),
+                                          "--restart", str(out / "checkpoint.sphc")] + sets)
+    assert done.returncode == 0, done.stderr
+    assert_same_particles(read_checkpoint(tmp_path / "whole" / "checkpoint.sphc"),
+                          read_checkpoint(tmp_path / "resumed" / "checkpoint.sphc"))
+
+
+@pytest.fixture(scope="module")
+def checkpoint(tmp_path_factory):
+    out = tmp_path_factory.mktemp("checkpoint")
+    assert cli("fortran", out, "t_end=0.008").returncode == 0
+    return out / "checkpoint.sphc"
+
+
+@pytest.mark.parametrize("setting", ["t_end=0.02", "output_interval=0.002",
+                                     "output_times=0.01", "write_profiles=.false.",
+                                     "write_vtk=.false.", "checkpoint_interval=0.004",
+                                     "steady_tol=1e-9", "max_density_deviation=0.05",
+                                     "max_speed_factor=80", "check_interval=5"])
+def test_settings_a_restart_may_change(tmp_path, checkpoint, setting):
+    done = cli("fortran", tmp_path, "t_end=0.02", setting, restart=checkpoint)
+    assert done.returncode == 0, done.stderr
+
+
+@pytest.mark.parametrize("name", ["python", "fortran"])
+@pytest.mark.parametrize(("setting", "now", "then"), [
+    ("nu=2e-6", "2e-06", "1e-06"), ("integrator=kdk", "'kdk'", "'euler'"),
+    ("body_force=2e-3", "0.002", "0.001"), ("dt=2e-5", "2e-05", "4e-05")])
+def test_other_settings_are_refused_naming_both_values(tmp_path, checkpoint, name, setting,
+                                                       now, then):
+    done = cli(name, tmp_path / "out", "t_end=0.02", setting, restart=checkpoint)
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr
+    key = setting.split("=")[0]
+    assert f"setting {key} = {now} differs from the checkpoint's {then}" in lines[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_restart_before_the_checkpoint_time_is_refused(tmp_path, checkpoint):
+    done = cli("fortran", tmp_path, "t_end=0.004", restart=checkpoint)
+    assert done.returncode == 2 and "t_end = 0.004" in done.stderr
+    assert "checkpoint's time 0.008" in done.stderr
+
+
+def damaged(tmp_path, checkpoint, how):
+    raw = bytearray(checkpoint.read_bytes())
+    if how == "truncated":
+        raw = raw[: len(raw) // 2]
+    elif how == "corrupted":
+        raw[len(raw) // 2] ^= 0x40
+    elif how == "foreign":
+        raw = bytearray(b"PK\x03\x04 not a checkpoint at all" * 10)
+    elif how == "future version":
+        raw[8:12] = struct.pack("<i", 99)
+    elif how == "empty":
+        raw = bytearray()
+    path = tmp_path / f"{how.replace(' ', '_')}.sphc"
+    if how != "missing":
+        path.write_bytes(bytes(raw))
+    return path
+
+
+@pytest.mark.parametrize("name", ["python", "fortran"])
+@pytest.mark.parametrize(("how", "words"), [
+    ("truncated", "truncated"), ("corrupted", "corrupted"),
+    ("foreign", "not a sphchannel checkpoint"), ("future version", "format version 99"),
+    ("empty", "not a sphchannel checkpoint"), ("missing", "cannot be read")])
+def test_bad_checkpoints_are_refused_with_one_line(tmp_path, checkpoint, name, how, words):
+    path = damaged(tmp_path, checkpoint, how)
+    done = cli(name, tmp_path / "out", "t_end=0.02", restart=path)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and words in lines[0] and str(path) in lines[0], done.stderr
+    assert "Traceback" not in done.stderr and not (tmp_path / "out").exists()
+    with pytest.raises(sphchannel.CaseError, match=words):
+        sphchannel.run(sphchannel.load_case(CASE, t_end=0.02), restart=path)
+
+
+def test_progress_bar_only_on_a_terminal_and_quiet_prints_nothing(tmp_path):
+    import pty
+
+    paper = CASES / "poiseuille_re0.1.nml"
+    args = front("python") + [str(paper), "--set", "nx=20", "--set", "ny=40", "--set",
+                              "t_end=0.3", "--set", "dt=4e-5", "--out", str(tmp_path)]
+    plain = run_command(args)
+    assert plain.returncode == 0 and "\r" not in plain.stderr and "%" not in plain.stderr
+    assert any(line.startswith("t = ") for line in plain.stdout.splitlines())
+    quiet = run_command(args + ["--quiet"])
+    assert quiet.returncode == 0 and quiet.stdout == "" and quiet.stderr == ""
+    leader, follower = pty.openpty()
+    child = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=follower,
+                             env=dict(os.environ, OMP_NUM_THREADS="2"))
+    os.close(follower)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(leader, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        seen += chunk
+    child.wait(timeout=120)
+    assert child.returncode == 0
+    assert b"\r" in seen and b"%" in seen and b"t = " in seen, seen[-500:]
