@@ -17,25 +17,25 @@ import multiprocessing
 import os
 import sys
 
-from common import CASES, parser, provenance, provenance_line, results_folder, write_csv, done
+from common import CASES, done, parser, provenance, provenance_line, results_folder, write_csv
 
 SCENES = ["poiseuille_re0.1", "poiseuille_re0.05", "couette_re0.1", "shear_re0.1"]
 #: name: (overrides, what it is)
 VARIANTS = {
-    "morris-eta": (dict(eta_factor=0.1), "Shepard walls, eta = 0.1 h (Morris's usual eta)"),
+    "morris-eta": ({"eta_factor": 0.1}, "Shepard walls, eta = 0.1 h (Morris's usual eta)"),
     "default": ({}, "Shepard walls, eta = 0.01 h (the defaults)"),
-    "corrected": (dict(viscosity_correction=True),
+    "corrected": ({"viscosity_correction": True},
                   "Shepard walls, eta = 0.01 h, viscous term normalised on the lattice"),
-    "volume-continuity": (dict(continuity_form="volume"),
+    "volume-continuity": ({"continuity_form": "volume"},
                           "as default, the paper's Eq. 3 form of continuity"),
-    "mirror-1.5": (dict(wall_rule="mirror"), "Morris's mirror rule, beta capped at 1.5"),
-    "mirror-uncapped": (dict(wall_rule="mirror", mirror_beta_max=1000.0),
+    "mirror-1.5": ({"wall_rule": "mirror"}, "Morris's mirror rule, beta capped at 1.5"),
+    "mirror-uncapped": ({"wall_rule": "mirror", "mirror_beta_max": 1000.0},
                         "Morris's mirror rule, beta not capped"),
-    "mirror-uncapped-corrected": (dict(wall_rule="mirror", mirror_beta_max=1000.0,
-                                       viscosity_correction=True),
+    "mirror-uncapped-corrected": ({"wall_rule": "mirror", "mirror_beta_max": 1000.0,
+                                   "viscosity_correction": True},
                                   "mirror rule, beta not capped, viscous correction"),
-    "cubic": (dict(kernel="cubic"), "as default with the cubic spline (support 2h)"),
-    "wendland": (dict(kernel="wendland"), "as default with Wendland C2 (support 2h)"),
+    "cubic": ({"kernel": "cubic"}, "as default with the cubic spline (support 2h)"),
+    "wendland": ({"kernel": "wendland"}, "as default with Wendland C2 (support 2h)"),
 }
 
 
@@ -47,12 +47,12 @@ def run_one(job: tuple[str, str, bool]) -> list[dict]:
     overrides = dict(VARIANTS[variant][0])
     if quick:
         base = sphchannel.load_case(CASES / f"{case_name}.nml")
-        overrides |= dict(nx=base.nx // 2, ny=base.ny // 2, dt=4e-5, t_end=0.02,
-                          output_times=[0.01, 0.02])
+        overrides |= {"nx": base.nx // 2, "ny": base.ny // 2, "dt": 4e-5, "t_end": 0.02,
+                      "output_times": [0.01, 0.02]}
     case = sphchannel.load_case(CASES / f"{case_name}.nml", **overrides)
     result = sphchannel.run(case)
-    return [dict(case=case_name, variant=variant, t=e["t"], l2=e["l2"], linf=e["linf"],
-                 wall_seconds=result.wall_seconds) for e in result.errors]
+    return [{"case": case_name, "variant": variant, "t": e["t"], "l2": e["l2"],
+             "linf": e["linf"], "wall_seconds": result.wall_seconds} for e in result.errors]
 
 
 def markdown(rows: list[dict]) -> str:

@@ -28,8 +28,16 @@ import subprocess
 import sys
 from pathlib import Path
 
-from common import (CASES, done, parser, provenance, provenance_line, results_folder,
-                    sign_figure, write_csv)
+from common import (
+    CASES,
+    done,
+    parser,
+    provenance,
+    provenance_line,
+    results_folder,
+    sign_figure,
+    write_csv,
+)
 
 SCENES = {"poiseuille": "poiseuille_re0.1.nml", "couette": "couette_re0.1.nml",
           "shear": "shear_re0.1.nml"}
@@ -86,12 +94,12 @@ def part_one(quick: bool) -> list[dict]:
         seconds = run["seconds"] * (1.0 / t_run if extrapolated else 1.0)
         l2_01, linf_01 = error_at(run, 0.1)
         l2_1, linf_1 = error_at(run, 1.0)
-        rows.append(dict(part="time-vs-error", scene=scene, resolution=f"{nx}x{ny}",
-                         kernel=kernel, search="cell", dt=dt_mode, integrator=integrator,
-                         steps=round(run["steps"] / t_run), wall_seconds_to_1s=seconds,
-                         extrapolated=extrapolated,
-                         particle_steps_per_s=run["steps"] * run["n"] / run["seconds"],
-                         l2_t0_1=l2_01, linf_t0_1=linf_01, l2_t1=l2_1, linf_t1=linf_1))
+        rows.append({"part": "time-vs-error", "scene": scene, "resolution": f"{nx}x{ny}",
+                     "kernel": kernel, "search": "cell", "dt": dt_mode, "integrator": integrator,
+                     "steps": round(run["steps"] / t_run), "wall_seconds_to_1s": seconds,
+                     "extrapolated": extrapolated,
+                     "particle_steps_per_s": run["steps"] * run["n"] / run["seconds"],
+                     "l2_t0_1": l2_01, "linf_t0_1": linf_01, "l2_t1": l2_1, "linf_t1": linf_1})
         print(rows[-1], flush=True)
     # The paper's algorithm and the cell list on the paper case, per step.
     for search, steps in ((("all-pair", 2), ("cell", 20)) if quick
@@ -99,12 +107,13 @@ def part_one(quick: bool) -> list[dict]:
         run = timed_run(SCENES["poiseuille"], neighbour_search=search, dt=1e-5,
                         t_end=steps * 1e-5, output_times=[steps * 1e-5])
         per_step = run["seconds"] / run["steps"]
-        rows.append(dict(part="paper-algorithm", scene="poiseuille", resolution="40x80",
-                         kernel="quintic", search=search, dt="fixed 1e-5", integrator="euler",
-                         steps=100000, wall_seconds_to_1s=per_step * 1e5, extrapolated=True,
-                         particle_steps_per_s=run["steps"] * run["n"] / run["seconds"],
-                         l2_t0_1=float("nan"), linf_t0_1=float("nan"), l2_t1=float("nan"),
-                         linf_t1=float("nan")))
+        rows.append({"part": "paper-algorithm", "scene": "poiseuille", "resolution": "40x80",
+                     "kernel": "quintic", "search": search, "dt": "fixed 1e-5",
+                     "integrator": "euler", "steps": 100000,
+                     "wall_seconds_to_1s": per_step * 1e5, "extrapolated": True,
+                     "particle_steps_per_s": run["steps"] * run["n"] / run["seconds"],
+                     "l2_t0_1": float("nan"), "linf_t0_1": float("nan"), "l2_t1": float("nan"),
+                     "linf_t1": float("nan")})
         print(rows[-1], flush=True)
     return rows
 
@@ -120,8 +129,8 @@ def part_two(quick: bool) -> list[dict]:
             run = timed_run(SCENES["poiseuille"], nx=nx, ny=ny, dt=dt,
                             t_end=steps * dt * 1.0000001, output_times=[])
             per.append(run["seconds"] / (run["steps"] * run["n"]))
-        rows.append(dict(part="scaling", resolution=f"{nx}x{ny}", particles=run["n"],
-                         seconds_per_particle_step=statistics.median(per)))
+        rows.append({"part": "scaling", "resolution": f"{nx}x{ny}", "particles": run["n"],
+                         "seconds_per_particle_step": statistics.median(per)})
         print(rows[-1], flush=True)
     return rows
 
@@ -132,8 +141,8 @@ def part_three(quick: bool) -> list[dict]:
     for threads in (1, 2):
         secs = [timed_run(SCENES["poiseuille"], threads=threads, t_end=t_end,
                           output_times=[t_end])["seconds"] for _ in range(1 if quick else 3)]
-        rows.append(dict(part="threads", threads=threads, steps=round(t_end / 1e-5),
-                         seconds=statistics.median(secs)))
+        rows.append({"part": "threads", "threads": threads, "steps": round(t_end / 1e-5),
+                         "seconds": statistics.median(secs)})
         print(rows[-1], flush=True)
     return rows
 
@@ -145,9 +154,9 @@ def part_four(quick: bool) -> list[dict]:
                         t_end=0.02 if quick else 5.0, output_times=[],
                         output_interval=0.01 if quick else 0.05, steady_tol=1e-3)
         last = run["errors"][-1]
-        rows.append(dict(part="steady", resolution=f"{nx}x{2 * nx}", t_stop=last["t"],
-                         steps=run["steps"], wall_seconds=run["seconds"], l2=last["l2"],
-                         linf=last["linf"]))
+        rows.append({"part": "steady", "resolution": f"{nx}x{2 * nx}", "t_stop": last["t"],
+                         "steps": run["steps"], "wall_seconds": run["seconds"], "l2": last["l2"],
+                         "linf": last["linf"]})
         print(rows[-1], flush=True)
     return rows
 
@@ -201,8 +210,8 @@ def main(argv: list[str] | None = None) -> int:
     write_csv(folder / "speed.csv", rows, info)
     plot(rows, folder / "speed.png", info)
     lines = ["## Run time against error (2 threads)", "",
-             "| scene | resolution | kernel | search | dt | integrator | steps to 1 s "
-             "| wall s to 1 s | particle-steps/s | L2 / Linf % at 0.1 s | at 1 s |",
+             ("| scene | resolution | kernel | search | dt | integrator | steps to 1 s "
+             "| wall s to 1 s | particle-steps/s | L2 / Linf % at 0.1 s | at 1 s |"),
              "|" + "---|" * 11]
     for r in rows:
         if r["part"] in ("time-vs-error", "paper-algorithm"):
@@ -215,8 +224,8 @@ def main(argv: list[str] | None = None) -> int:
                 f"| {100 * r['l2_t1']:.3f} / {100 * r['linf_t1']:.3f} |")
     paper = {r["search"]: r for r in rows if r["part"] == "paper-algorithm"}
     ratio = paper["all-pair"]["wall_seconds_to_1s"] / paper["cell"]["wall_seconds_to_1s"]
-    lines += ["", f"Paper case per step: all-pair / cell list = {ratio:.0f}x "
-              "(same process, same settings).", "", "## Cost per particle-step", "",
+    lines += ["", (f"Paper case per step: all-pair / cell list = {ratio:.0f}x "
+              "(same process, same settings)."), "", "## Cost per particle-step", "",
               "| resolution | particles | ns per particle-step | ratio to 40x80 |",
               "|---|---|---|---|"]
     scaling = [r for r in rows if r["part"] == "scaling"]
@@ -226,15 +235,17 @@ def main(argv: list[str] | None = None) -> int:
                      f"| {1e9 * r['seconds_per_particle_step']:.1f} "
                      f"| {r['seconds_per_particle_step'] / ref:.2f} |")
     threads = {r["threads"]: r for r in rows if r["part"] == "threads"}
-    lines += ["", f"Threads, paper case, {threads[1]['steps']} steps: 1 thread "
+    lines += ["", (f"Threads, paper case, {threads[1]['steps']} steps: 1 thread "
               f"{threads[1]['seconds']:.2f} s, 2 threads {threads[2]['seconds']:.2f} s, "
-              f"speed-up {threads[1]['seconds'] / threads[2]['seconds']:.2f}x.", "",
+              f"speed-up {threads[1]['seconds'] / threads[2]['seconds']:.2f}x."), "",
               "## Steady state with dt = 0 and steady_tol = 1e-3", "",
-              "| resolution | stopped at t | steps | wall s | L2 % | Linf % |", "|---|---|---|---|---|---|"]
+              "| resolution | stopped at t | steps | wall s | L2 % | Linf % |",
+              "|---|---|---|---|---|---|"]
     for r in rows:
         if r["part"] == "steady":
             lines.append(f"| {r['resolution']} | {r['t_stop']:.2f} | {r['steps']} "
-                         f"| {r['wall_seconds']:.2f} | {100 * r['l2']:.3f} | {100 * r['linf']:.3f} |")
+                         f"| {r['wall_seconds']:.2f} | {100 * r['l2']:.3f} "
+                         f"| {100 * r['linf']:.3f} |")
     text = "\n".join(lines) + "\n\n" + provenance_line(info) + "\n"
     (folder / "speed.md").write_text(text)
     print(text)

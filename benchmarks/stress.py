@@ -31,14 +31,22 @@ import time
 from pathlib import Path
 
 import numpy as np
-from common import (CASES, done, parser, provenance, provenance_line, results_folder,
-                    sign_figure, write_csv)
+from common import (
+    CASES,
+    done,
+    parser,
+    provenance,
+    provenance_line,
+    results_folder,
+    sign_figure,
+    write_csv,
+)
 
 POISEUILLE = CASES / "poiseuille_re0.1.nml"
 COUETTE = CASES / "couette_re0.1.nml"
-BASE = dict(nx=20, ny=40, t_end=0.5, output_times=[0.1, 0.5], allow_unstable=True,
-            wall_layers=0)  # as many wall layers as the kernel support needs
-QUICK = dict(t_end=0.02, output_times=[0.01, 0.02])
+BASE = {"nx": 20, "ny": 40, "t_end": 0.5, "output_times": [0.1, 0.5], "allow_unstable": True,
+            "wall_layers": 0}  # as many wall layers as the kernel support needs
+QUICK = {"t_end": 0.02, "output_times": [0.01, 0.02]}
 DT_FACTORS = [0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0]
 
 
@@ -58,22 +66,22 @@ def all_points() -> list[tuple[str, str, float, str, dict]]:
     for integrator in ("euler", "kdk"):
         for f in DT_FACTORS:
             out.append(("a: dt / dt_viscous", integrator, f, str(POISEUILLE),
-                        dict(integrator=integrator, dt_factor=f)))
+                        {"integrator": integrator, "dt_factor": f}))
     for re in (0.1, 1.0, 10.0, 100.0):
         out.append(("b: Reynolds number", "poiseuille (force)", re, str(POISEUILLE),
-                    dict(body_force=8e-4 * re / 0.1, dt=0.0)))
+                    {"body_force": 8e-4 * re / 0.1, "dt": 0.0}))
         out.append(("b: Reynolds number", "couette (wall)", re, str(COUETTE),
-                    dict(u_top=1e-4 * re / 0.1, dt=0.0)))
+                    {"u_top": 1e-4 * re / 0.1, "dt": 0.0}))
     for hf in (1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6):
-        out.append(("c: h / dx", "euler", hf, str(POISEUILLE), dict(h_factor=hf, dt=0.0)))
+        out.append(("c: h / dx", "euler", hf, str(POISEUILLE), {"h_factor": hf, "dt": 0.0}))
     for jitter in (0.0, 0.02, 0.04, 0.06, 0.08, 0.1):
         out.append(("d: jitter / dx", "euler", jitter, str(POISEUILLE),
-                    dict(jitter=jitter, dt=0.0)))
+                    {"jitter": jitter, "dt": 0.0}))
     for cf in (0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0):
         out.append(("e: c / c_Morris", "euler", cf, str(POISEUILLE),
-                    dict(sound_factor=cf, dt=0.0)))
+                    {"sound_factor": cf, "dt": 0.0}))
     out.append(("f: long run", "euler", 10.0, str(POISEUILLE),
-                dict(dt=0.0, t_end=10.0, output_times=[1.0, 5.0, 10.0])))
+                {"dt": 0.0, "t_end": 10.0, "output_times": [1.0, 5.0, 10.0]}))
     return out
 
 
@@ -105,13 +113,13 @@ def run_point(point) -> dict:
         l2, linf = sphchannel.velocity_errors(case, last.y, last.u, last.t)
     dx = case.derived["dx"]
     volume = np.sum(dx * dx * case.rho0 / last.rho)  # sum m_i / rho_i, m = rho0 dx^2
-    return dict(sweep=sweep, label=label, value=value, outcome=outcome,
-                dt_over_viscous=case.derived["dt"] / case.derived["dt_viscous"],
-                t_last=last.t, l2=l2, linf=linf,
-                max_density_deviation=float(np.max(np.abs(last.rho / case.rho0 - 1))),
-                volume_balance=float(volume / (case.length * case.height) - 1),
-                seconds=seconds, reynolds=case.derived["reynolds"],
-                mach=case.derived["mach"])
+    return {"sweep": sweep, "label": label, "value": value, "outcome": outcome,
+                "dt_over_viscous": case.derived["dt"] / case.derived["dt_viscous"],
+                "t_last": last.t, "l2": l2, "linf": linf,
+                "max_density_deviation": float(np.max(np.abs(last.rho / case.rho0 - 1))),
+                "volume_balance": float(volume / (case.length * case.height) - 1),
+                "seconds": seconds, "reynolds": case.derived["reynolds"],
+                "mach": case.derived["mach"]}
 
 
 def predicted_limits() -> dict[str, float]:
@@ -207,8 +215,8 @@ def main(argv: list[str] | None = None) -> int:
     write_csv(folder / "stress.csv", rows, info)
     stability_map(rows, folder / "stability_map.png", info)
 
-    lines = ["| sweep | label | value | outcome | dt/dt_visc | t | L2 % | Linf % "
-             "| max density dev % | volume balance | seconds |", "|" + "---|" * 11]
+    lines = [("| sweep | label | value | outcome | dt/dt_visc | t | L2 % | Linf % "
+             "| max density dev % | volume balance | seconds |"), "|" + "---|" * 11]
     for r in rows:
         lines.append(f"| {r['sweep']} | {r['label']} | {r['value']:g} | {r['outcome']} "
                      f"| {r['dt_over_viscous']:.3g} | {r['t_last']:.3g} "
@@ -224,8 +232,8 @@ def main(argv: list[str] | None = None) -> int:
         broken = [r["value"] for r in sel if r["outcome"] != "stable"]
         observed[integrator] = (max(stable) if stable else None,
                                 min(broken) if broken else None)
-    summary = ["", "Observed and predicted dt limits, in units of Morris's viscous limit"
-               " 0.125 h^2 / nu:", ""]
+    summary = ["", ("Observed and predicted dt limits, in units of Morris's viscous limit"
+               " 0.125 h^2 / nu:"), ""]
     for integrator, (ok, bad) in observed.items():
         summary.append(f"- {integrator}: stable up to {ok}, blows up from {bad}; lattice "
                        f"eigenvalue predicts {predicted[integrator]:.2f}")

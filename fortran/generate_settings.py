@@ -243,8 +243,8 @@ def generate(settings: list[dict], source: str) -> str:
         "  public :: setting_count, setting_names, setting_groups, setting_types, group_names",
         "",
         f"  integer, parameter :: setting_count = {n}",
-        f"  character(len=*), parameter :: setting_names(setting_count) = "
-        f"[character(len={width}) :: &",
+        (f"  character(len=*), parameter :: setting_names(setting_count) = "
+        f"[character(len={width}) :: &"),
     ]
     out += packed([s["name"] for s in settings])
     out.append("  character(len=*), parameter :: setting_groups(setting_count) = "

@@ -28,7 +28,8 @@ def fortran_executable() -> str:
 
 def run_command(args: list[str], threads: int = 2, cwd: Path | None = None):
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
-    return subprocess.run(args, capture_output=True, text=True, env=env, cwd=cwd, timeout=600)
+    return subprocess.run(args, check=False, capture_output=True, text=True, env=env, cwd=cwd,
+                          timeout=600)
 
 
 @pytest.fixture

@@ -28,8 +28,8 @@ BAD_FILES = {
     "bad geometry": ("&domain\n  nx = 40\n  ny = 40\n/\n", "ny", "40", ["square"]),
     "dt above limit": ("&fluid\n body_force = 8e-4 /\n&numerics\n dt = 1e-4\n/\n",
                        "dt", "1e-04", ["viscous limit", "allow_unstable"]),
-    "output times not increasing": ("&fluid\n body_force = 8e-4 /\n&output\n"
-                                    " output_times = 0.2, 0.1\n/\n",
+    "output times not increasing": (("&fluid\n body_force = 8e-4 /\n&output\n"
+                                    " output_times = 0.2, 0.1\n/\n"),
                                     "output_times", "0.1", ["increasing"]),
 }
 

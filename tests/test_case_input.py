@@ -14,7 +14,7 @@ from conftest import CASES, run_command
 from sphchannel.case import case_from_text
 
 CASE = CASES / "couette_re0.1.nml"
-SHORT = dict(nx=12, ny=24, dt=5e-5, t_end=0.005, output_times=[0.0025])
+SHORT = {"nx": 12, "ny": 24, "dt": 5e-5, "t_end": 0.005, "output_times": [0.0025]}
 
 
 def copy_case(tmp_path):

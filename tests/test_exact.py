@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from sphchannel import exact_velocity, load_case
 
-MIXED = dict(body_force=5e-4, u_bottom=-3e-5, u_top=7e-5)
+MIXED = {"body_force": 5e-4, "u_bottom": -3e-5, "u_top": 7e-5}
 
 
 @pytest.fixture(scope="module")
@@ -54,5 +54,6 @@ def test_poiseuille_peak_is_v_ref_and_re_is_0_1():
     case = load_case("cases/poiseuille_re0.1.nml")
     assert case.derived["v_ref"] == pytest.approx(1e-4, rel=1e-12)
     assert case.derived["reynolds"] == pytest.approx(0.1, rel=1e-12)
-    assert case.derived["c"] == pytest.approx(8.944e-3, rel=1e-3)  # docs/physics.md, "Reference speed and sound speed"
+    # docs/physics.md, "Reference speed and sound speed": Morris's c.
+    assert case.derived["c"] == pytest.approx(8.944e-3, rel=1e-3)
     assert exact_velocity(case, 0.5e-3, 10.0) == pytest.approx(1e-4, rel=1e-12)

@@ -120,7 +120,7 @@ def test_output_dir_setting_chooses_the_folder(tmp_path, front):
 def test_neighbour_search_does_not_change_the_numbers():
     # Sorted neighbour lists: all-pair and cell lists sum in the same order,
     # and pairs in the skin add exact zeros, so results are bit-identical.
-    base = dict(nx=16, ny=32, dt=5e-5, t_end=0.005, output_times=[0.005])
+    base = {"nx": 16, "ny": 32, "dt": 5e-5, "t_end": 0.005, "output_times": [0.005]}
     cell = sphchannel.run(sphchannel.load_case(CASE, **base)).snapshots[-1]
     pair = sphchannel.run(sphchannel.load_case(CASE, neighbour_search="all-pair",
                                                **base)).snapshots[-1]

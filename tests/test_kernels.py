@@ -1,7 +1,10 @@
 """The kernels' moments by quadrature, as PySPH checks them: W integrates to
 1 and the gradient's first moment is -1 (int x dW/dx dA = -1); the second
-moment (the kernel's width) matches the closed form of each kernel's formula. Also the table the force loops read, and Morris's
+moment (the kernel's width) matches the closed form of each kernel's formula.
+Also the table the force loops read, and Morris's
 lattice sums quoted in docs/physics.md."""
+
+import itertools
 
 import numpy as np
 import pytest
@@ -22,7 +25,7 @@ def radial_nodes(support, n=4000):
     edges = np.arange(0.0, support + 0.5, 1.0)
     x, wts = np.polynomial.legendre.leggauss(12)
     r, weight = [], []
-    for a, b in zip(edges[:-1], edges[1:]):
+    for a, b in itertools.pairwise(edges):
         r.append(0.5 * (b - a) * x + 0.5 * (a + b))
         weight.append(0.5 * (b - a) * wts)
     return np.concatenate(r), np.concatenate(weight)

@@ -8,7 +8,7 @@ from sphchannel import _core
 
 def neighbour_sets(all_pair, length, reach, x, y, kind):
     n = x.size
-    start, index, n_index, status = _core.sph_api.neighbours(
+    start, index, _n_index, status = _core.sph_api.neighbours(
         all_pair, length, reach, x, y, kind.astype(np.int32), 200 * n)
     assert status == 0
     return [set(index[start[i] - 1:start[i + 1] - 1].tolist()) for i in range(n)]

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import sphchannel
 
-BASE = dict(nx=20, ny=40, dt=4e-5, t_end=0.1, output_times=[0.01, 0.05, 0.1])
+BASE = {"nx": 20, "ny": 40, "dt": 4e-5, "t_end": 0.1, "output_times": [0.01, 0.05, 0.1]}
 SCENES = {"poiseuille": "cases/poiseuille_re0.1.nml", "couette": "cases/couette_re0.1.nml"}
 
 #: option: (overrides, {scene: (max L2, max Linf)}) in % of V_ref
@@ -21,29 +21,30 @@ OPTIONS = {
     # measured: Poiseuille 0.071 / 0.140, Couette 0.105 / 0.288
     "defaults": ({}, {"poiseuille": (0.09, 0.18), "couette": (0.14, 0.37)}),
     # 0.840 / 1.465 and 1.030 / 2.958: Morris's cap beta <= 1.5 errs by 1-3 %
-    "mirror walls, capped": (dict(wall_rule="mirror"),
+    "mirror walls, capped": ({"wall_rule": "mirror"},
                              {"poiseuille": (1.1, 1.9), "couette": (1.4, 3.9)}),
     # 0.061 / 0.089 and 0.096 / 0.272
-    "mirror walls, uncapped": (dict(wall_rule="mirror", mirror_beta_max=1000.0),
+    "mirror walls, uncapped": ({"wall_rule": "mirror", "mirror_beta_max": 1000.0},
                                {"poiseuille": (0.08, 0.12), "couette": (0.13, 0.36)}),
     # 0.071 / 0.140 and 0.105 / 0.288 (differs from 'mass' at 1e-5 of V_ref)
-    "volume continuity": (dict(continuity_form="volume"),
+    "volume continuity": ({"continuity_form": "volume"},
                           {"poiseuille": (0.09, 0.18), "couette": (0.14, 0.37)}),
     # 0.110 / 0.117 and 0.103 / 0.270 (support 2.2 dx)
-    "cubic kernel": (dict(kernel="cubic"), {"poiseuille": (0.15, 0.16), "couette": (0.14, 0.35)}),
+    "cubic kernel": ({"kernel": "cubic"}, {"poiseuille": (0.15, 0.16), "couette": (0.14, 0.35)}),
     # 0.507 / 0.603 and 0.427 / 0.760: Wendland C2 at h = 1.1 dx is far less accurate
-    "wendland kernel": (dict(kernel="wendland"),
+    "wendland kernel": ({"kernel": "wendland"},
                         {"poiseuille": (0.66, 0.79), "couette": (0.56, 0.99)}),
     # 0.063 / 0.139 and 0.100 / 0.274
-    "viscosity correction": (dict(viscosity_correction=True),
+    "viscosity correction": ({"viscosity_correction": True},
                              {"poiseuille": (0.08, 0.18), "couette": (0.13, 0.36)}),
     # 0.161 / 0.406 and 0.221 / 1.068: 5 % of dx of disorder
-    "jitter": (dict(jitter=0.05), {"poiseuille": (0.21, 0.53), "couette": (0.29, 1.39)}),
+    "jitter": ({"jitter": 0.05}, {"poiseuille": (0.21, 0.53), "couette": (0.29, 1.39)}),
     # 0.057 / 0.088 and 0.115 / 0.327
-    "kdk with mirror walls": (dict(integrator="kdk", wall_rule="mirror", mirror_beta_max=1000.0),
+    "kdk with mirror walls": ({"integrator": "kdk", "wall_rule": "mirror",
+                               "mirror_beta_max": 1000.0},
                               {"poiseuille": (0.075, 0.12), "couette": (0.15, 0.43)}),
     # 0.068 / 0.140 and 0.124 / 0.344
-    "kdk": (dict(integrator="kdk"), {"poiseuille": (0.09, 0.18), "couette": (0.17, 0.45)}),
+    "kdk": ({"integrator": "kdk"}, {"poiseuille": (0.09, 0.18), "couette": (0.17, 0.45)}),
 }
 
 

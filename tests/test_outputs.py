@@ -7,7 +7,7 @@ import resource
 import signal
 import subprocess
 import sys
-import xml.etree.ElementTree as ElementTree
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
@@ -49,7 +49,7 @@ def vtk_read(path):
 
 
 def test_series_lists_every_snapshot_and_the_start(mixed):
-    case, result, out = mixed
+    _case, result, out = mixed
     root = ElementTree.parse(out / "particles.pvd").getroot()
     entries = [(float(d.get("timestep")), d.get("file")) for d in root.iter("DataSet")]
     assert [t for t, _ in entries] == [0.0] + [s.t for s in result.snapshots]
@@ -99,7 +99,7 @@ def test_the_initial_state_is_at_rest_on_the_lattice(mixed):
 
 def test_meshio_reads_the_files_too(mixed):
     meshio = pytest.importorskip("meshio")
-    case, result, out = mixed
+    case, _result, out = mixed
     mesh = meshio.read(out / "particles_0001.vtu")
     assert mesh.points.shape == (case.derived["n_total"], 3)
     assert set(mesh.point_data) == {"velocity", "density", "pressure", "u_exact", "kind"}
@@ -162,8 +162,8 @@ def test_a_full_disk_stops_with_one_line_and_no_broken_file(tmp_path, name, limi
     # 20 kB: the first VTK file (37 kB) fails; 60 kB: profiles.csv (167 kB)
     # fails at a snapshot; 150 kB: the same, later.
     out = tmp_path / "out"
-    done = subprocess.run(front(name) + [str(CASE), "--out", str(out)], capture_output=True,
-                          text=True, preexec_fn=limited(limit), timeout=300)
+    done = subprocess.run(front(name) + [str(CASE), "--out", str(out)], check=False,
+                          capture_output=True, text=True, preexec_fn=limited(limit), timeout=300)
     assert done.returncode == 2, (done.stdout, done.stderr)
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "cannot be written" in lines[0], done.stderr

@@ -146,7 +146,7 @@ def test_ctrl_c_writes_a_checkpoint_and_resumes_bit_for_bit(tmp_path):
             break
     time.sleep(0.3)
     child.send_signal(signal.SIGINT)
-    stdout, stderr = child.communicate(timeout=120)
+    _stdout, stderr = child.communicate(timeout=120)
     assert child.returncode == 130, stderr
     assert len(stderr.strip().splitlines()) == 1 and "interrupted at t = " in stderr, stderr
     assert "--restart" in stderr and "Traceback" not in stderr

@@ -16,14 +16,14 @@ import sphchannel
 
 L2_BAR, LINF_BAR = 0.002, 0.005
 TIMES = [0.01, 0.05, 0.1, 0.25]
-COARSE = dict(nx=20, ny=40, dt=4e-5, t_end=0.25, output_times=TIMES)
+COARSE = {"nx": 20, "ny": 40, "dt": 4e-5, "t_end": 0.25, "output_times": TIMES}
 
 SCENES = {
     "poiseuille": ("cases/poiseuille_re0.1.nml", {}),
     "couette": ("cases/couette_re0.1.nml", {}),
     "shear": ("cases/shear_re0.1.nml", {}),
     # Force and moving walls together: the general exact solution.
-    "mixed": ("cases/poiseuille_re0.1.nml", dict(body_force=5e-4, u_bottom=-2e-5, u_top=5e-5)),
+    "mixed": ("cases/poiseuille_re0.1.nml", {"body_force": 5e-4, "u_bottom": -2e-5, "u_top": 5e-5}),
 }
 
 

@@ -13,18 +13,18 @@ import sphchannel
 from conftest import CASES, run_command
 
 CASE = CASES / "poiseuille_re0.1.nml"
-TINY = dict(nx=12, ny=24, t_end=1.0, output_times=[1.0], allow_unstable=True)
+TINY = {"nx": 12, "ny": 24, "t_end": 1.0, "output_times": [1.0], "allow_unstable": True}
 DT_VISCOUS = 2.6259e-4  # 0.125 h^2 / nu at 12 x 24, h = 1.1 dx
 
 # Observed here: euler blows up between 4 and 5 viscous limits, kdk between
 # 2 and 3 (README, stability map); beyond them the criteria fire.
 FAILING = {
-    "speed": dict(dt=6 * DT_VISCOUS, check_interval=10),
-    "density": dict(integrator="kdk", dt=4 * DT_VISCOUS, check_interval=10),
-    "outside": dict(dt=5 * DT_VISCOUS, check_interval=1, max_density_deviation=1e3,
-                    max_speed_factor=1e30),
+    "speed": {"dt": 6 * DT_VISCOUS, "check_interval": 10},
+    "density": {"integrator": "kdk", "dt": 4 * DT_VISCOUS, "check_interval": 10},
+    "outside": {"dt": 5 * DT_VISCOUS, "check_interval": 1, "max_density_deviation": 1e3,
+                    "max_speed_factor": 1e30},
     # c^2 (rho - rho0) overflows: the pressure becomes infinite, then NaN.
-    "non-finite": dict(sound_speed=1e160, dt=2e-5, check_interval=10),
+    "non-finite": {"sound_speed": 1e160, "dt": 2e-5, "check_interval": 10},
 }
 FIELDS = {"criterion", "step", "time", "particle", "x", "y", "u", "v", "rho", "p",
           "value", "threshold", "message"}
@@ -93,8 +93,8 @@ def test_front_ends_diagnose_the_same_failure(fortran, tmp_path):
 def test_a_stale_diagnosis_is_removed_by_a_good_run(fortran, tmp_path):
     run_command([fortran, str(CASE)] + as_args(FAILING["speed"]) + ["--out", str(tmp_path)])
     assert (tmp_path / "diagnosis.json").exists()
-    done = run_command([fortran, str(CASE)] + as_args(dict(dt=0.0, t_end=0.01,
-                                                            output_times=[0.01]))
+    done = run_command([fortran, str(CASE)] + as_args({"dt": 0.0, "t_end": 0.01,
+                                                            "output_times": [0.01]})
                        + ["--out", str(tmp_path)])
     assert done.returncode == 0, done.stderr
     assert not (tmp_path / "diagnosis.json").exists()
@@ -124,13 +124,13 @@ def test_integrator_order_in_time(integrator, order):
     # varies, and the reference is a run 32 times finer, so the difference
     # is time error alone (spatial error cancels).
     t_end = 0.01
-    base = dict(nx=20, ny=40, t_end=t_end, output_times=[t_end], integrator=integrator)
+    base = {"nx": 20, "ny": 40, "t_end": t_end, "output_times": [t_end], "integrator": integrator}
     couette = CASES / "couette_re0.1.nml"
     reference = sphchannel.run(sphchannel.load_case(
-        couette, **(base | dict(integrator="kdk", dt=t_end / 3392)))).snapshots[-1].u
+        couette, **(base | {"integrator": "kdk", "dt": t_end / 3392}))).snapshots[-1].u
     errors = []
     for n in (106, 212, 424):
-        snap = sphchannel.run(sphchannel.load_case(couette, **(base | dict(dt=t_end / n))))
+        snap = sphchannel.run(sphchannel.load_case(couette, **(base | {"dt": t_end / n})))
         errors.append(np.max(np.abs(snap.snapshots[-1].u - reference)))
     measured = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     # Measured: euler 1.000, kdk 2.01-2.02.

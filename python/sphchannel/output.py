@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import json
 import struct
-import xml.etree.ElementTree as ElementTree
 import zlib
 from pathlib import Path
 from typing import Any
+from xml.etree import ElementTree
 
 import numpy as np
 
