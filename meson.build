@@ -111,11 +111,16 @@ py.extension_module('_core',
   install: true,
   subdir: 'sphchannel')
 
+# The paper's cases ship inside the package (cases/ stays their one copy).
+install_subdir('cases', install_dir: py.get_install_dir() / 'sphchannel',
+  install_tag: 'python-runtime')
+
 py.install_sources(
   'python/sphchannel/__init__.py',
   'python/sphchannel/__main__.py',
   'python/sphchannel/_native.py',
   'python/sphchannel/case.py',
+  'python/sphchannel/cases.py',
   'python/sphchannel/exact.py',
   'python/sphchannel/output.py',
   'python/sphchannel/plots.py',

@@ -109,7 +109,9 @@ def load_case(path: str | Path | None = None, **overrides: Any) -> Case:
     Parameters
     ----------
     path : str or Path, optional
-        The case file; None for the built-in defaults.
+        The case file, or the name of a case shipped with the package
+        (``"poiseuille_re0.1"``; a file of that name wins); None for the
+        built-in defaults.
     **overrides
         Settings by their namelist names, e.g. ``nx=20, t_end=0.1``; numbers
         (NumPy's too), booleans, strings and lists of numbers.
@@ -127,12 +129,14 @@ def load_case_with_entries(path: str | Path | None, entries: Iterable[str],
                            extra: str = "") -> Case:
     """Like :func:`load_case`, with overrides as ``key=value`` text (the
     command line's ``--set``)."""
+    from .cases import resolve_case
+
     text = ""
     for entry in entries:
         if "\n" in entry or "\r" in entry:
             raise CaseError(f"override {entry!r} is not accepted: one key=value a line")
         text += entry + "\n"
-    path_text = str(path) if path is not None else ""
+    path_text = str(resolve_case(path)) if path is not None else ""
     return _load(path_text, text + extra, path_text)
 
 

@@ -1,4 +1,4 @@
-"""Command line: ``sphchannel run``, ``plot``, ``settings`` (see --help)."""
+"""Command line: ``sphchannel run``, ``plot``, ``cases``, ``settings`` (see --help)."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from pathlib import Path
 
 from . import __version__
 from .case import CaseError, load_case_with_entries
+from .cases import copy_cases, describe, shipped_cases
 from .output import load_output
 from .plots import plot_all
 from .runner import OutputError, Result, RunInterrupted, UnstableRun, run
@@ -142,6 +143,26 @@ def command_plot(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def command_cases(args: argparse.Namespace) -> int:
+    try:
+        if args.copy:
+            for path in copy_cases(Path(args.copy)):
+                print(path)
+        elif args.path:
+            shipped = shipped_cases()
+            stem = args.path[:-4] if args.path.endswith(".nml") else args.path
+            if stem not in shipped:
+                raise CaseError(f"no shipped case is called {args.path} (shipped: "
+                                f"{', '.join(shipped)})")
+            print(shipped[stem])
+        else:
+            for name, path in shipped_cases().items():
+                print(f"{name:<22} {describe(path)}")
+    except (CaseError, OSError) as error:
+        return fail(str(error), EXIT_BAD_INPUT)
+    return EXIT_OK
+
+
 def command_settings(args: argparse.Namespace) -> int:
     print(settings_markdown() if args.markdown else settings_listing(), end="")
     return EXIT_OK
@@ -164,7 +185,8 @@ def build_parser() -> argparse.ArgumentParser:
         "run", help="run a case file and compare with the exact solution",
         description="Run a case file and compare with the exact solution.",
         epilog=RUN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    run_parser.add_argument("case", help="namelist case file, e.g. cases/poiseuille_re0.1.nml")
+    run_parser.add_argument("case", help="namelist case file, or the name of a shipped case "
+                                         "(sphchannel cases), e.g. poiseuille_re0.1")
     run_parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                             help="override a setting (repeatable)")
     run_parser.add_argument("--out", metavar="DIR", help="output folder")
@@ -180,6 +202,15 @@ def build_parser() -> argparse.ArgumentParser:
                     "run (summary.json, profiles.csv, the ParaView series), without rerunning.")
     plot_parser.add_argument("folder", metavar="DIR", help="the output folder of a run")
     plot_parser.set_defaults(handler=command_plot)
+    cases_parser = commands.add_parser(
+        "cases", help="list the case files shipped with sphchannel, copy them, find one",
+        description="The paper's cases ship with the package: `sphchannel run NAME` runs one "
+                    "by name (a file of that name wins).")
+    what = cases_parser.add_mutually_exclusive_group()
+    what.add_argument("--copy", metavar="DIR", help="copy every shipped case into DIR, to edit")
+    what.add_argument("--path", metavar="NAME",
+                      help="print the path of a shipped case (for sphchannel-fortran)")
+    cases_parser.set_defaults(handler=command_cases)
     settings_parser = commands.add_parser(
         "settings", help="list every setting: group, default, accepted values, meaning",
         description="List every setting of a case file, with its default, the values "

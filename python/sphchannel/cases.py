@@ -1,0 +1,56 @@
+"""The case files that ship with the package (the repository's cases/,
+installed inside sphchannel): listed, copied, and found by name."""
+
+from __future__ import annotations
+
+import shutil
+from importlib import resources
+from pathlib import Path
+
+from .case import CaseError
+
+
+def shipped_cases() -> dict[str, Path]:
+    """{name: path} of every shipped case file, by name without .nml."""
+    folder = Path(str(resources.files("sphchannel").joinpath("cases")))
+    if not folder.is_dir():
+        return {}
+    return {path.stem: path for path in sorted(folder.glob("*.nml"))}
+
+
+def describe(path: Path) -> str:
+    """The first comment line of a case file: what it is."""
+    for line in path.read_text(encoding="utf-8").splitlines():
+        text = line.strip()
+        if text.startswith("!"):
+            return text.lstrip("!").strip()
+    return ""
+
+
+def resolve_case(name: str | Path) -> Path:
+    """A case file: `name` itself if such a file exists (a file always
+    wins), else, for a bare name, the shipped case of that name (with or
+    without .nml). A path with a folder that does not exist is returned as
+    it is, for the core to report."""
+    path = Path(name)
+    if path.exists() or path.parent != Path("."):
+        return path
+    shipped = shipped_cases()
+    stem = path.name[:-4] if path.name.endswith(".nml") else path.name
+    if stem in shipped:
+        return shipped[stem]
+    raise CaseError(f"case file {name}: cannot be opened (no such file, and no shipped case "
+                    f"of that name; shipped: {', '.join(shipped) or 'none'})")
+
+
+def copy_cases(folder: Path) -> list[Path]:
+    """Copies every shipped case into folder (made if missing); refuses to
+    overwrite a file."""
+    folder.mkdir(parents=True, exist_ok=True)
+    targets = [(path, folder / path.name) for path in shipped_cases().values()]
+    existing = [str(target) for _, target in targets if target.exists()]
+    if existing:
+        raise CaseError(f"{', '.join(existing)} exists already: nothing copied")
+    for path, target in targets:
+        shutil.copyfile(path, target)
+    return [target for _, target in targets]
