@@ -36,7 +36,7 @@ def resolve_case(name: str | Path) -> Path:
     if path.exists() or path.parent != Path("."):
         return path
     shipped = shipped_cases()
-    stem = path.name[:-4] if path.name.endswith(".nml") else path.name
+    stem = path.name.removesuffix(".nml")
     if stem in shipped:
         return shipped[stem]
     raise CaseError(f"case file {name}: cannot be opened (no such file, and no shipped case "

@@ -150,7 +150,7 @@ def command_cases(args: argparse.Namespace) -> int:
                 print(path)
         elif args.path:
             shipped = shipped_cases()
-            stem = args.path[:-4] if args.path.endswith(".nml") else args.path
+            stem = args.path.removesuffix(".nml")
             if stem not in shipped:
                 raise CaseError(f"no shipped case is called {args.path} (shipped: "
                                 f"{', '.join(shipped)})")
