@@ -48,6 +48,7 @@ build_info_source = vcs_tag(
 # Order matters only for readers: meson resolves the module dependencies.
 core_sources = files(
   'fortran/sph_kinds.f90',
+  'fortran/sph_threads.f90',
   'fortran/sph_text.f90',
   'fortran/sph_values.f90',
   'fortran/sph_namelist.f90',
@@ -62,6 +63,7 @@ core_sources = files(
   'fortran/sph_kernels.f90',
   'fortran/sph_exact.f90',
   'fortran/sph_particles.f90',
+  'fortran/sph_reduction.f90',
   'fortran/sph_neighbours.f90',
   'fortran/sph_walls.f90',
   'fortran/sph_equations.f90',

@@ -185,7 +185,8 @@ contains
         associate (r => run%records(run%n_done))
           json = '{"event": "snapshot", "t": ' // number_json(r%t) // ', "step": ' &
             // int_text(r%step) // ', "l2": ' // number_json(r%l2) // ', "linf": ' &
-            // number_json(r%linf) // ', "change": ' // number_json(r%change)
+            // number_json(r%linf) // ', "change": ' // number_json(r%change) &
+            // ', "spread": ' // number_json(r%spread)
         end associate
       case (event_unstable)
         json = '{"event": "unstable", "diagnosis": ' // trim(run%diagnosis)
@@ -205,7 +206,8 @@ contains
     end associate
   end function event_json
 
-  !> The fluid of a run as it is now: after a snapshot, the snapshot; after
+  !> The fluid of a run as it is now, in the case's nx columns (n =
+  !> n_fluid of its derived numbers): after a snapshot, the snapshot; after
   !> a blow-up, the last state that passed the checks.
   subroutine run_fluid(handle, n, x, y, u, v, rho, p, status)
     integer, intent(in) :: handle, n
@@ -215,7 +217,7 @@ contains
     x = 0; y = 0; u = 0; v = 0; rho = 0; p = 0
     status = 2
     if (.not. valid_handle(handle)) return
-    if (n /= slots(handle)%run%case%n_fluid) return
+    if (n /= slots(handle)%run%case%n_fluid_out) return
     call fluid_state(slots(handle)%run, x, y, u, v, rho, p)
     status = 0
   end subroutine run_fluid

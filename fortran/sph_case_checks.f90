@@ -54,13 +54,6 @@ contains
         // ' the ' // c%kernel // ' kernel support ' // number_text(cells) // ' dx')
       return
     end if
-    if (c%length <= 2.0_dp * (c%cutoff + c%skin)) then
-      call refuse('nx', int_text(c%nx), 'at least ' &
-        // int_text(floor(2.0_dp * (c%cutoff + c%skin) / c%dx) + 1) &
-        // ' particles along x: the periodic length must exceed twice the' &
-        // ' kernel support plus skin')
-      return
-    end if
     if (c%height < c%cutoff) then
       call refuse('ny', int_text(c%ny), 'at least ' // int_text(ceiling(cells)) &
         // ' particles across: the channel must be as wide as the kernel support')

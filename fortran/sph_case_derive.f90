@@ -14,6 +14,7 @@ module sph_case_derive
   use sph_equations, only: continuity_id, viscous_lattice_sum
   use sph_exact, only: steady_reference_speed
   use sph_schedule, only: steps_to, max_steps
+  use sph_reduction, only: choose_lattice
   implicit none
   private
   public :: derive_case, support_cells, morris_sound_speed
@@ -49,16 +50,24 @@ contains
     end if
     particles = real(c%nx, dp) * (real(c%ny, dp) + 2 * real(c%layers, dp))
     if (particles < huge(1)) then
-      c%n_fluid = c%nx * c%ny
-      c%n_wall = 2 * c%layers * c%nx
-      c%n_total = c%n_fluid + c%n_wall
+      c%n_fluid_out = c%nx * c%ny
+      c%n_total_out = c%n_fluid_out + 2 * c%layers * c%nx
     else
-      c%n_fluid = huge(1); c%n_wall = huge(1); c%n_total = huge(1)
+      c%n_fluid_out = huge(1); c%n_total_out = huge(1)
     end if
 
     ! Flow (docs/physics.md, "Reference speed and sound speed").
     c%v_ref = steady_reference_speed(c%height, c%nu, c%body_force, c%u_bottom, c%u_top)
     c%reynolds = c%v_ref * c%height / c%nu
+
+    ! The lattice stepped: nx columns or one (docs/physics.md, "Translation
+    ! invariance").
+    if (particles < huge(1)) then
+      call choose_lattice(c, c%cutoff)
+    else
+      c%n_fluid = huge(1); c%n_wall = huge(1); c%n_total = huge(1)
+      c%columns = c%nx; c%period = c%length; c%reduction_note = ''
+    end if
     if (c%sound_speed > 0) then
       c%c = c%sound_speed
     else

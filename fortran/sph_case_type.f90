@@ -16,9 +16,17 @@ module sph_case_type
     integer :: integrator_kind = 0   !< sph_time_stepping
     integer :: wall_rule_kind = 0    !< sph_walls
     integer :: continuity_kind = 0   !< sph_equations
-    ! Particles.
+    ! Particles: those stepped (n_fluid, n_wall, n_total in `columns` columns
+    ! over the periodic length `period`) and those of the case's nx columns,
+    ! which every output shows (n_fluid_out, n_total_out); the two differ
+    ! when the run steps one column for the lattice (sph_reduction).
     integer :: layers = 0            !< virtual layers a wall
     integer :: n_fluid = 0, n_wall = 0, n_total = 0
+    integer :: n_fluid_out = 0, n_total_out = 0
+    integer :: columns = 0           !< columns stepped: nx, or 1
+    real(dp) :: period = 0           !< periodic length stepped: columns dx
+    integer :: images = 0            !< periodic images each way within the support
+    character(len=:), allocatable :: reduction_note   !< which lattice and why
     real(dp) :: dx = 0, h = 0, cutoff = 0, skin = 0
     ! Flow (docs/physics.md, "Reference speed and sound speed").
     real(dp) :: v_ref = 0, reynolds = 0, c = 0, mach = 0

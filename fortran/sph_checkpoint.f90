@@ -9,7 +9,8 @@
 !>              int64 length + the settings as canonical key=value text,
 !>              int32 step, n (particles stored), n_fluid, n_series,
 !>              float64 x, y, u, v, rho, p, mass, drho, ax, ay (n each),
-!>              int32 kind (n), float64 u_last, v_last (n_fluid: the fluid
+!>              int32 kind (n), int32 wraps (n: the periods each has
+!>              crossed), float64 u_last, v_last (n_fluid: the fluid
 !>              at the last snapshot, which steady_tol compares against),
 !>              float64 the times of the n_series VTK files written so far
 !>   int64      CRC-32 of the payload (zlib's), so a corrupted file is refused
@@ -53,6 +54,7 @@ contains
       // r8(state%x) // r8(state%y) // r8(state%u) // r8(state%v) // r8(state%rho) &
       // r8(state%p) // r8(state%mass) // r8(state%drho) // r8(state%ax) &
       // r8(state%ay) // transfer(int(state%kind, 4), repeat(' ', 4 * n)) &
+      // transfer(int(state%wraps, 4), repeat(' ', 4 * n)) &
       // r8(u_last) // r8(v_last) // r8(series_times)
     call open_output(file, path, .true.)
     call write_bytes(file, magic // i4(format_version) // i8(int(len(payload), 8)) &
@@ -112,7 +114,8 @@ contains
       n_fluid = get_i4()
       n_series = get_i4()
       if (n < 0 .or. n_fluid < 0 .or. n_series < 0 .or. n_fluid > n .or. &
-          at - 1 + (10_8 * 8 + 4) * n + 16_8 * n_fluid + 8_8 * n_series /= 20 + payload_bytes) then
+          at - 1 + (10_8 * 8 + 8) * n + 16_8 * n_fluid + 8_8 * n_series &
+          /= 20 + payload_bytes) then
         call refuse('is damaged (its particle counts do not match its length)')
         return
       end if
@@ -120,6 +123,7 @@ contains
       s%rho = get_r8(n); s%p = get_r8(n); s%mass = get_r8(n); s%drho = get_r8(n)
       s%ax = get_r8(n); s%ay = get_r8(n)
       s%kind = transfer(take(4_8 * n), [1_4], n)
+      s%wraps = transfer(take(4_8 * n), [1_4], n)
     end associate
     checkpoint%u_last = get_r8(n_fluid)
     checkpoint%v_last = get_r8(n_fluid)

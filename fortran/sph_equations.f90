@@ -20,6 +20,7 @@
 !> mirror_beta_max; the virtual particle carries v_wall).
 module sph_equations
   use sph_kinds, only: dp
+  use sph_threads, only: parallel_min_particles
   use sph_case_type, only: case_t
   use sph_kernels, only: kernel_table_t, table_intervals, table_force, &
     kernel_support, kernel_gradient_factors
@@ -111,7 +112,7 @@ contains
 
     n = case%n_total
     n_pairs = size(pair_terms, 1)
-    !$omp parallel do schedule(static)
+    !$omp parallel do schedule(static) if (n >= parallel_min_particles)
     do j = 1, n
       packed(j, 1) = p(j) / rho(j)**2
       packed(j, 2) = 1.0_dp / rho(j)
@@ -119,7 +120,7 @@ contains
     end do
     !$omp end parallel do
 
-    !$omp parallel do schedule(static)
+    !$omp parallel do schedule(static) if (n >= parallel_min_particles)
     do i = 1, case%n_fluid
       call pair_pass(case, table, table%inv_step, table%force, i, list%split(i), &
         list%start(i + 1) - 1, list%index, n, x, y, u, v, packed(:, 1), &
@@ -129,7 +130,8 @@ contains
     end do
     !$omp end parallel do
 
-    !$omp parallel do schedule(static) private(k, sum_div, sum_ax, sum_ay)
+    !$omp parallel do schedule(static) private(k, sum_div, sum_ax, sum_ay) &
+    !$omp&   if (n >= parallel_min_particles)
     do j = 1, case%n_fluid
       sum_div = drho(j); sum_ax = ax(j); sum_ay = ay(j)
       do k = list%start(j), list%split(j) - 1
@@ -167,17 +169,21 @@ contains
     real(dp), intent(inout) :: share_div(n_pairs), share_ax(n_pairs)
     real(dp), intent(inout) :: share_ay(n_pairs)
     real(dp), intent(out) :: div_i, ax_i, ay_i
-    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, length
-    real(dp) :: nu_s, dx, dy, r2, s, frac, f, g, uij, vij, d, pa, pb, wj
-    real(dp) :: beta, d_i, d_j
-    integer :: j, k, t, k_wall
+    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, period
+    real(dp) :: nu_s, dx0, dx, dy, r2, s, frac, f, g, uij, vij, d, pa, pb, wj
+    real(dp) :: p_sum, visc, d_m, pa_m, pb_m, beta, d_i, d_j
+    real(dp) :: support2, inv_period, half_width, half_width2, sum_f, sum_fdx, sum_g
+    integer :: j, k, t, k_wall, m, images
     logical :: volume_form
 
     xi = x(i); yi = y(i); ui = u(i); vi = v(i)
     pi_i = p_rho2(i); inv_rho_i = inv_rho(i); mi = mass(i)
     volume_form = case%continuity_kind == continuity_volume
     wi = merge(volume(i), mass(i), volume_form)
-    length = case%length
+    period = case%period
+    images = case%images
+    inv_period = 1 / period
+    support2 = case%cutoff**2
     nu_s = case%nu * case%viscous_scale
     k_wall = k_last + 1
     if (case%wall_rule_kind == wall_rule_mirror) then
@@ -190,19 +196,48 @@ contains
     div_i = 0; ax_i = 0; ay_i = 0
     do k = k_first, k_wall - 1
       j = nbr(k)
-      dx = minimum_image(xi - x(j), length)
+      dx0 = minimum_image(xi - x(j), period)
       dy = yi - y(j)
-      r2 = dx * dx + dy * dy
-      ! F and G from the table (0 beyond the support).
-      s = r2 * inv_step
-      t = max(0, min(int(s), table_intervals))
-      frac = s - t
-      f = force(1, t) + frac * force(2, t)
-      g = force(3, t) + frac * force(4, t)
       uij = ui - u(j)
       vij = vi - v(j)
-      call one_pair(dx, dy, uij, vij, f, pi_i + p_rho2(j), &
-        nu_s * (inv_rho_i + inv_rho(j)) * g, d, pa, pb)
+      p_sum = pi_i + p_rho2(j)
+      visc = nu_s * (inv_rho_i + inv_rho(j))
+      if (images == 0) then
+        ! The nearest image only: the period is at least twice the support.
+        dx = dx0
+        r2 = dx * dx + dy * dy
+        ! F and G from the table (0 beyond the support).
+        s = r2 * inv_step
+        t = max(0, min(int(s), table_intervals))
+        frac = s - t
+        f = force(1, t) + frac * force(2, t)
+        g = force(3, t) + frac * force(4, t)
+        call one_pair(dx, dy, uij, vij, f, p_sum, visc * g, d, pa, pb)
+      else
+        ! Every periodic image within the support (docs/physics.md,
+        ! "Periodic images"): those with |dx0 + m period| below the support's
+        ! half-width at dy. They all carry j's state, so the sums over the
+        ! images of F, F dx and G make the pair's terms (one_pair's, summed).
+        sum_f = 0; sum_fdx = 0; sum_g = 0
+        half_width2 = support2 - dy * dy
+        if (half_width2 > 0) then
+          half_width = sqrt(half_width2)
+          do m = ceiling((-half_width - dx0) * inv_period), &
+              floor((half_width - dx0) * inv_period)
+            dx = dx0 + m * period
+            s = (dx * dx + dy * dy) * inv_step
+            t = max(0, min(int(s), table_intervals))
+            frac = s - t
+            f = force(1, t) + frac * force(2, t)
+            sum_f = sum_f + f
+            sum_fdx = sum_fdx + f * dx
+            sum_g = sum_g + force(3, t) + frac * force(4, t)
+          end do
+        end if
+        d = uij * sum_fdx + vij * dy * sum_f
+        pa = p_sum * sum_fdx - visc * sum_g * uij
+        pb = p_sum * dy * sum_f - visc * sum_g * vij
+      end if
       wj = merge(volume(j), mass(j), volume_form)
       div_i = div_i + wj * d
       ax_i = ax_i - mass(j) * pa
@@ -222,13 +257,19 @@ contains
       end if
       beta = case%mirror_beta_max
       if (d_i > 0) beta = min(case%mirror_beta_max, 1 + d_j / d_i)
-      dx = minimum_image(xi - x(j), length)
+      dx0 = minimum_image(xi - x(j), period)
       dy = yi - y(j)
-      call table_force(table, dx * dx + dy * dy, f, g)
       uij = beta * (ui - u(j))
       vij = beta * (vi - v(j))
-      call one_pair(dx, dy, uij, vij, f, pi_i + p_rho2(j), &
-        nu_s * (inv_rho_i + inv_rho(j)) * g, d, pa, pb)
+      p_sum = pi_i + p_rho2(j)
+      visc = nu_s * (inv_rho_i + inv_rho(j))
+      d = 0; pa = 0; pb = 0
+      do m = -images, images
+        dx = dx0 + m * period
+        call table_force(table, dx * dx + dy * dy, f, g)
+        call one_pair(dx, dy, uij, vij, f, p_sum, visc * g, d_m, pa_m, pb_m)
+        d = d + d_m; pa = pa + pa_m; pb = pb + pb_m
+      end do
       div_i = div_i + merge(volume(j), mass(j), volume_form) * d
       ax_i = ax_i - mass(j) * pa
       ay_i = ay_i - mass(j) * pb

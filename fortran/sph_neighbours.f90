@@ -15,6 +15,7 @@
 !> particle has moved more than half the skin since (a Verlet list).
 module sph_neighbours
   use sph_kinds, only: dp
+  use sph_threads, only: parallel_min_particles
   use sph_particles, only: fluid
   use sph_periodic, only: minimum_image
   implicit none
@@ -78,7 +79,7 @@ contains
     if (.not. all_pair) call bin_particles()
 
     ! Pass 1: count, pass 2: fill. Each particle is written by one thread.
-    !$omp parallel do schedule(static)
+    !$omp parallel do schedule(static) if (n >= parallel_min_particles)
     do i = 1, n
       counts(i) = scan_particle(i, .false.)
     end do
@@ -92,7 +93,7 @@ contains
       if (size(list%index) < total) deallocate (list%index)
     end if
     if (.not. allocated(list%index)) allocate (list%index(max(total, 1) + total / 8))
-    !$omp parallel do schedule(static)
+    !$omp parallel do schedule(static) if (n >= parallel_min_particles)
     do i = 1, n
       counts(i) = scan_particle(i, .true.)
       call sort_ints(list%index(list%start(i):list%start(i + 1) - 1))
@@ -118,7 +119,7 @@ contains
         if (size(list%partner) < size(list%index)) deallocate (list%partner)
       end if
       if (.not. allocated(list%partner)) allocate (list%partner(size(list%index)))
-      !$omp parallel do schedule(static) private(k)
+      !$omp parallel do schedule(static) private(k) if (n >= parallel_min_particles)
       do i = 1, n
         list%split(i) = list%start(i + 1)
         do k = list%start(i), list%start(i + 1) - 1
@@ -134,7 +135,8 @@ contains
         list%upper_base(i + 1) = list%upper_base(i) + list%start(i + 1) - list%split(i)
       end do
       list%n_pairs = list%upper_base(n + 1) - 1
-      !$omp parallel do schedule(static) private(k, j, lo, hi, mid)
+      !$omp parallel do schedule(static) private(k, j, lo, hi, mid) &
+      !$omp&   if (n >= parallel_min_particles)
       do i = 1, n
         do k = list%start(i), list%split(i) - 1
           j = list%index(k)
@@ -249,7 +251,8 @@ contains
     integer :: i
 
     d2 = 0
-    !$omp parallel do schedule(static) reduction(max: d2)
+    !$omp parallel do schedule(static) reduction(max: d2) &
+    !$omp&   if (size(x) >= parallel_min_particles)
     do i = 1, size(x)
       d2 = max(d2, minimum_image(x(i) - list%x0(i), length)**2 &
         + (y(i) - list%y0(i))**2)

@@ -28,11 +28,13 @@ module sph_output
   character(len=*), parameter :: row_format = '(es0.16e3, *(:, ",", es0.16e3))'
 
   !> One snapshot in the summary: its time, step, errors against the exact
-  !> solution and the velocity change since the previous one (over V_ref).
+  !> solution, the velocity change since the previous one and the spread of
+  !> u along the rows (both over V_ref).
   type :: snapshot_record_t
     real(dp) :: t = 0
     integer :: step = 0
     real(dp) :: l2 = 0, linf = 0, change = 0
+    real(dp) :: spread = 0   !< the largest spread of u along a row, over V_ref
   end type snapshot_record_t
 
 contains
@@ -103,7 +105,8 @@ contains
       // ' "outcome": ' // json_string(outcome) // ',' // nl &
       // ' "restarted_from": ' // optional_string(restarted_from) // ',' // nl &
       // ' "checkpoint": ' // optional_string(checkpoint) // ',' // nl &
-      // ' "steps": ' // int_text(steps) // ', "particles": ' // int_text(case%n_total) &
+      // ' "steps": ' // int_text(steps) // ', "particles": ' // int_text(case%n_total_out) &
+      // ', "stepped_particles": ' // int_text(case%n_total) &
       // ', "threads": ' // int_text(threads) // ',' // nl &
       // ' "wall_seconds": ' // number_json(wall_seconds) // ',' // nl &
       // ' "write_seconds": ' // number_json(write_seconds) // ',' // nl &
@@ -115,7 +118,8 @@ contains
       json = json // nl // '  {"t": ' // number_json(records(k)%t) // ', "step": ' &
         // int_text(records(k)%step) // ', "l2": ' // number_json(records(k)%l2) &
         // ', "linf": ' // number_json(records(k)%linf) // ', "change": ' &
-        // number_json(records(k)%change) // '}'
+        // number_json(records(k)%change) // ', "spread": ' &
+        // number_json(records(k)%spread) // '}'
     end do
     whole = case_json(case)
     ! The settings and derived objects, without case_json's outer braces.

@@ -1,8 +1,10 @@
 !> Particle layout and the initial state (docs/physics.md, "Geometry"):
-!> fluid particles at ((i - 1/2) dx, (j - 1/2) dx), i = 1..nx, j = 1..ny,
-!> stored first, row by row; then the virtual particles of the bottom wall at
-!> y = -(k - 1/2) dx and of the top wall at y = L + (k - 1/2) dx, k = 1..layers,
-!> in the same columns. Every particle has mass rho0 dx^2.
+!> fluid particles at ((i - 1/2) dx, (j - 1/2) dx), i = 1..columns,
+!> j = 1..ny, stored first, row by row; then the virtual particles of the
+!> bottom wall at y = -(k - 1/2) dx and of the top wall at y = L + (k - 1/2) dx,
+!> k = 1..layers, in the same columns. Every particle has mass rho0 dx^2.
+!> columns is nx, or 1 when the run steps one column for the whole lattice
+!> (sph_reduction).
 module sph_particles
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
@@ -23,6 +25,7 @@ module sph_particles
     real(dp), allocatable :: x(:), y(:), u(:), v(:), rho(:), p(:), mass(:)
     real(dp), allocatable :: drho(:), ax(:), ay(:)
     integer, allocatable :: kind(:)
+    integer, allocatable :: wraps(:)   !< periods crossed along x (sph_periodic)
   end type state_t
 
 contains
@@ -39,27 +42,28 @@ contains
     associate (nt => case%n_total)
       allocate (state%x(nt), state%y(nt), state%u(nt), state%v(nt), state%rho(nt), &
         state%p(nt), state%mass(nt), state%drho(nt), state%ax(nt), state%ay(nt), &
-        state%kind(nt))
+        state%kind(nt), state%wraps(nt))
     end associate
     state%drho = 0
     state%ax = 0
     state%ay = 0
+    state%wraps = 0
     state%step = 0
     associate (x => state%x, y => state%y, u => state%u, v => state%v, &
         rho => state%rho, p => state%p, mass => state%mass, kind => state%kind)
       random_state = 88172645463325252_8 + case%seed
       n = 0
       do j = 1, case%ny
-        do i = 1, case%nx
+        do i = 1, case%columns
           n = n + 1
           x(n) = (i - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
           y(n) = (j - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
-          x(n) = wrap_periodic(x(n), case%length)
+          call wrap_periodic(x(n), case%period, state%wraps(n))
           kind(n) = fluid
         end do
       end do
       do k = 1, case%layers
-        do i = 1, case%nx
+        do i = 1, case%columns
           n = n + 1
           x(n) = (i - 0.5_dp) * case%dx
           y(n) = -(k - 0.5_dp) * case%dx
@@ -67,7 +71,7 @@ contains
         end do
       end do
       do k = 1, case%layers
-        do i = 1, case%nx
+        do i = 1, case%columns
           n = n + 1
           x(n) = (i - 0.5_dp) * case%dx
           y(n) = case%height + (k - 0.5_dp) * case%dx
@@ -108,7 +112,7 @@ contains
     to%x(:) = from%x; to%y(:) = from%y; to%u(:) = from%u; to%v(:) = from%v
     to%rho(:) = from%rho; to%p(:) = from%p; to%mass(:) = from%mass
     to%drho(:) = from%drho; to%ax(:) = from%ax; to%ay(:) = from%ay
-    to%kind(:) = from%kind
+    to%kind(:) = from%kind; to%wraps(:) = from%wraps
   end subroutine copy_state
 
   !> Speed along x of the wall a particle belongs to (0 for fluid).

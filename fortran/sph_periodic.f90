@@ -4,7 +4,7 @@ module sph_periodic
   use sph_kinds, only: dp
   implicit none
   private
-  public :: minimum_image, wrap_periodic
+  public :: minimum_image, wrap_periodic, image_count
 
 contains
 
@@ -17,12 +17,30 @@ contains
       + merge(length, 0.0_dp, d < -0.5_dp * length)
   end function minimum_image
 
-  !> A position moved by less than one period, back into [0, length).
-  pure elemental real(dp) function wrap_periodic(x, length) result(wrapped)
-    real(dp), intent(in) :: x, length
-    wrapped = x
-    if (wrapped >= length) wrapped = wrapped - length
-    if (wrapped < 0) wrapped = wrapped + length
-  end function wrap_periodic
+  !> A position moved by less than one period, back into [0, length);
+  !> wraps counts the periods crossed (+1 forward, -1 backward), so that the
+  !> unwrapped position x + wraps length is known (sph_reduction).
+  pure elemental subroutine wrap_periodic(x, length, wraps)
+    real(dp), intent(inout) :: x
+    real(dp), intent(in) :: length
+    integer, intent(inout) :: wraps
+    if (x >= length) then
+      x = x - length
+      wraps = wraps + 1
+    else if (x < 0) then
+      x = x + length
+      wraps = wraps - 1
+    end if
+  end subroutine wrap_periodic
+
+  !> How many periodic images each way can lie within `support` of a
+  !> particle (docs/physics.md, "Periodic images"): 0 when the period is at
+  !> least twice the support (only the nearest image counts), else every m
+  !> with |d + m length| < support for some |d| <= length / 2.
+  pure integer function image_count(length, support) result(images)
+    real(dp), intent(in) :: length, support
+    images = 0
+    if (length < 2 * support) images = ceiling(support / length + 0.5_dp) - 1
+  end function image_count
 
 end module sph_periodic

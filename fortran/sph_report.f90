@@ -23,8 +23,11 @@ contains
     type(case_t), intent(in) :: c
     character(len=:), allocatable :: json
     json = '{' // jr('dx', c%dx) // jr('h', c%h) // jr('cutoff', c%cutoff) &
-      // ji('layers', c%layers) // ji('n_fluid', c%n_fluid) &
-      // ji('n_wall', c%n_wall) // ji('n_total', c%n_total) &
+      // ji('layers', c%layers) // ji('n_fluid', c%n_fluid_out) &
+      // ji('n_wall', c%n_total_out - c%n_fluid_out) // ji('n_total', c%n_total_out) &
+      // ji('columns', c%columns) // ji('n_stepped', c%n_total) &
+      // jr('period', c%period) // ji('images', c%images) &
+      // '"reduction": ' // json_string(c%reduction_note) // ', ' &
       // jr('v_ref', c%v_ref) // jr('reynolds', c%reynolds) &
       // jr('c', c%c) // jr('mach', c%mach) &
       // jr('dt_acoustic', c%dt_acoustic) // jr('dt_force', c%dt_force) &
@@ -54,9 +57,17 @@ contains
     character(len=:), allocatable :: text
     character(len=*), parameter :: nl = achar(10)
 
-    text = 'particles    ' // int_text(c%n_fluid) // ' fluid (' // int_text(c%nx) &
-      // ' x ' // int_text(c%ny) // ') + ' // int_text(c%n_wall) // ' virtual (' &
-      // int_text(c%layers) // ' layers a wall) = ' // int_text(c%n_total) // nl
+    text = 'particles    ' // int_text(c%n_fluid_out) // ' fluid (' // int_text(c%nx) &
+      // ' x ' // int_text(c%ny) // ') + ' // int_text(c%n_total_out - c%n_fluid_out) &
+      // ' virtual (' // int_text(c%layers) // ' layers a wall) = ' &
+      // int_text(c%n_total_out) // nl
+    if (c%columns == c%nx) then
+      text = text // 'lattice      all ' // int_text(c%nx) // ' columns stepped (' &
+        // c%reduction_note // ')' // nl
+    else
+      text = text // 'lattice      1 column stepped for all ' // int_text(c%nx) &
+        // ', with its periodic images (' // c%reduction_note // ')' // nl
+    end if
     text = text // 'resolution   dx = ' // sci(c%dx) // ' m, h = ' // sci(c%h) // ' m (' &
       // fixed(c%h_factor) // ' dx), ' // c%kernel // ' kernel, support ' &
       // fixed(c%cutoff / c%h) // ' h' // nl

@@ -23,7 +23,8 @@ module sph_run
   use sph_settings, only: setting_count, setting_names, setting_value
   use sph_particles, only: state_t, initial_state, copy_state, wall_speed
   use sph_time_stepping, only: stepper_t, start_stepper, advance, diagnosis_len
-  use sph_stability, only: find_blow_up
+  use sph_stability, only: find_blow_up, row_spread
+  use sph_reduction, only: expand_particles
   use sph_schedule, only: output_schedule, steps_to
   use sph_exact, only: exact_velocity, velocity_errors
   use sph_output, only: profile_header, write_profile_rows, write_state_file, &
@@ -175,7 +176,14 @@ contains
       end if
     end do
     if (size(checkpoint%state%x) /= case%n_total .or. size(checkpoint%u_last) /= case%n_fluid) then
-      message = 'checkpoint ' // path // ' holds another number of particles than its settings'
+      message = 'checkpoint ' // path // ' holds ' // int_text(size(checkpoint%state%x)) &
+        // ' stepped particles, this run steps ' // int_text(case%n_total) // ' ('
+      if (case%columns == case%nx) then
+        message = message // 'all ' // int_text(case%nx) // ' columns: ' &
+          // case%reduction_note // '); set reduction = ''none'' for both runs'
+      else
+        message = message // 'one column: ' // case%reduction_note // ')'
+      end if
       return
     end if
     if (checkpoint%state%step > case%n_steps) then
@@ -337,15 +345,38 @@ contains
     if (run%files) run%line = run%line // '; continue with --restart ' // run%checkpoint
   end subroutine interrupt_run
 
-  !> The fluid as it is now (the arrays are of n_fluid).
+  !> The fluid as it is now, in the case's nx columns (arrays of
+  !> n_fluid_out).
   subroutine fluid_state(run, x, y, u, v, rho, p)
     type(run_t), intent(in) :: run
     real(dp), intent(out) :: x(:), y(:), u(:), v(:), rho(:), p(:)
-    integer :: nf
-    nf = run%case%n_fluid
-    x = run%state%x(:nf); y = run%state%y(:nf); u = run%state%u(:nf)
-    v = run%state%v(:nf); rho = run%state%rho(:nf); p = run%state%p(:nf)
+    integer, allocatable :: kind(:)
+    allocate (kind(run%case%n_fluid_out))
+    call expand_particles(run%case, run%state, run%case%n_fluid_out, x, y, u, v, rho, p, &
+      kind)
   end subroutine fluid_state
+
+  !> The particles every output shows: the case's nx columns, the fluid's
+  !> (n = n_fluid_out) or all (n = n_total_out), with the exact u at each
+  !> (for a virtual particle, its wall's speed).
+  subroutine output_particles(run, n, x, y, u, v, rho, p, kind, u_exact)
+    type(run_t), intent(in) :: run
+    integer, intent(in) :: n
+    real(dp), allocatable, intent(out) :: x(:), y(:), u(:), v(:), rho(:), p(:), u_exact(:)
+    integer, allocatable, intent(out) :: kind(:)
+    integer :: nf, a
+
+    allocate (x(n), y(n), u(n), v(n), rho(n), p(n), u_exact(n), kind(n))
+    call expand_particles(run%case, run%state, n, x, y, u, v, rho, p, kind)
+    associate (c => run%case)
+      nf = min(n, c%n_fluid_out)
+      call exact_velocity(c%height, c%nu, c%body_force, c%u_bottom, c%u_top, y(:nf), &
+        run%state%step * c%dt_used, u_exact(:nf))
+      do a = nf + 1, n
+        u_exact(a) = wall_speed(c, kind(a))
+      end do
+    end associate
+  end subroutine output_particles
 
   subroutine take_snapshot(run, status, message)
     type(run_t), intent(inout) :: run
@@ -353,7 +384,8 @@ contains
     character(len=:), allocatable, intent(out) :: message
     integer :: nf
     real(dp) :: t
-    real(dp), allocatable :: u_exact(:)
+    real(dp), allocatable :: x(:), y(:), u(:), v(:), rho(:), p(:), u_exact(:)
+    integer, allocatable :: kind(:)
     integer(8) :: t0
 
     status = 0
@@ -369,6 +401,7 @@ contains
         s%y(:nf), s%u(:nf), t, record%l2, record%linf)
       record%change = sqrt(maxval((s%u(:nf) - run%u_last)**2 &
         + (s%v(:nf) - run%v_last)**2)) / c%v_ref
+      record%spread = row_spread(c, s%u(:nf))
       run%u_last = s%u(:nf)
       run%v_last = s%v(:nf)
       run%line = snapshot_line(record)
@@ -379,11 +412,8 @@ contains
       if (.not. run%files) return
       t0 = clock()
       if (c%write_profiles) then
-        allocate (u_exact(nf))
-        call exact_velocity(c%height, c%nu, c%body_force, c%u_bottom, c%u_top, &
-          s%y(:nf), t, u_exact)
-        call write_profile_rows(run%profiles, t, s%x(:nf), s%y(:nf), s%u(:nf), &
-          s%v(:nf), s%rho(:nf), s%p(:nf), u_exact)
+        call output_particles(run, c%n_fluid_out, x, y, u, v, rho, p, kind, u_exact)
+        call write_profile_rows(run%profiles, t, x, y, u, v, rho, p, u_exact)
         if (.not. run%profiles%ok) then
           status = 2
           message = run%profiles%message
@@ -400,25 +430,18 @@ contains
     type(run_t), intent(inout) :: run
     integer, intent(out) :: status
     character(len=:), allocatable, intent(out) :: message
-    real(dp), allocatable :: u_exact(:)
+    real(dp), allocatable :: x(:), y(:), u(:), v(:), rho(:), p(:), u_exact(:)
+    integer, allocatable :: kind(:)
     character(len=32), allocatable :: names(:)
-    integer :: a, k, nf, n
+    integer :: k, n
     real(dp) :: t
     logical :: ok
 
-    associate (c => run%case, s => run%state)
-      nf = c%n_fluid
-      t = s%step * c%dt_used
-      allocate (u_exact(c%n_total))
-      call exact_velocity(c%height, c%nu, c%body_force, c%u_bottom, c%u_top, s%y(:nf), t, &
-        u_exact(:nf))
-      do a = nf + 1, c%n_total
-        u_exact(a) = wall_speed(c, s%kind(a))
-      end do
-      n = size(run%series_times)
-      call write_vtu(run%out_dir // '/' // vtu_name(n), t, s%x, s%y, s%u, s%v, s%rho, &
-        s%p, u_exact, s%kind, ok, message)
-    end associate
+    t = run%state%step * run%case%dt_used
+    call output_particles(run, run%case%n_total_out, x, y, u, v, rho, p, kind, u_exact)
+    n = size(run%series_times)
+    call write_vtu(run%out_dir // '/' // vtu_name(n), t, x, y, u, v, rho, p, u_exact, kind, &
+      ok, message)
     if (ok) then
       run%series_times = [run%series_times, t]
       run%series_listed = [run%series_listed, .true.]
@@ -487,20 +510,19 @@ contains
     type(run_t), intent(inout) :: run
     integer, intent(out) :: event
     character(len=:), allocatable :: message
+    real(dp), allocatable :: x(:), y(:), u(:), v(:), rho(:), p(:), u_exact(:)
+    integer, allocatable :: kind(:)
     logical :: ok
-    integer :: nf, status
+    integer :: status
     integer(8) :: t0
 
     run%outcome = 'unstable'
     event = event_unstable
     if (run%files) then
       t0 = clock()
-      nf = run%case%n_fluid
-      associate (s => run%state)
-        call write_state_file(run%out_dir // '/last_good_state.csv', &
-          s%step * run%case%dt_used, s%x(:nf), s%y(:nf), s%u(:nf), s%v(:nf), &
-          s%rho(:nf), s%p(:nf), ok, message)
-      end associate
+      call output_particles(run, run%case%n_fluid_out, x, y, u, v, rho, p, kind, u_exact)
+      call write_state_file(run%out_dir // '/last_good_state.csv', &
+        run%state%step * run%case%dt_used, x, y, u, v, rho, p, ok, message)
       if (ok) call write_text_file(run%out_dir // '/diagnosis.json', trim(run%diagnosis), &
         ok, message)
       run%write_seconds = run%write_seconds + seconds_since(t0)

@@ -8,17 +8,35 @@
 module sph_stability
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
+  use sph_reduction, only: output_index
   use sph_text, only: number_text, number_json, int_text, json_string
   implicit none
   private
-  public :: find_blow_up, diagnosis_len
+  public :: find_blow_up, diagnosis_len, row_spread
 
   integer, parameter :: diagnosis_len = 2048
 
 contains
 
+  !> The largest spread of u along a row of the lattice, over V_ref: how far
+  !> the flow has left translation invariance (0 with one column stepped).
+  !> Rows are rows of particles as they were laid out (sph_particles).
+  real(dp) function row_spread(case, u) result(spread)
+    type(case_t), intent(in) :: case
+    real(dp), intent(in) :: u(:)
+    integer :: row, first, last
+    spread = 0
+    do row = 1, case%ny
+      first = (row - 1) * case%columns + 1
+      last = row * case%columns
+      spread = max(spread, maxval(u(first:last)) - minval(u(first:last)))
+    end do
+    spread = spread / case%v_ref
+  end function row_spread
+
   !> status = 0 if the fluid state is sound, else 3 with `diagnosis`, a JSON
-  !> object: criterion, step, time, particle (1-based fluid index), x, y, u,
+  !> object: criterion, step, time, particle (1-based index among the fluid
+  !> particles of the case's nx columns), x, y, u,
   !> v, rho, p, value, threshold and message (one paragraph for people).
   subroutine find_blow_up(case, step, x, y, u, v, rho, p, status, diagnosis)
     type(case_t), intent(in) :: case
@@ -90,14 +108,15 @@ contains
     status = 3
     text = 'unstable run: ' // trim(criterion) // ' at step ' // trim(int_text(step)) &
       // ', t = ' // trim(number_text(step * case%dt_used)) // ' s, fluid particle ' &
-      // trim(int_text(worst)) // ' at (x, y) = (' // trim(number_text(x(worst))) &
+      // trim(int_text(output_index(case, worst))) // ' at (x, y) = (' &
+      // trim(number_text(x(worst))) &
       // ', ' // trim(number_text(y(worst))) // ') m: ' // trim(text) &
       // '. dt = ' // trim(number_text(case%dt_used)) // ' s is ' &
       // trim(number_text(case%dt_used / case%dt_viscous)) // ' of the viscous and ' &
       // trim(number_text(case%dt_used / case%dt_acoustic)) // ' of the acoustic limit.'
     diagnosis = '{"criterion": "' // trim(criterion) // '", "step": ' &
       // trim(int_text(step)) // ', "time": ' // trim(number_json(step * case%dt_used)) &
-      // ', "particle": ' // trim(int_text(worst)) &
+      // ', "particle": ' // trim(int_text(output_index(case, worst))) &
       // ', "x": ' // trim(number_json(x(worst))) // ', "y": ' // trim(number_json(y(worst))) &
       // ', "u": ' // trim(number_json(u(worst))) // ', "v": ' // trim(number_json(v(worst))) &
       // ', "rho": ' // trim(number_json(rho(worst))) // ', "p": ' // trim(number_json(p(worst))) &

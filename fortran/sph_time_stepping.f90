@@ -20,6 +20,7 @@
 !> add exact zeros, so when the list is built does not change any number.
 module sph_time_stepping
   use sph_kinds, only: dp
+  use sph_threads, only: parallel_min_particles
   use sph_case_type, only: case_t
   use sph_particles, only: state_t, copy_state
   use sph_neighbours, only: neighbour_list_t, build_neighbour_list, max_displacement, &
@@ -79,7 +80,7 @@ contains
     work%all_pair = case%search_kind == search_all_pair
     work%reach = case%cutoff
     if (.not. work%all_pair) work%reach = case%cutoff + case%skin
-    call build_neighbour_list(work%all_pair, case%length, work%reach, state%x, state%y, &
+    call build_neighbour_list(work%all_pair, case%period, work%reach, state%x, state%y, &
       state%kind, work%list)
     call build_kernel_table(case%kernel_kind, case%h, (case%eta_factor * case%h)**2, &
       work%table)
@@ -126,11 +127,11 @@ contains
         call copy_state(state, work%good)
       end if
       if (work%all_pair) then
-        call build_neighbour_list(.true., case%length, work%reach, state%x, state%y, &
+        call build_neighbour_list(.true., case%period, work%reach, state%x, state%y, &
           state%kind, work%list)
-      else if (max_displacement(work%list, case%length, state%x, state%y) &
+      else if (max_displacement(work%list, case%period, state%x, state%y) &
           > 0.5_dp * case%skin) then
-        call build_neighbour_list(.false., case%length, work%reach, state%x, state%y, &
+        call build_neighbour_list(.false., case%period, work%reach, state%x, state%y, &
           state%kind, work%list)
       end if
       if (deadline > 0 .and. mod(state%step, clock_every) == 0) then
@@ -172,18 +173,19 @@ contains
     associate (x => state%x, y => state%y, u => state%u, v => state%v, &
         rho => state%rho, p => state%p, ax => state%ax, ay => state%ay, &
         drho => state%drho)
-      !$omp parallel do schedule(static)
+      !$omp parallel do schedule(static) if (case%n_total >= parallel_min_particles)
       do i = 1, case%n_fluid
         u(i) = u(i) + dt * ax(i)
         v(i) = v(i) + dt * ay(i)
-        x(i) = wrap_periodic(x(i) + dt * u(i), case%length)
+        x(i) = x(i) + dt * u(i)
+        call wrap_periodic(x(i), case%period, state%wraps(i))
         y(i) = y(i) + dt * v(i)
         rho(i) = rho(i) + dt * drho(i)
         p(i) = pressure_of_density(rho(i), case%rho0, case%c)
       end do
       !$omp end parallel do
     end associate
-    call move_walls(case, dt, state%x, state%kind)
+    call move_walls(case, dt, state%x, state%kind, state%wraps)
   end subroutine euler_step
 
   subroutine kdk_step(case, state, work)
@@ -198,12 +200,13 @@ contains
         rho => state%rho, p => state%p, ax => state%ax, ay => state%ay, &
         drho => state%drho, u_kick => work%u_kick, v_kick => work%v_kick, &
         rho_kick => work%rho_kick)
-      !$omp parallel do schedule(static)
+      !$omp parallel do schedule(static) if (case%n_total >= parallel_min_particles)
       do i = 1, case%n_fluid
         u_kick(i) = u(i) + 0.5_dp * dt * ax(i)
         v_kick(i) = v(i) + 0.5_dp * dt * ay(i)
         rho_kick(i) = rho(i) + 0.5_dp * dt * drho(i)
-        x(i) = wrap_periodic(x(i) + dt * u_kick(i), case%length)
+        x(i) = x(i) + dt * u_kick(i)
+        call wrap_periodic(x(i), case%period, state%wraps(i))
         y(i) = y(i) + dt * v_kick(i)
         ! Predicted end-of-step values, for the rates only.
         u(i) = u_kick(i) + 0.5_dp * dt * ax(i)
@@ -212,9 +215,9 @@ contains
         p(i) = pressure_of_density(rho(i), case%rho0, case%c)
       end do
       !$omp end parallel do
-      call move_walls(case, dt, x, state%kind)
+      call move_walls(case, dt, x, state%kind, state%wraps)
       call evaluate_rates(case, state, work)
-      !$omp parallel do schedule(static)
+      !$omp parallel do schedule(static) if (case%n_total >= parallel_min_particles)
       do i = 1, case%n_fluid
         u(i) = u_kick(i) + 0.5_dp * dt * ax(i)
         v(i) = v_kick(i) + 0.5_dp * dt * ay(i)

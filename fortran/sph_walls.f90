@@ -14,6 +14,7 @@
 !> equations use Morris's pairwise rule instead (sph_equations).
 module sph_walls
   use sph_kinds, only: dp
+  use sph_threads, only: parallel_min_particles
   use sph_case_type, only: case_t
   use sph_kernels, only: kernel_table_t, table_value
   use sph_neighbours, only: neighbour_list_t
@@ -52,23 +53,27 @@ contains
     real(dp), intent(in) :: x(:), y(:), mass(:)
     real(dp), intent(inout) :: u(:), v(:), rho(:), p(:)
     integer, intent(in) :: kind(:)
-    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx, r2, vw, wall_u
-    integer :: a, j, k
+    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx0, dx, r2, vw, wall_u
+    integer :: a, j, k, m
 
     !$omp parallel do schedule(static) private(sum_w, sum_u, sum_v, sum_p, &
-    !$omp&   dx, r2, vw, wall_u, j, k)
+    !$omp&   dx0, dx, r2, vw, wall_u, j, k, m) if (case%n_total >= parallel_min_particles)
     do a = case%n_fluid + 1, case%n_total
       sum_w = 0; sum_u = 0; sum_v = 0; sum_p = 0
       do k = list%start(a), list%start(a + 1) - 1
         j = list%index(k)
-        dx = minimum_image(x(a) - x(j), case%length)
-        r2 = dx * dx + (y(a) - y(j))**2
-        ! W_aj V_j
-        vw = table_value(table, r2) * mass(j) / rho(j)
-        sum_w = sum_w + vw
-        sum_u = sum_u + u(j) * vw
-        sum_v = sum_v + v(j) * vw
-        sum_p = sum_p + (p(j) + rho(j) * case%body_force * dx) * vw
+        dx0 = minimum_image(x(a) - x(j), case%period)
+        ! Every periodic image of j within the support (sph_equations).
+        do m = -case%images, case%images
+          dx = dx0 + m * case%period
+          r2 = dx * dx + (y(a) - y(j))**2
+          ! W_aj V_j
+          vw = table_value(table, r2) * mass(j) / rho(j)
+          sum_w = sum_w + vw
+          sum_u = sum_u + u(j) * vw
+          sum_v = sum_v + v(j) * vw
+          sum_p = sum_p + (p(j) + rho(j) * case%body_force * dx) * vw
+        end do
       end do
       wall_u = wall_speed(case, kind(a))
       if (sum_w > 0) then
@@ -92,18 +97,21 @@ contains
 
   !> Moves the virtual particles of moving walls with their wall; walls at
   !> rest are skipped.
-  subroutine move_walls(case, dt, x, kind)
+  subroutine move_walls(case, dt, x, kind, wraps)
     type(case_t), intent(in) :: case
     real(dp), intent(in) :: dt
     real(dp), intent(inout) :: x(:)
     integer, intent(in) :: kind(:)
+    integer, intent(inout) :: wraps(:)
     integer :: a
     real(dp) :: speed
 
     if (case%u_bottom == 0 .and. case%u_top == 0) return
     do a = case%n_fluid + 1, case%n_total
       speed = wall_speed(case, kind(a))
-      if (speed /= 0) x(a) = wrap_periodic(x(a) + dt * speed, case%length)
+      if (speed == 0) cycle
+      x(a) = x(a) + dt * speed
+      call wrap_periodic(x(a), case%period, wraps(a))
     end do
   end subroutine move_walls
 

@@ -133,7 +133,8 @@ def test_chunking_changes_no_number():
 
 def test_ctrl_c_writes_a_checkpoint_and_resumes_bit_for_bit(tmp_path):
     paper = CASES / "poiseuille_re0.1.nml"
-    settings = ["t_end=0.08", "output_times=0.005, 0.04", "dt=1e-5"]
+    # The full lattice (one column would be over before the signal).
+    settings = ["t_end=0.08", "output_times=0.005, 0.04", "dt=1e-5", "reduction=none"]
     sets = [a for entry in settings for a in ("--set", entry)]
     assert run_command(front("fortran") + [str(paper), "--out", str(tmp_path / "whole")]
                        + sets).returncode == 0

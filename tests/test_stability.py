@@ -20,7 +20,9 @@ DT_VISCOUS = 2.6259e-4  # 0.125 h^2 / nu at 12 x 24, h = 1.1 dx
 # 2 and 3 (README, stability map); beyond them the criteria fire.
 FAILING = {
     "speed": {"dt": 6 * DT_VISCOUS, "check_interval": 10},
-    "density": {"integrator": "kdk", "dt": 4 * DT_VISCOUS, "check_interval": 10},
+    # The flow itself compresses the fluid by about 1e-5: a bound of 1e-6
+    # fires on it, one column or the full lattice alike.
+    "density": {"dt": DT_VISCOUS, "check_interval": 10, "max_density_deviation": 1e-6},
     "outside": {"dt": 5 * DT_VISCOUS, "check_interval": 1, "max_density_deviation": 1e3,
                     "max_speed_factor": 1e30},
     # c^2 (rho - rho0) overflows: the pressure becomes infinite, then NaN.
@@ -38,9 +40,11 @@ def as_args(settings):
     return args
 
 
+@pytest.mark.parametrize("reduction", ["auto", "none"])
 @pytest.mark.parametrize("criterion", FAILING)
-def test_python_api_raises_unstable_run_with_a_diagnosis(criterion):
-    case = sphchannel.load_case(CASE, **(TINY | FAILING[criterion]))
+def test_python_api_raises_unstable_run_with_a_diagnosis(criterion, reduction):
+    case = sphchannel.load_case(CASE, **(TINY | FAILING[criterion]), reduction=reduction)
+    assert case.derived["columns"] == (1 if reduction == "auto" else 12)
     with pytest.raises(sphchannel.UnstableRun) as caught:
         sphchannel.run(case)
     error = caught.value

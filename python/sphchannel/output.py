@@ -69,8 +69,8 @@ def read_pvd(path: Path) -> list[tuple[float, Path]]:
 
 def read_checkpoint(path: Path) -> dict[str, Any]:
     """checkpoint.sphc as {"version", "text", "step", "x", "y", "u", "v",
-    "rho", "p", "mass", "drho", "ax", "ay", "kind", "u_last", "v_last",
-    "series_times"}, after checking its CRC-32 (layout:
+    "rho", "p", "mass", "drho", "ax", "ay", "kind", "wraps", "u_last",
+    "v_last", "series_times"} (of the particles stepped), after checking its CRC-32 (layout:
     ``fortran/sph_checkpoint.f90``)."""
     raw = Path(path).read_bytes()
     if raw[:8] != b"SPHCHKPT":
@@ -100,6 +100,7 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
     for name in ("x", "y", "u", "v", "rho", "p", "mass", "drho", "ax", "ay"):
         out[name] = np.frombuffer(take("d", n), dtype="<f8")
     out["kind"] = np.frombuffer(take("i", n), dtype="<i4")
+    out["wraps"] = np.frombuffer(take("i", n), dtype="<i4")
     out["u_last"] = np.frombuffer(take("d", n_fluid), dtype="<f8")
     out["v_last"] = np.frombuffer(take("d", n_fluid), dtype="<f8")
     out["series_times"] = np.frombuffer(take("d", n_series), dtype="<f8")

@@ -40,8 +40,9 @@ class Result:
     """What a run produced.
 
     ``errors`` holds one dict per snapshot: t, step, l2, linf (relative to
-    V_ref, docs/physics.md) and change (max velocity change over the
-    interval before it, over V_ref). ``outcome`` is 'completed' or 'steady'
+    V_ref, docs/physics.md), change (max velocity change over the interval
+    before it) and spread (the largest spread of u along a row, how far the
+    flow has left translation invariance), both over V_ref. ``outcome`` is 'completed' or 'steady'
     ('unstable' on the result an :class:`UnstableRun` carries).
     ``wall_seconds`` counts the stepping, ``write_seconds`` the files;
     ``final_line`` is the timing line the command line prints;
@@ -215,7 +216,7 @@ def _take(reply: dict, core: _Run, result: Result, n_steps: int,
             progress(result.steps, n_steps, result)
     elif event == "snapshot":
         snap = core.fluid(reply["step"])
-        errors = {k: reply[k] for k in ("t", "step", "l2", "linf", "change")}
+        errors = {k: reply[k] for k in ("t", "step", "l2", "linf", "change", "spread")}
         result.snapshots.append(snap)
         result.errors.append(errors)
         if progress is not None:

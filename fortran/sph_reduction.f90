@@ -1,0 +1,136 @@
+!> Skipping what the scene does not need (docs/physics.md, "Translation
+!> invariance"): a flow that starts on the regular lattice, with a drive
+!> uniform along x, keeps every particle of a row in one state. Stepping one
+!> column, over a periodic length of dx with every image within the support,
+!> gives the lattice's answer for nx times less work; the outputs are then
+!> expanded to the case's nx columns.
+!>
+!> The reduction is exact only while the x-invariant state is stable, and
+!> on the full lattice it is not always: an x-varying mode grows from
+!> rounding at a rate that rises with the Reynolds number. A single column
+!> has no room for that mode and would report a clean answer the lattice
+!> never reaches. So reduction = 'auto' steps one column only where the
+!> measured growth keeps the lattice's rows together to within 1e-10 of
+!> V_ref up to t_end (the tolerance the project holds the two paths to),
+!> and the full lattice elsewhere.
+module sph_reduction
+  use sph_kinds, only: dp
+  use sph_case_type, only: case_t
+  use sph_particles, only: state_t
+  use sph_periodic, only: image_count
+  use sph_text, only: number_text
+  implicit none
+  private
+  public :: choose_lattice, expand_particles, output_index
+
+  !> Growth rate of the x-varying mode on the full lattice (default scheme,
+  !> Poiseuille and Couette flow, 20 x 40 and 40 x 80, from rounding), in
+  !> units of nu / height^2, at the Reynolds numbers measured by
+  !> benchmarks/stability.py; between them log-linear, beyond the last no
+  !> reduction.
+  real(dp), parameter :: measured_re(4) = [0.1_dp, 1.0_dp, 3.0_dp, 10.0_dp]
+  real(dp), parameter :: measured_growth(4) = [0.31_dp, 0.69_dp, 1.95_dp, 6.55_dp]
+  !> The mode starts at about 1e-15 V_ref (rounding); the rows stay within
+  !> 1e-10 V_ref while growth t_end <= ln(1e5).
+  real(dp), parameter :: growth_allowed = 11.5_dp
+
+contains
+
+  !> Sets columns, period, images, the stepped counts and the note that
+  !> says which lattice and why.
+  subroutine choose_lattice(c, support)
+    type(case_t), intent(inout) :: c
+    real(dp), intent(in) :: support   !< the kernel's, [m]
+    real(dp) :: growth, exponent
+    logical :: reduce
+
+    reduce = .false.
+    if (c%reduction == 'none') then
+      c%reduction_note = "reduction = 'none'"
+    else if (c%jitter > 0) then
+      c%reduction_note = "not invariant along x: jitter = " // number_text(c%jitter)
+    else if (c%nx == 1) then
+      c%reduction_note = 'nx = 1'
+    else
+      growth = growth_rate(c%reynolds)
+      exponent = growth * c%t_end * c%nu / c%height**2
+      if (growth < 0) then
+        c%reduction_note = 'invariant along x, but Re = ' // number_text(c%reynolds) &
+          // ' is beyond the measured growth of x-varying modes (Re <= ' &
+          // number_text(measured_re(size(measured_re))) // ')'
+      else if (exponent > growth_allowed) then
+        c%reduction_note = 'invariant along x, but at Re = ' // number_text(c%reynolds) &
+          // ' an x-varying mode would grow by e^' // number_text(exponent) &
+          // ' by t_end (allowed e^' // number_text(growth_allowed) // ')'
+      else
+        reduce = .true.
+        c%reduction_note = 'invariant along x; at Re = ' // number_text(c%reynolds) &
+          // ' x-varying modes grow by at most e^' // number_text(exponent) &
+          // ' by t_end (allowed e^' // number_text(growth_allowed) // ')'
+      end if
+    end if
+    c%columns = merge(1, c%nx, reduce)
+    c%period = c%columns * c%dx
+    if (.not. reduce) c%period = c%length
+    c%images = image_count(c%period, support)
+    c%n_fluid = c%columns * c%ny
+    c%n_wall = 2 * c%layers * c%columns
+    c%n_total = c%n_fluid + c%n_wall
+  end subroutine choose_lattice
+
+  !> The growth rate in nu / height^2 at Re, or -1 beyond the measurements.
+  pure real(dp) function growth_rate(reynolds) result(rate)
+    real(dp), intent(in) :: reynolds
+    integer :: k
+    real(dp) :: w
+    rate = -1
+    if (reynolds <= measured_re(1)) then
+      rate = measured_growth(1)
+      return
+    end if
+    do k = 2, size(measured_re)
+      if (reynolds <= measured_re(k)) then
+        w = log(reynolds / measured_re(k - 1)) / log(measured_re(k) / measured_re(k - 1))
+        rate = exp((1 - w) * log(measured_growth(k - 1)) + w * log(measured_growth(k)))
+        return
+      end if
+    end do
+  end function growth_rate
+
+  !> The output index (1-based, in the case's nx columns) of stepped
+  !> particle a, or of its first column when one column is stepped.
+  pure integer function output_index(c, a)
+    type(case_t), intent(in) :: c
+    integer, intent(in) :: a
+    output_index = ((a - 1) / c%columns) * c%nx + mod(a - 1, c%columns) + 1
+  end function output_index
+
+  !> The particles of the case's nx columns from the stepped ones: the
+  !> first n (n_fluid_out or n_total_out). With one column stepped, column
+  !> c of a row is the stepped particle moved by c dx (its unwrapped x is
+  !> x + wraps dx), each quantity else the same.
+  subroutine expand_particles(c, s, n, x, y, u, v, rho, p, kind)
+    type(case_t), intent(in) :: c
+    type(state_t), intent(in) :: s
+    integer, intent(in) :: n
+    real(dp), intent(out) :: x(n), y(n), u(n), v(n), rho(n), p(n)
+    integer, intent(out) :: kind(n)
+    integer :: a, col, k, last
+
+    if (c%columns == c%nx) then
+      x = s%x(:n); y = s%y(:n); u = s%u(:n); v = s%v(:n)
+      rho = s%rho(:n); p = s%p(:n); kind = s%kind(:n)
+      return
+    end if
+    last = merge(c%n_fluid, c%n_total, n == c%n_fluid_out)
+    do a = 1, last
+      do col = 0, c%nx - 1
+        k = (a - 1) * c%nx + col + 1
+        x(k) = modulo(s%x(a) + (s%wraps(a) + col) * c%dx, c%length)
+        y(k) = s%y(a); u(k) = s%u(a); v(k) = s%v(a)
+        rho(k) = s%rho(a); p(k) = s%p(a); kind(k) = s%kind(a)
+      end do
+    end do
+  end subroutine expand_particles
+
+end module sph_reduction
