@@ -46,8 +46,12 @@ def assert_same_particles(a, b):
 @pytest.mark.parametrize("integrator", ["euler", "kdk"])
 @pytest.mark.parametrize("wall_rule", ["shepard", "mirror"])
 @pytest.mark.parametrize("threads", [1, 2])
-def test_restart_continues_bit_for_bit(tmp_path, integrator, wall_rule, threads):
-    options = [f"integrator={integrator}", f"wall_rule={wall_rule}"]
+@pytest.mark.parametrize("reduction", ["auto", "none"])
+def test_restart_continues_bit_for_bit(tmp_path, integrator, wall_rule, threads, reduction):
+    options = [f"integrator={integrator}", f"wall_rule={wall_rule}", f"reduction={reduction}"]
+    if reduction == "none":
+        # The full lattice, with enough particles (1280) for two threads.
+        options += ["nx=20", "ny=40", "dt=0"]
     done = cli("fortran", tmp_path / "whole", *options, "t_end=0.02", threads=threads)
     assert done.returncode == 0, done.stderr
     done = cli("fortran", tmp_path / "first", *options, "t_end=0.01", threads=threads)

@@ -141,9 +141,10 @@ def test_integrator_order_in_time(integrator, order):
     assert measured == pytest.approx([order, order], abs=0.1)
 
 
-def test_steady_tol_stops_at_steady_state_without_the_exact_solution():
+@pytest.mark.parametrize("reduction", ["auto", "none"])
+def test_steady_tol_stops_at_steady_state_without_the_exact_solution(reduction):
     case = sphchannel.load_case(CASE, nx=20, ny=40, dt=0.0, t_end=3.0, output_times=[],
-                                output_interval=0.05, steady_tol=1e-3)
+                                output_interval=0.05, steady_tol=1e-3, reduction=reduction)
     result = sphchannel.run(case)
     assert result.outcome == "steady"
     last = result.errors[-1]
