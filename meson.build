@@ -63,6 +63,7 @@ core_sources = files(
   'fortran/sph_kernels.f90',
   'fortran/sph_exact.f90',
   'fortran/sph_particles.f90',
+  'fortran/sph_growth.f90',
   'fortran/sph_reduction.f90',
   'fortran/sph_neighbours.f90',
   'fortran/sph_walls.f90',

@@ -23,6 +23,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import textwrap
 from pathlib import Path
 
 try:
@@ -124,7 +125,8 @@ def load_table(path: Path) -> list[dict]:
 
 
 def component(s: dict) -> str:
-    doc = f"  !> {s['meaning']}" + (f" [{s['unit']}]" if s["unit"] else "")
+    text = s["meaning"] + (f" [{s['unit']}]" if s["unit"] else "")
+    doc = "\n".join("  !> " + line for line in textwrap.wrap(text, LINE - 8))
     declaration = {
         "real": f"  real(dp) :: {s['name']} = 0",
         "integer": f"  integer :: {s['name']} = 0",

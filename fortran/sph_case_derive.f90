@@ -9,12 +9,13 @@ module sph_case_derive
   use sph_case_type, only: case_t
   use sph_kernels, only: kernel_id, kernel_support
   use sph_neighbours, only: search_id
-  use sph_time_stepping, only: integrator_id
+  use sph_time_stepping, only: integrator_id, integrator_euler, explicit_density_limit
   use sph_walls, only: wall_rule_id
-  use sph_equations, only: continuity_id, viscous_lattice_sum
+  use sph_equations, only: continuity_id, viscous_lattice_sum, density_lattice_sum
   use sph_exact, only: steady_reference_speed
   use sph_schedule, only: steps_to, max_steps
   use sph_reduction, only: choose_lattice
+  use sph_growth, only: choose_shifting
   implicit none
   private
   public :: derive_case, support_cells, morris_sound_speed
@@ -60,8 +61,10 @@ contains
     c%v_ref = steady_reference_speed(c%height, c%nu, c%body_force, c%u_bottom, c%u_top)
     c%reynolds = c%v_ref * c%height / c%nu
 
-    ! The lattice stepped: nx columns or one (docs/physics.md, "Translation
-    ! invariance").
+    ! The x-varying instability: shifting, then the lattice stepped, nx
+    ! columns or one (docs/physics.md, "The x-varying instability" and
+    ! "Translation invariance").
+    call choose_shifting(c)
     if (particles < huge(1)) then
       call choose_lattice(c, c%cutoff)
     else
@@ -92,11 +95,14 @@ contains
     c%n_steps = 0
     if (c%dt_used > 0 .and. c%t_end / c%dt_used <= max_steps) &
       c%n_steps = steps_to(c%t_end, c%dt_used)
+    c%semi_implicit_density = c%integrator_kind == integrator_euler &
+      .and. c%c**2 * c%dt_used / c%nu > explicit_density_limit
 
     ! Morris's operator on the lattice (docs/physics.md, "Lattice sums").
     c%viscous_lattice_sum = viscous_lattice_sum(c%kernel_kind, c%h_factor, c%eta_factor)
     c%viscous_scale = 1.0_dp
     if (c%viscosity_correction) c%viscous_scale = 1.0_dp / c%viscous_lattice_sum
+    c%density_sum_scale = 1.0_dp / density_lattice_sum(c%kernel_kind, c%h_factor)
 
     c%out_dir = c%output_dir
     if (len(c%out_dir) == 0) c%out_dir = 'output/' // case_name(c%source)

@@ -33,6 +33,15 @@ module sph_case_type
     ! Time step (docs/physics.md, "Time-step limits").
     real(dp) :: dt_acoustic = 0, dt_force = 0, dt_viscous = 0, dt_used = 0
     integer :: n_steps = 0
+    !> euler: the density from the velocities after the kick, which keeps
+    !> the acoustic modes stable (docs/physics.md, "Time stepping")
+    logical :: semi_implicit_density = .false.
+    ! Particle shifting (sph_growth; docs/physics.md, "Particle shifting").
+    logical :: shift_particles = .false.
+    real(dp) :: shift_diffusivity = 0   !< D of dr = -D dt grad C [m^2/s]
+    character(len=:), allocatable :: shifting_note
+    integer :: reinit_interval = 0       !< steps between summation densities, 0 = none
+    real(dp) :: density_sum_scale = 1    !< 1 / (sum_j W_ij dx^2 on the initial lattice)
     ! Morris's operator on the lattice (docs/physics.md, "Lattice sums").
     real(dp) :: viscous_lattice_sum = 1, viscous_scale = 1
     character(len=:), allocatable :: out_dir   !< output_dir, or output/<case name>

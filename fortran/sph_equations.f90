@@ -22,15 +22,17 @@ module sph_equations
   use sph_kinds, only: dp
   use sph_threads, only: parallel_min_particles
   use sph_case_type, only: case_t
-  use sph_kernels, only: kernel_table_t, table_intervals, table_force, &
-    kernel_support, kernel_gradient_factors
+  use sph_kernels, only: kernel_table_t, table_intervals, table_force, table_value, &
+    kernel_support, kernel_gradient_factors, kernel_values
   use sph_neighbours, only: neighbour_list_t
-  use sph_particles, only: bottom_wall
   use sph_periodic, only: minimum_image
-  use sph_walls, only: wall_rule_mirror
+  use sph_walls, only: wall_rule_mirror, mirror_factor
   implicit none
   private
-  public :: fluid_rates, pressure_of_density, n_packed, viscous_lattice_sum
+  public :: fluid_rates, continuity_increment, concentration_gradient, summation_density
+  public :: pressure_of_density
+  public :: n_packed
+  public :: viscous_lattice_sum, density_lattice_sum
   public :: continuity_mass, continuity_volume, continuity_id
 
   !> The setting continuity_form.
@@ -96,7 +98,10 @@ contains
   !> fluid j: adds the shares stored by its neighbours i < j, in list order.
   !> Every thread writes only its own particles and pairs, so the sums do
   !> not depend on the number of threads.
-  !> packed (n_total, n_packed) and pair_terms (list%n_pairs, 3) are scratch.
+  !> packed (n_total, n_packed) and pair_terms (list%n_pairs, 5) are
+  !> scratch; for the semi-implicit density and for shifting the pair
+  !> geometry F x_ij (summed over the images) is kept in columns 4 and 5
+  !> (continuity_increment, concentration_gradient).
   subroutine fluid_rates(case, table, list, x, y, u, v, rho, p, mass, kind, &
       drho, ax, ay, packed, pair_terms)
     type(case_t), intent(in) :: case
@@ -109,6 +114,7 @@ contains
     real(dp), intent(inout) :: pair_terms(:, :)
     integer :: i, j, k, n, n_pairs
     real(dp) :: sum_div, sum_ax, sum_ay
+    logical :: geometry
 
     n = case%n_total
     n_pairs = size(pair_terms, 1)
@@ -120,13 +126,15 @@ contains
     end do
     !$omp end parallel do
 
+    geometry = case%semi_implicit_density .or. case%shift_particles
     !$omp parallel do schedule(static) if (n >= parallel_min_particles)
     do i = 1, case%n_fluid
       call pair_pass(case, table, table%inv_step, table%force, i, list%split(i), &
         list%start(i + 1) - 1, list%index, n, x, y, u, v, packed(:, 1), &
         packed(:, 2), mass, packed(:, 3), kind, n_pairs, &
         list%upper_base(i) - list%split(i), size(list%index), pair_terms(:, 1), &
-        pair_terms(:, 2), pair_terms(:, 3), drho(i), ax(i), ay(i))
+        pair_terms(:, 2), pair_terms(:, 3), geometry, pair_terms(:, 4), pair_terms(:, 5), &
+        drho(i), ax(i), ay(i))
     end do
     !$omp end parallel do
 
@@ -155,7 +163,7 @@ contains
   !> force is the kernel table (F, slope, G, slope; sph_kernels).
   subroutine pair_pass(case, table, inv_step, force, i, k_first, k_last, nbr, n, &
       x, y, u, v, p_rho2, inv_rho, mass, volume, kind, n_pairs, pair_offset, &
-      n_entries, share_div, share_ax, share_ay, div_i, ax_i, ay_i)
+      n_entries, share_div, share_ax, share_ay, geometry, geo_x, geo_y, div_i, ax_i, ay_i)
     type(case_t), intent(in) :: case
     type(kernel_table_t), intent(in) :: table
     real(dp), intent(in) :: inv_step
@@ -168,10 +176,12 @@ contains
     integer, intent(in) :: kind(n)
     real(dp), intent(inout) :: share_div(n_pairs), share_ax(n_pairs)
     real(dp), intent(inout) :: share_ay(n_pairs)
+    logical, intent(in) :: geometry    !< keep F x_ij of each pair in geo_x, geo_y
+    real(dp), intent(inout) :: geo_x(n_pairs), geo_y(n_pairs)
     real(dp), intent(out) :: div_i, ax_i, ay_i
     real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, period
     real(dp) :: nu_s, dx0, dx, dy, r2, s, frac, f, g, uij, vij, d, pa, pb, wj
-    real(dp) :: p_sum, visc, d_m, pa_m, pb_m, beta, d_i, d_j
+    real(dp) :: p_sum, visc, d_m, pa_m, pb_m, beta
     real(dp) :: support2, inv_period, half_width, half_width2, sum_f, sum_fdx, sum_g
     integer :: j, k, t, k_wall, m, images
     logical :: volume_form
@@ -213,6 +223,10 @@ contains
         f = force(1, t) + frac * force(2, t)
         g = force(3, t) + frac * force(4, t)
         call one_pair(dx, dy, uij, vij, f, p_sum, visc * g, d, pa, pb)
+        if (geometry) then
+          geo_x(k + pair_offset) = f * dx
+          geo_y(k + pair_offset) = f * dy
+        end if
       else
         ! Every periodic image within the support (docs/physics.md,
         ! "Periodic images"): those with |dx0 + m period| below the support's
@@ -237,6 +251,10 @@ contains
         d = uij * sum_fdx + vij * dy * sum_f
         pa = p_sum * sum_fdx - visc * sum_g * uij
         pb = p_sum * dy * sum_f - visc * sum_g * vij
+        if (geometry) then
+          geo_x(k + pair_offset) = sum_fdx
+          geo_y(k + pair_offset) = dy * sum_f
+        end if
       end if
       wj = merge(volume(j), mass(j), volume_form)
       div_i = div_i + wj * d
@@ -250,13 +268,7 @@ contains
     ! Virtual particles with Morris's mirror rule: v_ij = beta (v_i - v_wall).
     do k = k_wall, k_last
       j = nbr(k)
-      if (kind(j) == bottom_wall) then
-        d_i = yi; d_j = -y(j)
-      else
-        d_i = case%height - yi; d_j = y(j) - case%height
-      end if
-      beta = case%mirror_beta_max
-      if (d_i > 0) beta = min(case%mirror_beta_max, 1 + d_j / d_i)
+      beta = mirror_factor(case, yi, y(j), kind(j))
       dx0 = minimum_image(xi - x(j), period)
       dy = yi - y(j)
       uij = beta * (ui - u(j))
@@ -264,17 +276,161 @@ contains
       p_sum = pi_i + p_rho2(j)
       visc = nu_s * (inv_rho_i + inv_rho(j))
       d = 0; pa = 0; pb = 0
+      sum_fdx = 0; sum_f = 0
       do m = -images, images
         dx = dx0 + m * period
         call table_force(table, dx * dx + dy * dy, f, g)
         call one_pair(dx, dy, uij, vij, f, p_sum, visc * g, d_m, pa_m, pb_m)
         d = d + d_m; pa = pa + pa_m; pb = pb + pb_m
+        sum_fdx = sum_fdx + f * dx; sum_f = sum_f + f
       end do
+      if (geometry) then
+        geo_x(k + pair_offset) = sum_fdx
+        geo_y(k + pair_offset) = dy * sum_f
+      end if
       div_i = div_i + merge(volume(j), mass(j), volume_form) * d
       ax_i = ax_i - mass(j) * pa
       ay_i = ay_i - mass(j) * pb
     end do
   end subroutine pair_pass
+
+  !> The continuity rate at the velocities v + dv, from the rate at v that
+  !> fluid_rates gave (drho): the rate is linear in the velocities, so
+  !>   drho_i(v + dv) = drho_i(v) + sum_j w_j dv_ij . F_ij x_ij
+  !> with the pair geometry F x_ij fluid_rates kept in pair_terms(:, 4:5)
+  !> (docs/physics.md, "Time stepping"). dv is given for the fluid; the
+  !> virtual particles keep their velocities. share (list%n_pairs) is scratch.
+  subroutine continuity_increment(case, list, du, dv, y, kind, rho, weight, pair_terms, &
+      share, increment, drho)
+    type(case_t), intent(in) :: case
+    type(neighbour_list_t), intent(in) :: list
+    real(dp), intent(in) :: du(:), dv(:), y(:), rho(:), weight(:)
+    integer, intent(in) :: kind(:)
+    real(dp), intent(in) :: pair_terms(:, :)
+    real(dp), intent(inout) :: share(:), increment(:)
+    real(dp), intent(inout) :: drho(:)
+    integer :: i, j, k, kp, nf
+    real(dp) :: d, sum_d, beta
+
+    nf = case%n_fluid
+    !$omp parallel do schedule(static) private(j, k, kp, d, sum_d, beta) &
+    !$omp&   if (case%n_total >= parallel_min_particles)
+    do i = 1, nf
+      sum_d = 0
+      do k = list%split(i), list%start(i + 1) - 1
+        j = list%index(k)
+        kp = k + list%upper_base(i) - list%split(i)
+        if (j <= nf) then
+          d = (du(i) - du(j)) * pair_terms(kp, 4) + (dv(i) - dv(j)) * pair_terms(kp, 5)
+        else if (case%wall_rule_kind == wall_rule_mirror) then
+          beta = mirror_factor(case, y(i), y(j), kind(j))
+          d = beta * (du(i) * pair_terms(kp, 4) + dv(i) * pair_terms(kp, 5))
+        else
+          d = du(i) * pair_terms(kp, 4) + dv(i) * pair_terms(kp, 5)
+        end if
+        sum_d = sum_d + weight(j) * d
+        share(kp) = weight(i) * d
+      end do
+      increment(i) = sum_d
+    end do
+    !$omp end parallel do
+    !$omp parallel do schedule(static) private(k, sum_d) &
+    !$omp&   if (case%n_total >= parallel_min_particles)
+    do j = 1, nf
+      sum_d = increment(j)
+      do k = list%start(j), list%split(j) - 1
+        sum_d = sum_d + share(list%partner(k))
+      end do
+      if (case%continuity_kind == continuity_volume) sum_d = rho(j) * sum_d
+      drho(j) = drho(j) + sum_d
+    end do
+    !$omp end parallel do
+  end subroutine continuity_increment
+
+  !> sum_j W_ij dx^2 over the infinite initial lattice, self included: the
+  !> density summation's value on the lattice over rho0 (1 to within 1e-4).
+  real(dp) function density_lattice_sum(kernel, h_factor) result(total)
+    integer, intent(in) :: kernel
+    real(dp), intent(in) :: h_factor
+    integer :: i, j, reach
+    real(dp) :: w(1)
+    reach = ceiling(kernel_support(kernel) * h_factor) + 1
+    total = 0
+    do j = -reach, reach
+      do i = -reach, reach
+        call kernel_values(kernel, h_factor, [real(i * i + j * j, dp)], w)
+        total = total + w(1)
+      end do
+    end do
+  end function density_lattice_sum
+
+  !> The density of the fluid particles from their arrangement (docs/physics.md,
+  !> "Density re-initialisation"): the summation sum_j m_j W_ij, j = i and
+  !> its images included, divided by its value on the initial lattice, so
+  !> that the lattice has rho0 exactly. (Shepard's normalised form, sum m_j
+  !> W_ij / sum V_j W_ij, keeps a drifted mean density; this does not.)
+  subroutine summation_density(case, table, list, x, y, rho, mass, new_rho)
+    type(case_t), intent(in) :: case
+    type(kernel_table_t), intent(in) :: table
+    type(neighbour_list_t), intent(in) :: list
+    real(dp), intent(in) :: x(:), y(:), rho(:), mass(:)
+    real(dp), intent(out) :: new_rho(:)
+    integer :: i, j, k, m
+    real(dp) :: w, dx0, dx, sum_m
+
+    !$omp parallel do schedule(static) private(j, k, m, w, dx0, dx, sum_m) &
+    !$omp&   if (case%n_total >= parallel_min_particles)
+    do i = 1, case%n_fluid
+      sum_m = mass(i) * table_value(table, 0.0_dp)
+      ! The particle's own images (cancelling in the forces) count here.
+      do m = 1, case%images
+        sum_m = sum_m + 2 * mass(i) * table_value(table, (m * case%period)**2)
+      end do
+      do k = list%start(i), list%start(i + 1) - 1
+        j = list%index(k)
+        dx0 = minimum_image(x(i) - x(j), case%period)
+        do m = -case%images, case%images
+          dx = dx0 + m * case%period
+          sum_m = sum_m + mass(j) * table_value(table, dx * dx + (y(i) - y(j))**2)
+        end do
+      end do
+      new_rho(i) = sum_m * case%density_sum_scale
+    end do
+    !$omp end parallel do
+  end subroutine summation_density
+
+  !> The concentration gradient grad C_i = sum_j V_j grad_i W_ij of the fluid
+  !> particles (docs/physics.md, "Particle shifting"), virtual particles
+  !> included, from the pair geometry F x_ij fluid_rates kept.
+  subroutine concentration_gradient(case, list, volume, pair_terms, gx, gy)
+    type(case_t), intent(in) :: case
+    type(neighbour_list_t), intent(in) :: list
+    real(dp), intent(in) :: volume(:), pair_terms(:, :)
+    real(dp), intent(out) :: gx(:), gy(:)
+    integer :: i, j, k, kp
+    real(dp) :: sx, sy
+
+    !$omp parallel do schedule(static) private(j, k, kp, sx, sy) &
+    !$omp&   if (case%n_total >= parallel_min_particles)
+    do i = 1, case%n_fluid
+      sx = 0; sy = 0
+      do k = list%split(i), list%start(i + 1) - 1
+        j = list%index(k)
+        kp = k + list%upper_base(i) - list%split(i)
+        sx = sx + volume(j) * pair_terms(kp, 4)
+        sy = sy + volume(j) * pair_terms(kp, 5)
+      end do
+      ! The pair (j, i) holds F x_ji = -F x_ij.
+      do k = list%start(i), list%split(i) - 1
+        j = list%index(k)
+        sx = sx - volume(j) * pair_terms(list%partner(k), 4)
+        sy = sy - volume(j) * pair_terms(list%partner(k), 5)
+      end do
+      gx(i) = sx
+      gy(i) = sy
+    end do
+    !$omp end parallel do
+  end subroutine concentration_gradient
 
   !> The terms of one pair (pair_pass): D = v_ij . grad_i W_ij and A, B,
   !> from p_sum = P_i/rho_i^2 + P_j/rho_j^2 and

@@ -18,6 +18,8 @@ module sph_particles
   integer, parameter :: bottom_wall = 1
   integer, parameter :: top_wall = 2
 
+  real(dp), parameter :: pi = 3.14159265358979323846_dp
+
   !> Everything a step reads: all particles, fluid first, and the rates of
   !> the last evaluation (kdk carries them from one step to the next).
   type :: state_t
@@ -82,6 +84,15 @@ contains
         u(n) = wall_speed(case, kind(n))
       end do
       v = 0
+      ! A seeded perturbation for stability studies (zero at the walls; a
+      ! seed, not a solution of the equations).
+      if (case%perturbation_amplitude > 0) then
+        do n = 1, case%n_fluid
+          v(n) = case%perturbation_amplitude * case%v_ref &
+            * sin(2 * pi * case%perturbation_wavenumber * x(n) / case%length) &
+            * sin(pi * y(n) / case%height)
+        end do
+      end if
       rho = case%rho0
       p = 0
       mass = case%rho0 * case%dx**2

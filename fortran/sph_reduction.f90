@@ -7,32 +7,23 @@
 !>
 !> The reduction is exact only while the x-invariant state is stable, and
 !> on the full lattice it is not always: an x-varying mode grows from
-!> rounding at a rate that rises with the Reynolds number. A single column
-!> has no room for that mode and would report a clean answer the lattice
-!> never reaches. So reduction = 'auto' steps one column only where the
-!> measured growth keeps the lattice's rows together to within 1e-10 of
-!> V_ref up to t_end (the tolerance the project holds the two paths to),
-!> and the full lattice elsewhere.
+!> rounding at a rate that rises with the Reynolds number (sph_growth). A
+!> single column has no room for that mode and would report a clean answer
+!> the lattice never reaches. So reduction = 'auto' steps one column only
+!> where the measured growth, with the shifting the case uses, keeps the
+!> lattice's rows together to within 1e-10 of V_ref up to t_end (the
+!> tolerance the project holds the two paths to), and the full lattice
+!> elsewhere.
 module sph_reduction
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_particles, only: state_t
   use sph_periodic, only: image_count
+  use sph_growth, only: mode_growth, growth_allowed
   use sph_text, only: number_text
   implicit none
   private
   public :: choose_lattice, expand_particles, output_index
-
-  !> Growth rate of the x-varying mode on the full lattice (default scheme,
-  !> Poiseuille and Couette flow, 20 x 40 and 40 x 80, from rounding), in
-  !> units of nu / height^2, at the Reynolds numbers measured by
-  !> benchmarks/stability.py; between them log-linear, beyond the last no
-  !> reduction.
-  real(dp), parameter :: measured_re(4) = [0.1_dp, 1.0_dp, 3.0_dp, 10.0_dp]
-  real(dp), parameter :: measured_growth(4) = [0.31_dp, 0.69_dp, 1.95_dp, 6.55_dp]
-  !> The mode starts at about 1e-15 V_ref (rounding); the rows stay within
-  !> 1e-10 V_ref while growth t_end <= ln(1e5).
-  real(dp), parameter :: growth_allowed = 11.5_dp
 
 contains
 
@@ -41,7 +32,7 @@ contains
   subroutine choose_lattice(c, support)
     type(case_t), intent(inout) :: c
     real(dp), intent(in) :: support   !< the kernel's, [m]
-    real(dp) :: growth, exponent
+    real(dp) :: exponent
     logical :: reduce
 
     reduce = .false.
@@ -49,15 +40,16 @@ contains
       c%reduction_note = "reduction = 'none'"
     else if (c%jitter > 0) then
       c%reduction_note = "not invariant along x: jitter = " // number_text(c%jitter)
+    else if (c%perturbation_amplitude > 0) then
+      c%reduction_note = "not invariant along x: perturbation_amplitude = " &
+        // number_text(c%perturbation_amplitude)
     else if (c%nx == 1) then
       c%reduction_note = 'nx = 1'
     else
-      growth = growth_rate(c%reynolds)
-      exponent = growth * c%t_end * c%nu / c%height**2
-      if (growth < 0) then
+      exponent = mode_growth(c, c%shift_particles)
+      if (exponent < 0) then
         c%reduction_note = 'invariant along x, but Re = ' // number_text(c%reynolds) &
-          // ' is beyond the measured growth of x-varying modes (Re <= ' &
-          // number_text(measured_re(size(measured_re))) // ')'
+          // ' is beyond the measured growth of x-varying modes'
       else if (exponent > growth_allowed) then
         c%reduction_note = 'invariant along x, but at Re = ' // number_text(c%reynolds) &
           // ' an x-varying mode would grow by e^' // number_text(exponent) &
@@ -77,25 +69,6 @@ contains
     c%n_wall = 2 * c%layers * c%columns
     c%n_total = c%n_fluid + c%n_wall
   end subroutine choose_lattice
-
-  !> The growth rate in nu / height^2 at Re, or -1 beyond the measurements.
-  pure real(dp) function growth_rate(reynolds) result(rate)
-    real(dp), intent(in) :: reynolds
-    integer :: k
-    real(dp) :: w
-    rate = -1
-    if (reynolds <= measured_re(1)) then
-      rate = measured_growth(1)
-      return
-    end if
-    do k = 2, size(measured_re)
-      if (reynolds <= measured_re(k)) then
-        w = log(reynolds / measured_re(k - 1)) / log(measured_re(k) / measured_re(k - 1))
-        rate = exp((1 - w) * log(measured_growth(k - 1)) + w * log(measured_growth(k)))
-        return
-      end if
-    end do
-  end function growth_rate
 
   !> The output index (1-based, in the case's nx columns) of stepped
   !> particle a, or of its first column when one column is stepped.

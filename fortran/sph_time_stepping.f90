@@ -26,17 +26,24 @@ module sph_time_stepping
   use sph_neighbours, only: neighbour_list_t, build_neighbour_list, max_displacement, &
     search_all_pair
   use sph_walls, only: update_virtual_particles, move_walls
-  use sph_equations, only: fluid_rates, pressure_of_density, n_packed
+  use sph_equations, only: fluid_rates, continuity_increment, concentration_gradient, &
+    summation_density, pressure_of_density, n_packed, continuity_volume
   use sph_kernels, only: kernel_table_t, build_kernel_table
   use sph_periodic, only: wrap_periodic
   use sph_stability, only: find_blow_up, diagnosis_len
   implicit none
   private
   public :: stepper_t, start_stepper, advance, diagnosis_len
-  public :: integrator_euler, integrator_kdk, integrator_id
+  public :: integrator_euler, integrator_kdk, integrator_id, explicit_density_limit
 
   !> The setting integrator.
   integer, parameter :: integrator_euler = 1, integrator_kdk = 2
+
+  !> euler updates the density from the velocities before the kick while
+  !> c^2 dt / nu stays below this, and from those after it beyond
+  !> (docs/physics.md, "Time stepping": the explicit form amplifies sound
+  !> waves faster than viscosity damps them from about c^2 dt / nu = 2).
+  real(dp), parameter :: explicit_density_limit = 0.5_dp
 
   !> Steps between looks at the clock when advance has a deadline.
   integer, parameter :: clock_every = 8
@@ -49,6 +56,7 @@ module sph_time_stepping
     real(dp), allocatable :: packed(:, :)      !< see sph_equations
     real(dp), allocatable :: pair_terms(:, :)  !< see sph_equations
     real(dp), allocatable :: u_kick(:), v_kick(:), rho_kick(:)
+    real(dp), allocatable :: share(:)          !< see continuity_increment
     type(state_t) :: good                      !< the last state that passed the checks
     logical :: all_pair = .false.
     real(dp) :: reach = 0
@@ -117,6 +125,9 @@ contains
         call euler_step(case, state, work)
       end if
       state%step = state%step + 1
+      if (case%reinit_interval > 0) then
+        if (mod(state%step, case%reinit_interval) == 0) call reinitialise_density(case, state, work)
+      end if
       if (mod(state%step, case%check_interval) == 0 .or. state%step == target_step) then
         call find_blow_up(case, state%step, state%x, state%y, state%u, state%v, &
           state%rho, state%p, status, diagnosis)
@@ -152,10 +163,11 @@ contains
     ! Sized at the first call and when a rebuilt list outgrows it, with room
     ! for 1/8 more pairs so that rebuilds rarely reallocate.
     if (allocated(work%pair_terms)) then
-      if (size(work%pair_terms, 1) < work%list%n_pairs) deallocate (work%pair_terms)
+      if (size(work%pair_terms, 1) < work%list%n_pairs) deallocate (work%pair_terms, work%share)
     end if
-    if (.not. allocated(work%pair_terms)) &
-      allocate (work%pair_terms(work%list%n_pairs + work%list%n_pairs / 8, 3))
+    if (.not. allocated(work%pair_terms)) allocate ( &
+      work%pair_terms(work%list%n_pairs + work%list%n_pairs / 8, 5), &
+      work%share(work%list%n_pairs + work%list%n_pairs / 8))
     call fluid_rates(case, work%table, work%list, state%x, state%y, state%u, state%v, &
       state%rho, state%p, state%mass, state%kind, state%drho, state%ax, state%ay, &
       work%packed, work%pair_terms)
@@ -170,6 +182,15 @@ contains
 
     dt = case%dt_used
     call evaluate_rates(case, state, work)
+    if (case%semi_implicit_density) then
+      ! The density from the velocities after the kick: drho(v + dt a).
+      work%u_kick(:) = dt * state%ax(:case%n_fluid)
+      work%v_kick(:) = dt * state%ay(:case%n_fluid)
+      call continuity_increment(case, work%list, work%u_kick, work%v_kick, state%y, &
+        state%kind, state%rho, &
+        merge(work%packed(:, 3), state%mass, case%continuity_kind == continuity_volume), &
+        work%pair_terms, work%share, work%rho_kick, state%drho)
+    end if
     associate (x => state%x, y => state%y, u => state%u, v => state%v, &
         rho => state%rho, p => state%p, ax => state%ax, ay => state%ay, &
         drho => state%drho)
@@ -186,7 +207,44 @@ contains
       !$omp end parallel do
     end associate
     call move_walls(case, dt, state%x, state%kind, state%wraps)
+    if (case%shift_particles) call shift_particles(case, state, work)
   end subroutine euler_step
+
+  !> The density back to the particles' arrangement (summation_density), and
+  !> the pressure with it.
+  subroutine reinitialise_density(case, state, work)
+    type(case_t), intent(in) :: case
+    type(state_t), intent(inout) :: state
+    type(stepper_t), intent(inout) :: work
+    integer :: i
+    call summation_density(case, work%table, work%list, state%x, state%y, state%rho, &
+      state%mass, work%rho_kick)
+    do i = 1, case%n_fluid
+      state%rho(i) = work%rho_kick(i)
+      state%p(i) = pressure_of_density(state%rho(i), case%rho0, case%c)
+    end do
+  end subroutine reinitialise_density
+
+  !> Particle shifting (Lind et al. 2012; docs/physics.md, "Particle
+  !> shifting"): every fluid particle moves down its concentration gradient,
+  !> dr = -D dt grad C, with D = shifting_coefficient h V_ref; grad C from the
+  !> pair geometry of the step's rate evaluation.
+  subroutine shift_particles(case, state, work)
+    type(case_t), intent(in) :: case
+    type(state_t), intent(inout) :: state
+    type(stepper_t), intent(inout) :: work
+    real(dp) :: step
+    integer :: i
+
+    call concentration_gradient(case, work%list, work%packed(:, 3), work%pair_terms, &
+      work%u_kick, work%v_kick)
+    step = case%shift_diffusivity * case%dt_used
+    do i = 1, case%n_fluid
+      state%x(i) = state%x(i) - step * work%u_kick(i)
+      call wrap_periodic(state%x(i), case%period, state%wraps(i))
+      state%y(i) = state%y(i) - step * work%v_kick(i)
+    end do
+  end subroutine shift_particles
 
   subroutine kdk_step(case, state, work)
     type(case_t), intent(in) :: case
@@ -226,6 +284,7 @@ contains
       end do
       !$omp end parallel do
     end associate
+    if (case%shift_particles) call shift_particles(case, state, work)
   end subroutine kdk_step
 
 end module sph_time_stepping

@@ -22,7 +22,7 @@ module sph_walls
   use sph_periodic, only: minimum_image, wrap_periodic
   implicit none
   private
-  public :: update_virtual_particles, move_walls
+  public :: update_virtual_particles, move_walls, mirror_factor
   public :: wall_rule_shepard, wall_rule_mirror, wall_rule_id
 
   !> The setting wall_rule.
@@ -94,6 +94,24 @@ contains
     end do
     !$omp end parallel do
   end subroutine update_virtual_particles
+
+  !> Morris's mirror factor (Eq. 26) of a fluid particle at y_i and a virtual
+  !> particle at y_j: beta = min(mirror_beta_max, 1 + d_j / d_i), d the
+  !> distances to the wall between them.
+  pure real(dp) function mirror_factor(case, y_i, y_j, kind_j) result(beta)
+    use sph_particles, only: bottom_wall
+    type(case_t), intent(in) :: case
+    real(dp), intent(in) :: y_i, y_j
+    integer, intent(in) :: kind_j
+    real(dp) :: d_i, d_j
+    if (kind_j == bottom_wall) then
+      d_i = y_i; d_j = -y_j
+    else
+      d_i = case%height - y_i; d_j = y_j - case%height
+    end if
+    beta = case%mirror_beta_max
+    if (d_i > 0) beta = min(case%mirror_beta_max, 1 + d_j / d_i)
+  end function mirror_factor
 
   !> Moves the virtual particles of moving walls with their wall; walls at
   !> rest are skipped.

@@ -1,0 +1,105 @@
+!> The x-varying instability of sheared particle rows (docs/physics.md,
+!> "The x-varying instability"): how fast it grows, measured, and the two
+!> decisions that follow from it. On the full lattice a mode that varies
+!> along x grows from rounding (about 1e-15 V_ref) at a rate proportional to
+!> the shear, about 0.6 Re nu / height^2; particle shifting (shifting = 'on')
+!> damps it. 'auto' shifts where the mode would otherwise pass 1e-10 V_ref
+!> by t_end; reduction = 'auto' steps one column only where the mode, with
+!> the shifting chosen, stays below 1e-10 V_ref (sph_reduction).
+module sph_growth
+  use sph_kinds, only: dp
+  use sph_case_type, only: case_t
+  use sph_text, only: number_text
+  implicit none
+  private
+  public :: mode_growth, choose_shifting, growth_allowed
+
+  !> Growth rates in nu / height^2 at the Reynolds numbers measured by
+  !> benchmarks/stability.py: the largest over Poiseuille and Couette flow,
+  !> 20 x 40 and 40 x 80, euler and kdk, the default kernel, walls, dt and
+  !> sound speed. Between them log-linear; beyond the last, unknown.
+  real(dp), parameter :: measured_re(6) = [0.1_dp, 1.0_dp, 3.0_dp, 10.0_dp, 30.0_dp, 100.0_dp]
+  real(dp), parameter :: growth_unshifted(6) = &
+    [0.31_dp, 1.03_dp, 2.29_dp, 6.5_dp, 18.7_dp, 62.0_dp]
+  real(dp), parameter :: growth_shifted(6) = &
+    [0.31_dp, 0.31_dp, 0.31_dp, 0.31_dp, 0.84_dp, 3.0_dp]
+  !> The mode starts at about 1e-15 V_ref; it stays below 1e-10 V_ref while
+  !> growth t_end <= ln(1e5).
+  real(dp), parameter :: growth_allowed = 11.5_dp
+  !> Steps between re-initialisations of the density when 'auto' shifting is on.
+  integer, parameter :: auto_reinit_interval = 20
+
+contains
+
+  !> The exponent the mode grows by up to t_end (rate x t_end), with or
+  !> without shifting; -1 beyond the measured Reynolds numbers.
+  real(dp) function mode_growth(c, shifted) result(exponent)
+    type(case_t), intent(in) :: c
+    logical, intent(in) :: shifted
+    real(dp) :: rate
+    if (shifted) then
+      rate = interpolated(c%reynolds, growth_shifted)
+    else
+      rate = interpolated(c%reynolds, growth_unshifted)
+    end if
+    exponent = -1
+    if (rate >= 0) exponent = rate * c%t_end * c%nu / c%height**2
+  end function mode_growth
+
+  !> shifting = 'on', 'off', or 'auto': on where the mode would pass
+  !> 1e-10 V_ref by t_end unshifted (or where its growth is unmeasured).
+  subroutine choose_shifting(c)
+    type(case_t), intent(inout) :: c
+    real(dp) :: exponent
+
+    select case (c%shifting)
+    case ('on')
+      c%shift_particles = .true.
+      c%shifting_note = "shifting = 'on'"
+    case ('off')
+      c%shift_particles = .false.
+      c%shifting_note = "shifting = 'off'"
+    case default
+      exponent = mode_growth(c, .false.)
+      c%shift_particles = exponent < 0 .or. exponent > growth_allowed
+      if (exponent < 0) then
+        c%shifting_note = "shifting on: Re = " // number_text(c%reynolds) &
+          // " is beyond the measured growth of x-varying modes"
+      else if (c%shift_particles) then
+        c%shifting_note = 'shifting on: unshifted, an x-varying mode would grow by e^' &
+          // number_text(exponent) // ' by t_end (allowed e^' &
+          // number_text(growth_allowed) // ')'
+      else
+        c%shifting_note = 'shifting off: x-varying modes grow by at most e^' &
+          // number_text(exponent) // ' by t_end'
+      end if
+    end select
+    c%shift_diffusivity = 0
+    if (c%shift_particles) c%shift_diffusivity = c%shifting_coefficient * c%h * c%v_ref
+    ! Shifted rows stop sliding evenly past each other, and the continuity
+    ! equation then drifts the density; its summation every
+    ! auto_reinit_interval steps holds it (docs/physics.md).
+    c%reinit_interval = c%density_reinit
+    if (c%shifting == 'auto' .and. c%shift_particles .and. c%density_reinit == 0) &
+      c%reinit_interval = auto_reinit_interval
+  end subroutine choose_shifting
+
+  pure real(dp) function interpolated(reynolds, rates) result(rate)
+    real(dp), intent(in) :: reynolds, rates(:)
+    integer :: k
+    real(dp) :: w
+    rate = -1
+    if (reynolds <= measured_re(1)) then
+      rate = rates(1)
+      return
+    end if
+    do k = 2, size(measured_re)
+      if (reynolds <= measured_re(k)) then
+        w = log(reynolds / measured_re(k - 1)) / log(measured_re(k) / measured_re(k - 1))
+        rate = exp((1 - w) * log(rates(k - 1)) + w * log(rates(k)))
+        return
+      end if
+    end do
+  end function interpolated
+
+end module sph_growth
