@@ -14,6 +14,7 @@ SCRIPTS = {
     "accuracy.py": ["accuracy.csv", "accuracy.md"],
     "speed.py": ["speed.csv", "speed.md", "speed.png"],
     "stress.py": ["stress.csv", "stress.md", "stability_map.png"],
+    "stability.py": ["stability.csv", "stability.md", "growth_rates.png"],
 }
 
 
