@@ -11,7 +11,8 @@ need not blow up to be measured. Rates are given in nu / height^2 (for the
 paper's channel, 1/s).
 
 Sweeps: the Reynolds number (0.1 to 100) by the body force (Poiseuille)
-and by the top wall (Couette), 20 x 40 and 40 x 80, shifting off and on;
+and by the top wall (Couette), 20 x 40 (and 40 x 80 at Re 1, 10, 30),
+shifting off and on (with its density re-initialisation);
 at Re = 10 Poiseuille, one setting at a time: h / dx, sound speed, dt,
 integrator, wall rule, density re-initialisation alone; and a seeded
 perturbation. Writes stability.csv, stability.md and growth_rates.png.
@@ -48,6 +49,7 @@ VARIATIONS = {
     "kdk": {"integrator": "kdk"},
     "mirror walls": {"wall_rule": "mirror", "mirror_beta_max": 1000.0},
     "density re-init alone": {"density_reinit": 20},
+    "shifting beta 0.5": {"shifting_coefficient": 0.5},
     "seeded 1e-9": {"perturbation_amplitude": 1e-9},
 }
 
@@ -60,7 +62,7 @@ def duration(re: float, nx: int, quick: bool) -> tuple[float, float]:
         return 1.0, 0.02
     if re >= 10:
         return 3.0, 0.1
-    return (8.0 if nx == 20 else 4.0), 0.25
+    return (6.0 if nx == 20 else 4.0), 0.25
 
 
 def point(flow: str, re: float, nx: int, shifting: str, variation: str, quick: bool) -> tuple:
@@ -71,9 +73,10 @@ def points(quick: bool) -> list[tuple]:
     if quick:
         return [point("poiseuille", re, 20, s, "defaults", True)
                 for re in (1.0, 10.0) for s in ("off", "on")]
+    # 40 x 80 at Re 1, 10 and 30: the resolution's effect (Re 100 there: hours).
     out = [point(flow, re, nx, s, "defaults", False) for flow in FLOWS for re in REYNOLDS
            for nx in (20, 40) for s in ("off", "on")
-           if not (nx == 40 and re == 100.0)]   # 40 x 80 at Re 100: hours; 20 x 40 shows it
+           if nx == 20 or re in (1.0, 10.0, 30.0)]
     out += [point("poiseuille", 10.0, 20, s, v, False) for v in VARIATIONS if v != "defaults"
             for s in ("off", "on")]
     return out

@@ -202,6 +202,7 @@ contains
         // number_json(run%wall_seconds) // ', "write_seconds": ' &
         // number_json(run%write_seconds) // ', "threads": ' // int_text(run%threads) &
         // ', "checkpoint": ' // json_string(run%checkpoint) &
+        // ', "warning": ' // json_string(run%warning) &
         // ', "line": ' // json_string(run%line) // '}'
     end associate
   end function event_json

@@ -26,6 +26,7 @@ module sph_case_type
     integer :: columns = 0           !< columns stepped: nx, or 1
     real(dp) :: period = 0           !< periodic length stepped: columns dx
     integer :: images = 0            !< periodic images each way within the support
+    logical :: watch_rows = .false.  !< the early warning applies (sph_stability)
     character(len=:), allocatable :: reduction_note   !< which lattice and why
     real(dp) :: dx = 0, h = 0, cutoff = 0, skin = 0
     ! Flow (docs/physics.md, "Reference speed and sound speed").

@@ -26,7 +26,8 @@ module sph_growth
   !> The mode starts at about 1e-15 V_ref; it stays below 1e-10 V_ref while
   !> growth t_end <= ln(1e5).
   real(dp), parameter :: growth_allowed = 11.5_dp
-  !> Steps between re-initialisations of the density when 'auto' shifting is on.
+  !> Steps between re-initialisations of the density with shifting on,
+  !> unless density_reinit says otherwise.
   integer, parameter :: auto_reinit_interval = 20
 
 contains
@@ -80,8 +81,7 @@ contains
     ! equation then drifts the density; its summation every
     ! auto_reinit_interval steps holds it (docs/physics.md).
     c%reinit_interval = c%density_reinit
-    if (c%shifting == 'auto' .and. c%shift_particles .and. c%density_reinit == 0) &
-      c%reinit_interval = auto_reinit_interval
+    if (c%shift_particles .and. c%density_reinit == 0) c%reinit_interval = auto_reinit_interval
   end subroutine choose_shifting
 
   pure real(dp) function interpolated(reynolds, rates) result(rate)
@@ -94,8 +94,10 @@ contains
       return
     end if
     do k = 2, size(measured_re)
-      if (reynolds <= measured_re(k)) then
-        w = log(reynolds / measured_re(k - 1)) / log(measured_re(k) / measured_re(k - 1))
+      ! (A computed Re of 100 may come out 1 ulp above 100.)
+      if (reynolds <= measured_re(k) * (1 + 1.0e-9_dp)) then
+        w = min(1.0_dp, log(reynolds / measured_re(k - 1)) &
+          / log(measured_re(k) / measured_re(k - 1)))
         rate = exp((1 - w) * log(rates(k - 1)) + w * log(rates(k)))
         return
       end if

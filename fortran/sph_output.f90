@@ -89,10 +89,11 @@ contains
   !> summary.json. Both front ends write the same fields; they differ only
   !> in front_end and in the timing fields.
   function summary_json(case, front_end, outcome, steps, threads, wall_seconds, &
-      write_seconds, records, provenance, restarted_from, checkpoint) result(json)
+      write_seconds, records, provenance, restarted_from, checkpoint, warnings) result(json)
     type(case_t), intent(in) :: case
     character(len=*), intent(in) :: front_end, outcome, provenance
     character(len=*), intent(in) :: restarted_from, checkpoint  !< '' for none
+    character(len=*), intent(in) :: warnings   !< JSON strings, comma-separated
     integer, intent(in) :: steps, threads
     real(dp), intent(in) :: wall_seconds, write_seconds
     type(snapshot_record_t), intent(in) :: records(:)
@@ -105,6 +106,7 @@ contains
       // ' "outcome": ' // json_string(outcome) // ',' // nl &
       // ' "restarted_from": ' // optional_string(restarted_from) // ',' // nl &
       // ' "checkpoint": ' // optional_string(checkpoint) // ',' // nl &
+      // ' "warnings": [' // warnings // '],' // nl &
       // ' "steps": ' // int_text(steps) // ', "particles": ' // int_text(case%n_total_out) &
       // ', "stepped_particles": ' // int_text(case%n_total) &
       // ', "threads": ' // int_text(threads) // ',' // nl &

@@ -62,6 +62,9 @@ contains
       end if
     end if
     c%columns = merge(1, c%nx, reduce)
+    ! The early warning watches a full lattice that starts invariant along x.
+    c%watch_rows = .not. reduce .and. c%nx > 1 .and. c%jitter == 0 &
+      .and. c%perturbation_amplitude == 0
     c%period = c%columns * c%dx
     if (.not. reduce) c%period = c%length
     c%images = image_count(c%period, support)

@@ -4,7 +4,8 @@ module sph_report
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_settings, only: settings_json
-  use sph_text, only: number_text, number_json, int_text, json_string, sci, fixed
+  use sph_text, only: number_text, number_json, int_text, json_string, sci, fixed, &
+    logical_json
   implicit none
   private
   public :: case_json, derived_json, case_report
@@ -35,6 +36,10 @@ contains
       // ji('n_steps', c%n_steps) &
       // jr('viscous_lattice_sum', c%viscous_lattice_sum) &
       // jr('viscous_scale', c%viscous_scale) &
+      // '"shifting": ' // logical_json(c%shift_particles) // ', ' &
+      // jr('shift_diffusivity', c%shift_diffusivity) &
+      // ji('density_reinit_interval', c%reinit_interval) &
+      // '"semi_implicit_density": ' // logical_json(c%semi_implicit_density) // ', ' &
       // '"output_dir": ' // json_string(c%out_dir) // '}'
   contains
     function jr(name, value) result(text)
@@ -96,6 +101,12 @@ contains
     end if
     text = text // '  viscous    0.125 h^2 / nu      = ' // sci(c%dt_viscous) &
       // ' s, dt is ' // fixed(c%dt_used / c%dt_viscous) // ' of it' // nl
+    text = text // 'stability    ' // c%shifting_note
+    if (c%reinit_interval > 0) text = text // '; density re-initialised every ' &
+      // int_text(c%reinit_interval) // ' steps'
+    if (c%semi_implicit_density) text = text // '; euler: density from the kicked' &
+      // ' velocities (c^2 dt / nu = ' // number_text(c%c**2 * c%dt_used / c%nu) // ')'
+    text = text // nl
     text = text // 'run          ' // int_text(c%n_steps) // ' steps to t_end = ' &
       // number_text(c%t_end) // ' s, integrator ' // c%integrator // ', search ' &
       // c%neighbour_search // ', walls ' // c%wall_rule // ', eta ' &

@@ -35,7 +35,7 @@ module sph_run
     discard_output, make_folders, remove_file, file_exists
   use sph_provenance, only: provenance_json, thread_count
   use sph_build_info, only: build_version
-  use sph_text, only: number_text, int_text
+  use sph_text, only: number_text, int_text, json_string
   implicit none
   private
   public :: run_t, start_run, step_run, interrupt_run, fluid_state
@@ -71,6 +71,8 @@ module sph_run
                                                  !< interrupted, failed
     character(len=diagnosis_len) :: diagnosis = ''
     character(len=:), allocatable :: line        !< what the front end prints
+    character(len=:), allocatable :: warning     !< a warning to print now ('' for none)
+    character(len=:), allocatable :: warnings    !< every warning of the run, as JSON strings
     logical :: files = .false.
     character(len=:), allocatable :: out_dir, front_end, restarted_from, checkpoint
     type(output_file_t) :: profiles
@@ -103,6 +105,8 @@ contains
     run%files = files
     run%outcome = 'running'
     run%line = ''
+    run%warning = ''
+    run%warnings = ''
     run%restarted_from = restart
     run%checkpoint = ''
     run%threads = thread_count()
@@ -265,6 +269,7 @@ contains
     character(len=:), allocatable :: message
 
     run%line = ''
+    run%warning = ''
     if (run%outcome /= 'running') then
       event = outcome_event(run%outcome)
       return
@@ -287,6 +292,10 @@ contains
     if (run%next_checkpoint > 0) target = min(target, run%next_checkpoint)
     call advance(run%case, run%state, run%work, target, deadline, status, run%diagnosis)
     run%wall_seconds = run%wall_seconds + seconds_since(t0)
+    if (run%work%watch%warned .and. len(run%warnings) == 0) then
+      run%warning = run%work%watch%message
+      run%warnings = json_string(run%warning)
+    end if
     if (status /= 0) then
       call blow_up(run, event)
       return
@@ -557,7 +566,7 @@ contains
     if (ok) call write_text_file(run%out_dir // '/summary.json', summary_json(run%case, &
       run%front_end, run%outcome, run%state%step, run%threads, run%wall_seconds, &
       run%write_seconds, run%records(:run%n_done), provenance_json(), run%restarted_from, &
-      run%checkpoint), ok, message)
+      run%checkpoint, run%warnings), ok, message)
     run%write_seconds = run%write_seconds + seconds_since(t0)
     status = merge(0, 2, ok)
   end subroutine write_files

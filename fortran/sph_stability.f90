@@ -12,7 +12,24 @@ module sph_stability
   use sph_text, only: number_text, number_json, int_text, json_string
   implicit none
   private
-  public :: find_blow_up, diagnosis_len, row_spread
+  public :: find_blow_up, diagnosis_len, row_spread, row_watch_t, watch_rows
+
+  !> The early warning (docs/physics.md, "The x-varying instability"): in a
+  !> run that starts invariant along x on the full lattice, the checks also
+  !> follow the spread of u along the rows. It starts near rounding (1e-14
+  !> V_ref); the watch notes when it first passes each decade from 1e-12 up,
+  !> and when it has grown by three decades at a steady exponential rate,
+  !> warns once, with the rate: long before the density criterion fires
+  !> (at a spread of about 1e-2).
+  type :: row_watch_t
+    real(dp) :: crossed(3) = -1      !< times the spread passed 1e-12, 1e-11, ...
+    integer :: decades = 0           !< decades passed from 1e-12
+    logical :: warned = .false.
+    real(dp) :: rate = 0             !< the growth rate warned of [1/s]
+    character(len=:), allocatable :: message
+  end type row_watch_t
+
+  real(dp), parameter :: watch_floor = 1.0e-12_dp
 
   integer, parameter :: diagnosis_len = 2048
 
@@ -33,6 +50,40 @@ contains
     end do
     spread = spread / case%v_ref
   end function row_spread
+
+  !> Follows the spread along the rows at time t; sets watch%message (once)
+  !> when it grows exponentially by three decades from 1e-12.
+  subroutine watch_rows(case, watch, t, u)
+    type(case_t), intent(in) :: case
+    type(row_watch_t), intent(inout) :: watch
+    real(dp), intent(in) :: t
+    real(dp), intent(in) :: u(:)
+    real(dp) :: spread, first, second
+    integer :: k
+
+    if (watch%warned) return
+    spread = row_spread(case, u)
+    do while (watch%decades < 4)
+      if (spread < watch_floor * 10.0_dp**watch%decades) exit
+      watch%decades = watch%decades + 1
+      k = watch%decades
+      if (k <= 3) watch%crossed(k) = t
+      if (k == 4) then
+        ! Steady growth: the two decades took times within a factor 3.
+        first = watch%crossed(2) - watch%crossed(1)
+        second = watch%crossed(3) - watch%crossed(2)
+        if (first > 0 .and. second > 0 .and. max(first, second) < 3 * min(first, second)) then
+          watch%rate = log(1.0e3_dp) / (t - watch%crossed(1))
+          watch%warned = .true.
+          watch%message = 'warning: an x-varying mode grows along the rows at ' &
+            // number_text(watch%rate * case%height**2 / case%nu) // ' nu/height^2 (' &
+            // number_text(watch%rate) // ' /s; the spread of u along a row passed 1e-9' &
+            // ' V_ref at t = ' // number_text(t) // ' s): the flow is leaving' &
+            // ' translation invariance; shifting = ''on'' damps this mode'
+        end if
+      end if
+    end do
+  end subroutine watch_rows
 
   !> status = 0 if the fluid state is sound, else 3 with `diagnosis`, a JSON
   !> object: criterion, step, time, particle (1-based index among the fluid

@@ -30,7 +30,7 @@ module sph_time_stepping
     summation_density, pressure_of_density, n_packed, continuity_volume
   use sph_kernels, only: kernel_table_t, build_kernel_table
   use sph_periodic, only: wrap_periodic
-  use sph_stability, only: find_blow_up, diagnosis_len
+  use sph_stability, only: find_blow_up, diagnosis_len, row_watch_t, watch_rows
   implicit none
   private
   public :: stepper_t, start_stepper, advance, diagnosis_len
@@ -58,6 +58,7 @@ module sph_time_stepping
     real(dp), allocatable :: u_kick(:), v_kick(:), rho_kick(:)
     real(dp), allocatable :: share(:)          !< see continuity_increment
     type(state_t) :: good                      !< the last state that passed the checks
+    type(row_watch_t) :: watch                 !< the early warning (sph_stability)
     logical :: all_pair = .false.
     real(dp) :: reach = 0
   end type stepper_t
@@ -104,6 +105,7 @@ contains
   !> the clock passes `deadline` (system_clock counts; 0 = none), whichever
   !> comes first. The blow-up checks run every check_interval steps and at
   !> target_step, so where a deadline cuts the stepping changes no number.
+  !> It also returns when the early warning is raised (work%watch).
   !> status 0: advanced; 3: the run blew up, the state is the last one that
   !> passed the checks and `diagnosis` says what failed.
   subroutine advance(case, state, work, target_step, deadline, status, diagnosis)
@@ -136,6 +138,11 @@ contains
           return
         end if
         call copy_state(state, work%good)
+        if (case%watch_rows .and. .not. work%watch%warned) then
+          call watch_rows(case, work%watch, state%step * case%dt_used, state%u(:case%n_fluid))
+          ! Back to the driver, which reports the warning at once.
+          if (work%watch%warned) return
+        end if
       end if
       if (work%all_pair) then
         call build_neighbour_list(.true., case%period, work%reach, state%x, state%y, &

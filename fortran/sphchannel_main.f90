@@ -32,6 +32,7 @@ program sphchannel_fortran
   call say(case_report(case), advance=.false.)
   do
     call step_run(run, 0.0_dp, event)
+    if (len(run%warning) > 0) call say(run%warning, to_error=.true.)
     if (len(run%line) > 0 .and. event /= event_unstable .and. event /= event_failed) &
       call say(run%line)
     if (event == event_finished) exit

@@ -82,6 +82,13 @@ class _Progress:
         else:
             print(line, flush=True)
 
+    def warn(self, text: str) -> None:
+        """Warnings go to stderr, --quiet or not."""
+        if self.bar is not None:
+            self.bar.write(text, file=sys.stderr)
+        else:
+            print(text, file=sys.stderr, flush=True)
+
     def update(self, step: int, n_steps: int, result: Result) -> None:
         if self.terminal and self.bar is None:
             self._start(result.start_step)
@@ -108,7 +115,7 @@ def command_run(args: argparse.Namespace) -> int:
     try:
         result = run(case, out=out, restart=args.restart,
                      snapshot_done=lambda snap, errors, line: progress.say(line),
-                     progress=progress.update)
+                     progress=progress.update, warning=progress.warn)
     except (CaseError, OutputError) as error:
         return fail(str(error), EXIT_BAD_INPUT)
     except UnstableRun as unstable:

@@ -122,7 +122,8 @@ def load_output(folder: str | Path) -> Result:
                     outcome=summary["outcome"], out=folder,
                     checkpoint=Path(summary["checkpoint"]) if summary["checkpoint"] else None,
                     restarted_from=(Path(summary["restarted_from"])
-                                    if summary["restarted_from"] else None))
+                                    if summary["restarted_from"] else None),
+                    warnings=list(summary["warnings"]))
     steps = {e["t"]: e["step"] for e in result.errors}
     if (folder / "profiles.csv").exists():
         for t, columns in read_profiles(folder / "profiles.csv").items():

@@ -63,6 +63,7 @@ class Result:
     checkpoint: Path | None = None
     restarted_from: Path | None = None
     start_step: int = 0
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def particle_steps_per_second(self) -> float:
@@ -143,6 +144,7 @@ class _Run:
 def run(case: Case, out: str | Path | None = None, restart: str | Path | None = None,
         snapshot_done: SnapshotCallback | None = None,
         progress: ProgressCallback | None = None,
+        warning: Callable[[str], None] | None = None,
         chunk_seconds: float = CHUNK_SECONDS, front_end: str = "python") -> Result:
     """Run a case from rest (or from a checkpoint) to t_end, or to steady
     state if steady_tol > 0.
@@ -165,6 +167,9 @@ def run(case: Case, out: str | Path | None = None, restart: str | Path | None = 
     progress : callable, optional
         Called as ``progress(step, n_steps, result)`` after each chunk of
         stepping (about ``chunk_seconds`` of wall time).
+    warning : callable, optional
+        Called with the text of a warning the core raises during the run
+        (the early warning of an x-varying mode); result.warnings keeps them.
 
     Raises
     ------
@@ -192,7 +197,7 @@ def run(case: Case, out: str | Path | None = None, restart: str | Path | None = 
                 # After Ctrl-C (wherever it struck), the core stops the run
                 # where it is; a second Ctrl-C only asks again.
                 reply = core.interrupt() if interrupted else core.step(chunk_seconds)
-                if _take(reply, core, result, n_steps, snapshot_done, progress):
+                if _take(reply, core, result, n_steps, snapshot_done, progress, warning):
                     return result
             except KeyboardInterrupt as error:
                 if isinstance(error, RunInterrupted):
@@ -203,7 +208,8 @@ def run(case: Case, out: str | Path | None = None, restart: str | Path | None = 
 
 
 def _take(reply: dict, core: _Run, result: Result, n_steps: int,
-          snapshot_done: SnapshotCallback | None, progress: ProgressCallback | None) -> bool:
+          snapshot_done: SnapshotCallback | None, progress: ProgressCallback | None,
+          warning: Callable[[str], None] | None) -> bool:
     """Records what the core replied; True when the run is over."""
     result.steps = reply["steps"]
     result.wall_seconds = reply["wall_seconds"]
@@ -211,6 +217,10 @@ def _take(reply: dict, core: _Run, result: Result, n_steps: int,
     result.threads = reply["threads"]
     result.checkpoint = Path(reply["checkpoint"]) if reply["checkpoint"] else None
     event = reply["event"]
+    if reply["warning"]:
+        result.warnings.append(reply["warning"])
+        if warning is not None:
+            warning(reply["warning"])
     if event == "chunk":
         if progress is not None:
             progress(result.steps, n_steps, result)
