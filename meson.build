@@ -63,6 +63,8 @@ core_sources = files(
   'fortran/sph_kernels.f90',
   'fortran/sph_exact.f90',
   'fortran/sph_particles.f90',
+  'fortran/sph_drive.f90',
+  'fortran/sph_flow_measures.f90',
   'fortran/sph_growth.f90',
   'fortran/sph_reduction.f90',
   'fortran/sph_neighbours.f90',

@@ -180,8 +180,8 @@ def main(argv: list[str] | None = None) -> int:
     write_csv(folder / "stability.csv", rows, info)
     plot(rows, folder / "growth_rates.png", info)
     lines = ["## Growth rate of the x-varying mode, in nu / height^2 (full lattice)", "",
-             "| flow | resolution | Re | shifting off: rate | outcome | L2 % at end "
-             "| shifting on: rate | outcome | L2 % at end |", "|" + "---|" * 9]
+             ("| flow | resolution | Re | shifting off: rate | outcome | L2 % at end "
+              "| shifting on: rate | outcome | L2 % at end |"), "|" + "---|" * 9]
     key = {(r["flow"], r["resolution"], r["reynolds"], r["variation"], r["shifting"]): r
            for r in rows}
     for flow in FLOWS:

@@ -9,7 +9,10 @@ module sph_api
   use sph_case, only: case_t, load_case, case_text
   use sph_report, only: case_json, case_report
   use sph_provenance, only: provenance_json
-  use sph_exact, only: exact_u => exact_velocity, errors_u => velocity_errors
+  use sph_output, only: snapshot_json
+  use sph_exact, only: exact_u => exact_velocity, errors_u => velocity_errors, &
+    exact_wall_shear, exact_flow_rate
+  use sph_drive, only: drive_of
   use sph_kernels, only: kernel_id, kernel_values, kernel_gradient_factors, &
     kernel_table_t, build_kernel_table, table_value, table_force
   use sph_neighbours, only: neighbour_list_t, build_neighbour_list
@@ -20,7 +23,7 @@ module sph_api
   implicit none
   private
   public :: case_load, build_provenance, fetch_reply
-  public :: exact_profile, profile_errors
+  public :: exact_profile, profile_errors, exact_wall_measures
   public :: run_create, run_step, run_interrupt, run_fluid, run_free
   public :: kernel, kernel_table, neighbours
 
@@ -84,7 +87,7 @@ contains
       n_reply = set_reply(message)
       return
     end if
-    call exact_u(case%height, case%nu, case%body_force, case%u_bottom, case%u_top, y, t, u)
+    call exact_u(drive_of(case), y, t, u)
   end subroutine exact_profile
 
   !> Relative L2 and Linf errors of u(y) at time t against the exact solution.
@@ -106,9 +109,35 @@ contains
       n_reply = set_reply(message)
       return
     end if
-    call errors_u(case%height, case%nu, case%body_force, case%u_bottom, case%u_top, &
-      case%v_ref, y, u, t, l2, linf)
+    call errors_u(drive_of(case), case%v_ref, y, u, t, l2, linf)
   end subroutine profile_errors
+
+  !> The exact wall shear stresses [Pa] at y = 0 and y = height and the flow
+  !> rate per unit depth [m^2/s] at the times t.
+  subroutine exact_wall_measures(text, m, t, tau_bottom, tau_top, flow_rate, status, n_reply)
+    character(len=*), intent(in) :: text
+    integer, intent(in) :: m
+    real(dp), intent(in) :: t(m)
+    real(dp), intent(out) :: tau_bottom(m), tau_top(m), flow_rate(m)
+    integer, intent(out) :: status, n_reply
+    type(case_t) :: case
+    character(len=:), allocatable :: message
+    integer :: k
+
+    tau_bottom = 0; tau_top = 0; flow_rate = 0
+    n_reply = 0
+    call load_case('', text, case, status, message)
+    if (status /= 0) then
+      n_reply = set_reply(message)
+      return
+    end if
+    do k = 1, m
+      call exact_wall_shear(drive_of(case), t(k), tau_bottom(k), tau_top(k))
+      flow_rate(k) = exact_flow_rate(drive_of(case), t(k))
+    end do
+    tau_bottom = case%rho0 * tau_bottom
+    tau_top = case%rho0 * tau_top
+  end subroutine exact_wall_measures
 
   !> Starts a run of the case `text` (source: the case's name in reports
   !> and files), from rest or (restart /= '') from a checkpoint. With
@@ -175,19 +204,16 @@ contains
   function event_json(run, event) result(json)
     type(run_t), intent(in) :: run
     integer, intent(in) :: event
-    character(len=:), allocatable :: json
+    character(len=:), allocatable :: json, record
 
     associate (run => run)
       select case (event)
       case (event_chunk)
         json = '{"event": "chunk"'
       case (event_snapshot)
-        associate (r => run%records(run%n_done))
-          json = '{"event": "snapshot", "t": ' // number_json(r%t) // ', "step": ' &
-            // int_text(r%step) // ', "l2": ' // number_json(r%l2) // ', "linf": ' &
-            // number_json(r%linf) // ', "change": ' // number_json(r%change) &
-            // ', "spread": ' // number_json(r%spread)
-        end associate
+        record = snapshot_json(run%records(run%n_done))
+        ! The record's fields, after the event's name.
+        json = '{"event": "snapshot", ' // record(2:len(record) - 1)
       case (event_unstable)
         json = '{"event": "unstable", "diagnosis": ' // trim(run%diagnosis)
       case (event_finished)

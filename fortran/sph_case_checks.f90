@@ -66,6 +66,12 @@ contains
     end if
 
     ! Flow (docs/physics.md, "Reference speed and sound speed").
+    if (c%oscillating .and. .not. (c%oscillation_frequency > 0)) then
+      call refuse('oscillation_frequency', number_text(c%oscillation_frequency), &
+        'a frequency > 0 [Hz]: body_force_amplitude, u_bottom_amplitude or' &
+        // ' u_top_amplitude is non-zero')
+      return
+    end if
     if (.not. (c%v_ref > 0)) then
       call refuse('body_force', number_text(c%body_force), &
         'a non-zero force or wall speed: nothing drives this flow')
@@ -122,11 +128,17 @@ contains
     if (c%dt_used > c%dt_force * (1 + 1.0e-12_dp) .and. .not. refused) &
       call unstable('dt', c%dt_used, 'exceeds the force limit 0.25 sqrt(h/|F|)', &
         c%dt_force, lower_dt)
+    if (c%dt_used > c%dt_oscillation * (1 + 1.0e-12_dp) .and. .not. refused) &
+      call unstable('dt', c%dt_used, 'follows the oscillation with fewer than 100 steps' &
+        // ' a period: it exceeds', c%dt_oscillation, lower_dt)
     if (c%mach > 0.1_dp .and. .not. refused) &
       call unstable('sound_speed', c%c, 'is below the weakly compressible bound: Mach ' &
         // number_text(c%mach) // ' > 0.1 needs c >=', 10 * c%v_ref, &
         'raise it, use sound_speed = 0 for Morris''s choice')
     if (refused) return
+    if (c%oscillation_frequency > 0 .and. .not. c%oscillating) c%warnings = c%warnings &
+      // 'warning: oscillation_frequency = ' // number_text(c%oscillation_frequency) &
+      // ' has no effect: every amplitude is 0' // achar(10)
     status = 0
 
   contains

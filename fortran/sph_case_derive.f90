@@ -12,7 +12,8 @@ module sph_case_derive
   use sph_time_stepping, only: integrator_id, integrator_euler, explicit_density_limit
   use sph_walls, only: wall_rule_id
   use sph_equations, only: continuity_id, viscous_lattice_sum, density_lattice_sum
-  use sph_exact, only: steady_reference_speed
+  use sph_exact, only: steady_reference_speed, periodic_reference_speed, reference_scales
+  use sph_drive, only: drive_of
   use sph_schedule, only: steps_to, max_steps
   use sph_reduction, only: choose_lattice
   use sph_growth, only: choose_shifting
@@ -24,6 +25,9 @@ module sph_case_derive
   !> limits already hold Morris's margins (0.25, 0.125); the stress test
   !> finds euler stable to 4 times the viscous limit and kdk to 2 times.
   real(dp), parameter :: auto_dt_safety = 1.0_dp
+  !> The fewest steps in a period of an oscillating drive when dt = 0.
+  real(dp), parameter :: steps_per_period = 100
+  real(dp), parameter :: pi = 3.14159265358979323846_dp
 
 contains
 
@@ -57,8 +61,19 @@ contains
       c%n_fluid_out = huge(1); c%n_total_out = huge(1)
     end if
 
-    ! Flow (docs/physics.md, "Reference speed and sound speed").
-    c%v_ref = steady_reference_speed(c%height, c%nu, c%body_force, c%u_bottom, c%u_top)
+    ! Flow (docs/physics.md, "Reference speed and sound speed", and
+    ! "Oscillating drive": V_ref is the periodic state's largest |u|).
+    c%omega = 2 * pi * c%oscillation_frequency
+    c%oscillating = c%body_force_amplitude /= 0 .or. c%u_bottom_amplitude /= 0 &
+      .or. c%u_top_amplitude /= 0
+    c%force_peak = abs(c%body_force) + abs(c%body_force_amplitude)
+    if (c%oscillating .and. c%omega > 0) then
+      c%v_ref = periodic_reference_speed(drive_of(c))
+    else
+      c%v_ref = steady_reference_speed(c%height, c%nu, c%body_force, c%u_bottom, c%u_top)
+    end if
+    call reference_scales(drive_of(c), c%v_ref, c%wall_shear_scale, c%flow_rate_scale)
+    c%wall_shear_scale = c%rho0 * c%wall_shear_scale
     c%reynolds = c%v_ref * c%height / c%nu
 
     ! The x-varying instability: shifting, then the lattice stepped, nx
@@ -74,19 +89,22 @@ contains
     if (c%sound_speed > 0) then
       c%c = c%sound_speed
     else
-      c%c = morris_sound_speed(c%v_ref, c%nu, c%height, c%body_force)
+      c%c = morris_sound_speed(c%v_ref, c%nu, c%height, c%force_peak)
     end if
     c%mach = c%v_ref / c%c
 
     ! Time-step limits (Morris 1997; docs/physics.md, "Time-step limits").
     c%dt_acoustic = 0.25_dp * c%h / c%c
-    if (c%body_force /= 0) then
-      c%dt_force = 0.25_dp * sqrt(c%h / abs(c%body_force))
+    if (c%force_peak /= 0) then
+      c%dt_force = 0.25_dp * sqrt(c%h / c%force_peak)
     else
       c%dt_force = huge(1.0_dp)
     end if
     c%dt_viscous = 0.125_dp * c%h**2 / c%nu
-    limit = min(c%dt_acoustic, c%dt_force, c%dt_viscous)
+    ! An oscillation is followed with at least steps_per_period steps.
+    c%dt_oscillation = huge(1.0_dp)
+    if (c%oscillating .and. c%omega > 0) c%dt_oscillation = 2 * pi / c%omega / steps_per_period
+    limit = min(c%dt_acoustic, c%dt_force, c%dt_viscous, c%dt_oscillation)
     if (c%dt == 0) then
       c%dt_used = auto_dt_safety * limit
     else

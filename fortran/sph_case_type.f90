@@ -31,8 +31,16 @@ module sph_case_type
     real(dp) :: dx = 0, h = 0, cutoff = 0, skin = 0
     ! Flow (docs/physics.md, "Reference speed and sound speed").
     real(dp) :: v_ref = 0, reynolds = 0, c = 0, mach = 0
+    !> An oscillating drive (sph_drive; docs/physics.md, "Oscillating drive"):
+    !> any amplitude non-zero; omega = 2 pi oscillation_frequency.
+    logical :: oscillating = .false.
+    real(dp) :: omega = 0
+    real(dp) :: force_peak = 0           !< largest |F(t)|, for the limits and c
+    !> Scales of the wall shear stress [Pa] and flow rate [m^2/s] errors (sph_exact)
+    real(dp) :: wall_shear_scale = 0, flow_rate_scale = 0
     ! Time step (docs/physics.md, "Time-step limits").
     real(dp) :: dt_acoustic = 0, dt_force = 0, dt_viscous = 0, dt_used = 0
+    real(dp) :: dt_oscillation = 0   !< a period / 100 with an oscillating drive, else huge
     integer :: n_steps = 0
     !> euler: the density from the velocities after the kick, which keeps
     !> the acoustic modes stable (docs/physics.md, "Time stepping")

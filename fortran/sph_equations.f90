@@ -102,11 +102,12 @@ contains
   !> scratch; for the semi-implicit density and for shifting the pair
   !> geometry F x_ij (summed over the images) is kept in columns 4 and 5
   !> (continuity_increment, concentration_gradient).
-  subroutine fluid_rates(case, table, list, x, y, u, v, rho, p, mass, kind, &
+  subroutine fluid_rates(case, table, list, body_force, x, y, u, v, rho, p, mass, kind, &
       drho, ax, ay, packed, pair_terms)
     type(case_t), intent(in) :: case
     type(kernel_table_t), intent(in) :: table
     type(neighbour_list_t), intent(in) :: list
+    real(dp), intent(in) :: body_force   !< F at the time of the evaluation (sph_drive)
     real(dp), intent(in) :: x(:), y(:), u(:), v(:), rho(:), p(:), mass(:)
     integer, intent(in) :: kind(:)
     real(dp), intent(inout) :: drho(:), ax(:), ay(:)
@@ -149,7 +150,7 @@ contains
       end do
       if (case%continuity_kind == continuity_volume) sum_div = rho(j) * sum_div
       drho(j) = sum_div
-      ax(j) = sum_ax + case%body_force
+      ax(j) = sum_ax + body_force
       ay(j) = sum_ay
     end do
     !$omp end parallel do

@@ -27,7 +27,7 @@ module sph_growth
   !> growth t_end <= ln(1e5).
   real(dp), parameter :: growth_allowed = 11.5_dp
   !> Steps between re-initialisations of the density with shifting on,
-  !> unless density_reinit says otherwise.
+  !> when density_reinit = -1 (its default).
   integer, parameter :: auto_reinit_interval = 20
 
 contains
@@ -81,7 +81,8 @@ contains
     ! equation then drifts the density; its summation every
     ! auto_reinit_interval steps holds it (docs/physics.md).
     c%reinit_interval = c%density_reinit
-    if (c%shift_particles .and. c%density_reinit == 0) c%reinit_interval = auto_reinit_interval
+    if (c%density_reinit == -1) c%reinit_interval = merge(auto_reinit_interval, 0, &
+      c%shift_particles)
   end subroutine choose_shifting
 
   pure real(dp) function interpolated(reynolds, rates) result(rate)

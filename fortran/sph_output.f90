@@ -21,7 +21,7 @@ module sph_output
   implicit none
   private
   public :: profile_header, write_profile_rows, write_state_file, write_text_file
-  public :: summary_json, snapshot_record_t
+  public :: summary_json, snapshot_record_t, snapshot_json
 
   character(len=*), parameter :: profile_header = 't,x,y,u,v,rho,p,u_exact'
   character(len=*), parameter :: state_header = 't,x,y,u,v,rho,p'
@@ -29,12 +29,17 @@ module sph_output
 
   !> One snapshot in the summary: its time, step, errors against the exact
   !> solution, the velocity change since the previous one and the spread of
-  !> u along the rows (both over V_ref).
+  !> u along the rows (both over V_ref); the wall shear stresses and the flow
+  !> rate, of the particles and exact (sph_flow_measures), and their errors
+  !> over the case's scales.
   type :: snapshot_record_t
     real(dp) :: t = 0
     integer :: step = 0
     real(dp) :: l2 = 0, linf = 0, change = 0
     real(dp) :: spread = 0   !< the largest spread of u along a row, over V_ref
+    real(dp) :: tau_bottom = 0, tau_top = 0, tau_bottom_exact = 0, tau_top_exact = 0  !< Pa
+    real(dp) :: flow_rate = 0, flow_rate_exact = 0     !< m^2/s
+    real(dp) :: tau_error = 0, flow_rate_error = 0     !< over wall_shear_scale, flow_rate_scale
   end type snapshot_record_t
 
 contains
@@ -117,16 +122,30 @@ contains
       // ',' // nl // ' "build": ' // provenance // ',' // nl // ' "snapshots": ['
     do k = 1, size(records)
       if (k > 1) json = json // ','
-      json = json // nl // '  {"t": ' // number_json(records(k)%t) // ', "step": ' &
-        // int_text(records(k)%step) // ', "l2": ' // number_json(records(k)%l2) &
-        // ', "linf": ' // number_json(records(k)%linf) // ', "change": ' &
-        // number_json(records(k)%change) // ', "spread": ' &
-        // number_json(records(k)%spread) // '}'
+      json = json // nl // '  ' // snapshot_json(records(k))
     end do
     whole = case_json(case)
     ! The settings and derived objects, without case_json's outer braces.
     json = json // nl // ' ],' // nl // ' ' // whole(2:len(whole) - 1) // '}'
   end function summary_json
+
+  !> One snapshot's numbers as a JSON object (summary.json and the API's
+  !> snapshot events).
+  function snapshot_json(r) result(json)
+    type(snapshot_record_t), intent(in) :: r
+    character(len=:), allocatable :: json
+    json = '{"t": ' // number_json(r%t) // ', "step": ' // int_text(r%step) &
+      // ', "l2": ' // number_json(r%l2) // ', "linf": ' // number_json(r%linf) &
+      // ', "change": ' // number_json(r%change) // ', "spread": ' // number_json(r%spread) &
+      // ', "tau_bottom": ' // number_json(r%tau_bottom) &
+      // ', "tau_bottom_exact": ' // number_json(r%tau_bottom_exact) &
+      // ', "tau_top": ' // number_json(r%tau_top) &
+      // ', "tau_top_exact": ' // number_json(r%tau_top_exact) &
+      // ', "flow_rate": ' // number_json(r%flow_rate) &
+      // ', "flow_rate_exact": ' // number_json(r%flow_rate_exact) &
+      // ', "tau_error": ' // number_json(r%tau_error) &
+      // ', "flow_rate_error": ' // number_json(r%flow_rate_error) // '}'
+  end function snapshot_json
 
   !> A JSON string, or null for ''.
   function optional_string(text) result(json)

@@ -11,7 +11,7 @@ module sph_particles
   use sph_periodic, only: wrap_periodic
   implicit none
   private
-  public :: fluid, bottom_wall, top_wall, state_t, initial_state, copy_state, wall_speed
+  public :: fluid, bottom_wall, top_wall, state_t, initial_state, copy_state
 
   !> Particle kinds (also the `kind` field of the VTK output).
   integer, parameter :: fluid = 0
@@ -80,9 +80,11 @@ contains
           kind(n) = top_wall
         end do
       end do
-      do n = 1, case%n_total
-        u(n) = wall_speed(case, kind(n))
-      end do
+      ! The fluid at rest, the walls at their speeds at t = 0 (sph_drive:
+      ! u_wall + u_wall_amplitude cos 0).
+      u = 0
+      where (kind == bottom_wall) u = case%u_bottom + case%u_bottom_amplitude
+      where (kind == top_wall) u = case%u_top + case%u_top_amplitude
       v = 0
       ! A seeded perturbation for stability studies (zero at the walls; a
       ! seed, not a solution of the equations).
@@ -125,19 +127,5 @@ contains
     to%drho(:) = from%drho; to%ax(:) = from%ax; to%ay(:) = from%ay
     to%kind(:) = from%kind; to%wraps(:) = from%wraps
   end subroutine copy_state
-
-  !> Speed along x of the wall a particle belongs to (0 for fluid).
-  pure real(dp) function wall_speed(case, kind)
-    type(case_t), intent(in) :: case
-    integer, intent(in) :: kind
-    select case (kind)
-    case (bottom_wall)
-      wall_speed = case%u_bottom
-    case (top_wall)
-      wall_speed = case%u_top
-    case default
-      wall_speed = 0
-    end select
-  end function wall_speed
 
 end module sph_particles

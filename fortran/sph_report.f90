@@ -36,6 +36,12 @@ contains
       // ji('n_steps', c%n_steps) &
       // jr('viscous_lattice_sum', c%viscous_lattice_sum) &
       // jr('viscous_scale', c%viscous_scale) &
+      // '"v_ref_of": ' // json_string(trim(merge('periodic state', 'steady state  ', &
+      c%oscillating))) // ', ' &
+      // jr('womersley_number', womersley_number(c)) &
+      // jr('dt_oscillation', c%dt_oscillation) &
+      // jr('wall_shear_scale', c%wall_shear_scale) &
+      // jr('flow_rate_scale', c%flow_rate_scale) &
       // '"shifting": ' // logical_json(c%shift_particles) // ', ' &
       // jr('shift_diffusivity', c%shift_diffusivity) &
       // ji('density_reinit_interval', c%reinit_interval) &
@@ -79,8 +85,17 @@ contains
     text = text // 'flow         F = ' // sci(c%body_force) // ' m/s^2, walls ' &
       // sci(c%u_bottom) // ' / ' // sci(c%u_top) // ' m/s, nu = ' // sci(c%nu) &
       // ' m^2/s' // nl
-    text = text // 'reference    V_ref = ' // sci(c%v_ref) // ' m/s, Re = V_ref' &
-      // ' height / nu = ' // number_text(c%reynolds) // nl
+    if (c%oscillating) text = text // 'oscillating  amplitudes F ' &
+      // sci(c%body_force_amplitude) // ' m/s^2, walls ' // sci(c%u_bottom_amplitude) &
+      // ' / ' // sci(c%u_top_amplitude) // ' m/s at ' // number_text(c%oscillation_frequency) &
+      // ' Hz, Womersley number (height/2) sqrt(w/nu) = ' // fixed(womersley_number(c)) // nl
+    text = text // 'reference    V_ref = ' // sci(c%v_ref) // ' m/s'
+    if (c%oscillating) then
+      text = text // ' (the periodic state''s largest |u| over a period)'
+    else
+      text = text // ' (the steady profile''s largest |u|)'
+    end if
+    text = text // ', Re = V_ref height / nu = ' // number_text(c%reynolds) // nl
     text = text // 'sound speed  c = ' // sci(c%c) // ' m/s'
     if (c%sound_speed > 0) then
       text = text // ' (set)'
@@ -93,7 +108,7 @@ contains
     text = text // nl
     text = text // '  acoustic   0.25 h / c          = ' // sci(c%dt_acoustic) &
       // ' s, dt is ' // fixed(c%dt_used / c%dt_acoustic) // ' of it' // nl
-    if (c%body_force /= 0) then
+    if (c%force_peak /= 0) then
       text = text // '  force      0.25 sqrt(h / |F|)  = ' // sci(c%dt_force) &
         // ' s, dt is ' // fixed(c%dt_used / c%dt_force) // ' of it' // nl
     else
@@ -101,6 +116,9 @@ contains
     end if
     text = text // '  viscous    0.125 h^2 / nu      = ' // sci(c%dt_viscous) &
       // ' s, dt is ' // fixed(c%dt_used / c%dt_viscous) // ' of it' // nl
+    if (c%oscillating) text = text // '  period     1 / (100 f)         = ' &
+      // sci(c%dt_oscillation) // ' s, dt is ' // fixed(c%dt_used / c%dt_oscillation) &
+      // ' of it' // nl
     text = text // 'stability    ' // c%shifting_note
     if (c%reinit_interval > 0) text = text // '; density re-initialised every ' &
       // int_text(c%reinit_interval) // ' steps'
@@ -113,5 +131,12 @@ contains
       // number_text(c%eta_factor) // ' h, viscous factor ' // fixed(c%viscous_scale) &
       // nl // c%warnings
   end function case_report
+
+  !> alpha = (height / 2) sqrt(omega / nu); 0 for a steady drive.
+  pure real(dp) function womersley_number(c) result(alpha)
+    type(case_t), intent(in) :: c
+    alpha = 0
+    if (c%oscillating) alpha = c%height / 2 * sqrt(c%omega / c%nu)
+  end function womersley_number
 
 end module sph_report

@@ -21,12 +21,14 @@ module sph_run
   use sph_case_type, only: case_t
   use sph_case, only: load_case, case_text
   use sph_settings, only: setting_count, setting_names, setting_value
-  use sph_particles, only: state_t, initial_state, copy_state, wall_speed
+  use sph_particles, only: state_t, initial_state, copy_state
+  use sph_drive, only: drive_of, wall_speed_at
+  use sph_flow_measures, only: wall_shear_estimate, flow_rate_estimate
   use sph_time_stepping, only: stepper_t, start_stepper, advance, diagnosis_len
   use sph_stability, only: find_blow_up, row_spread
   use sph_reduction, only: expand_particles
   use sph_schedule, only: output_schedule, steps_to
-  use sph_exact, only: exact_velocity, velocity_errors
+  use sph_exact, only: exact_velocity, velocity_errors, exact_wall_shear, exact_flow_rate
   use sph_output, only: profile_header, write_profile_rows, write_state_file, &
     write_text_file, summary_json, snapshot_record_t
   use sph_vtk, only: write_vtu, write_pvd, vtu_name
@@ -374,15 +376,16 @@ contains
     real(dp), allocatable, intent(out) :: x(:), y(:), u(:), v(:), rho(:), p(:), u_exact(:)
     integer, allocatable, intent(out) :: kind(:)
     integer :: nf, a
+    real(dp) :: t
 
     allocate (x(n), y(n), u(n), v(n), rho(n), p(n), u_exact(n), kind(n))
     call expand_particles(run%case, run%state, n, x, y, u, v, rho, p, kind)
     associate (c => run%case)
       nf = min(n, c%n_fluid_out)
-      call exact_velocity(c%height, c%nu, c%body_force, c%u_bottom, c%u_top, y(:nf), &
-        run%state%step * c%dt_used, u_exact(:nf))
+      t = run%state%step * c%dt_used
+      call exact_velocity(drive_of(c), y(:nf), t, u_exact(:nf))
       do a = nf + 1, n
-        u_exact(a) = wall_speed(c, kind(a))
+        u_exact(a) = wall_speed_at(c, kind(a), t)
       end do
     end associate
   end subroutine output_particles
@@ -406,8 +409,18 @@ contains
     associate (c => run%case, s => run%state, record => run%records(run%n_done))
       record%t = t
       record%step = s%step
-      call velocity_errors(c%height, c%nu, c%body_force, c%u_bottom, c%u_top, c%v_ref, &
-        s%y(:nf), s%u(:nf), t, record%l2, record%linf)
+      call velocity_errors(drive_of(c), c%v_ref, s%y(:nf), s%u(:nf), t, record%l2, &
+        record%linf)
+      call wall_shear_estimate(c, t, s%y(:nf), s%u(:nf), record%tau_bottom, record%tau_top)
+      call exact_wall_shear(drive_of(c), t, record%tau_bottom_exact, record%tau_top_exact)
+      record%tau_bottom_exact = c%rho0 * record%tau_bottom_exact
+      record%tau_top_exact = c%rho0 * record%tau_top_exact
+      record%tau_error = max(abs(record%tau_bottom - record%tau_bottom_exact), &
+        abs(record%tau_top - record%tau_top_exact)) / c%wall_shear_scale
+      record%flow_rate = flow_rate_estimate(c, s%u(:nf), s%mass(:nf))
+      record%flow_rate_exact = exact_flow_rate(drive_of(c), t)
+      record%flow_rate_error = abs(record%flow_rate - record%flow_rate_exact) &
+        / c%flow_rate_scale
       record%change = sqrt(maxval((s%u(:nf) - run%u_last)**2 &
         + (s%v(:nf) - run%v_last)**2)) / c%v_ref
       record%spread = row_spread(c, s%u(:nf))
@@ -481,10 +494,12 @@ contains
   function snapshot_line(record) result(line)
     type(snapshot_record_t), intent(in) :: record
     character(len=:), allocatable :: line
-    character(len=128) :: buffer
-    write (buffer, '(a, f10.5, a, i8, a, f9.5, a, f9.5, a, es9.2)') 't = ', record%t, &
-      ' s  step ', record%step, '  L2 = ', 100 * record%l2, ' %  Linf = ', &
-      100 * record%linf, ' %  change ', record%change
+    character(len=160) :: buffer
+    write (buffer, '(a, f10.5, a, i8, a, f9.5, a, f9.5, a, es9.2, a, f9.4, a, f9.4, a)') &
+      't = ', record%t, ' s  step ', record%step, '  L2 = ', 100 * record%l2, &
+      ' %  Linf = ', 100 * record%linf, ' %  change ', record%change, '  tau_w ', &
+      min(9999.0_dp, 100 * record%tau_error), ' %  Q ', &
+      min(9999.0_dp, 100 * record%flow_rate_error), ' %'
     line = trim(buffer)
   end function snapshot_line
 

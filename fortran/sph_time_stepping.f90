@@ -26,6 +26,7 @@ module sph_time_stepping
   use sph_neighbours, only: neighbour_list_t, build_neighbour_list, max_displacement, &
     search_all_pair
   use sph_walls, only: update_virtual_particles, move_walls
+  use sph_drive, only: body_force_at
   use sph_equations, only: fluid_rates, continuity_increment, concentration_gradient, &
     summation_density, pressure_of_density, n_packed, continuity_volume
   use sph_kernels, only: kernel_table_t, build_kernel_table
@@ -97,7 +98,7 @@ contains
     allocate (work%u_kick(case%n_fluid), work%v_kick(case%n_fluid), &
       work%rho_kick(case%n_fluid))
     if (case%integrator_kind == integrator_kdk .and. .not. rates_known) &
-      call evaluate_rates(case, state, work)
+      call evaluate_rates(case, state%step * case%dt_used, state, work)
     call copy_state(state, work%good)
   end subroutine start_stepper
 
@@ -159,13 +160,14 @@ contains
     end do
   end subroutine advance
 
-  !> Virtual particles from the fluid, then the rates of the fluid.
-  subroutine evaluate_rates(case, state, work)
+  !> Virtual particles from the fluid, then the rates of the fluid, at time t.
+  subroutine evaluate_rates(case, t, state, work)
     type(case_t), intent(in) :: case
+    real(dp), intent(in) :: t
     type(state_t), intent(inout) :: state
     type(stepper_t), intent(inout) :: work
 
-    call update_virtual_particles(case, work%table, work%list, state%x, state%y, &
+    call update_virtual_particles(case, work%table, work%list, t, state%x, state%y, &
       state%u, state%v, state%rho, state%p, state%mass, state%kind)
     ! Sized at the first call and when a rebuilt list outgrows it, with room
     ! for 1/8 more pairs so that rebuilds rarely reallocate.
@@ -175,7 +177,8 @@ contains
     if (.not. allocated(work%pair_terms)) allocate ( &
       work%pair_terms(work%list%n_pairs + work%list%n_pairs / 8, 5), &
       work%share(work%list%n_pairs + work%list%n_pairs / 8))
-    call fluid_rates(case, work%table, work%list, state%x, state%y, state%u, state%v, &
+    call fluid_rates(case, work%table, work%list, body_force_at(case, t), state%x, &
+      state%y, state%u, state%v, &
       state%rho, state%p, state%mass, state%kind, state%drho, state%ax, state%ay, &
       work%packed, work%pair_terms)
   end subroutine evaluate_rates
@@ -185,10 +188,11 @@ contains
     type(state_t), intent(inout) :: state
     type(stepper_t), intent(inout) :: work
     integer :: i
-    real(dp) :: dt
+    real(dp) :: dt, t
 
     dt = case%dt_used
-    call evaluate_rates(case, state, work)
+    t = state%step * dt
+    call evaluate_rates(case, t, state, work)
     if (case%semi_implicit_density) then
       ! The density from the velocities after the kick: drho(v + dt a).
       work%u_kick(:) = dt * state%ax(:case%n_fluid)
@@ -213,7 +217,7 @@ contains
       end do
       !$omp end parallel do
     end associate
-    call move_walls(case, dt, state%x, state%kind, state%wraps)
+    call move_walls(case, t, dt, state%x, state%kind, state%wraps)
     if (case%shift_particles) call shift_particles(case, state, work)
   end subroutine euler_step
 
@@ -258,9 +262,10 @@ contains
     type(state_t), intent(inout) :: state
     type(stepper_t), intent(inout) :: work
     integer :: i
-    real(dp) :: dt
+    real(dp) :: dt, t
 
     dt = case%dt_used
+    t = state%step * dt
     associate (x => state%x, y => state%y, u => state%u, v => state%v, &
         rho => state%rho, p => state%p, ax => state%ax, ay => state%ay, &
         drho => state%drho, u_kick => work%u_kick, v_kick => work%v_kick, &
@@ -280,8 +285,8 @@ contains
         p(i) = pressure_of_density(rho(i), case%rho0, case%c)
       end do
       !$omp end parallel do
-      call move_walls(case, dt, x, state%kind, state%wraps)
-      call evaluate_rates(case, state, work)
+      call move_walls(case, t, dt, x, state%kind, state%wraps)
+      call evaluate_rates(case, t + dt, state, work)
       !$omp parallel do schedule(static) if (case%n_total >= parallel_min_particles)
       do i = 1, case%n_fluid
         u(i) = u_kick(i) + 0.5_dp * dt * ax(i)

@@ -4,9 +4,10 @@
 !> fluid neighbours f, with V_f = m_f / rho_f:
 !>   f~_a = sum_f f_f W_af V_f / sum_f W_af V_f,
 !> then imposes no-slip, v_a = 2 v_wall - v~_a, takes the pressure
-!>   P_a = sum_f (P_f + rho_f F (x_a - x_f)) W_af V_f / sum_f W_af V_f
-!> (the body-force term of Adami, Hu & Adams 2012, Eq. 27, with a resting
-!> wall), and the density of the inverse equation of state. A virtual
+!>   P_a = sum_f (P_f + rho_f (F - a_w) (x_a - x_f)) W_af V_f / sum_f W_af V_f
+!> (Adami, Hu & Adams 2012, Eq. 27: the body force F(t) less the wall's
+!> acceleration a_w(t), both along x), and the density of the inverse
+!> equation of state. A virtual
 !> particle with no fluid neighbour (the outer layers) keeps the wall's
 !> speed and rho0: a Shepard average over nothing is 0/0.
 !>
@@ -18,7 +19,9 @@ module sph_walls
   use sph_case_type, only: case_t
   use sph_kernels, only: kernel_table_t, table_value
   use sph_neighbours, only: neighbour_list_t
-  use sph_particles, only: wall_speed
+  use sph_particles, only: bottom_wall, top_wall
+  use sph_drive, only: body_force_at, wall_speed_at, wall_acceleration_at, &
+    wall_displacement, walls_move
   use sph_periodic, only: minimum_image, wrap_periodic
   implicit none
   private
@@ -44,21 +47,28 @@ contains
   end function wall_rule_id
 
   !> Sets velocity, pressure and density of every virtual particle from the
-  !> fluid.
-  subroutine update_virtual_particles(case, table, list, x, y, u, v, rho, p, &
+  !> fluid, at time t.
+  subroutine update_virtual_particles(case, table, list, t, x, y, u, v, rho, p, &
       mass, kind)
     type(case_t), intent(in) :: case
     type(kernel_table_t), intent(in) :: table
     type(neighbour_list_t), intent(in) :: list
+    real(dp), intent(in) :: t
     real(dp), intent(in) :: x(:), y(:), mass(:)
     real(dp), intent(inout) :: u(:), v(:), rho(:), p(:)
     integer, intent(in) :: kind(:)
-    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx0, dx, r2, vw, wall_u
-    integer :: a, j, k, m
+    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx0, dx, r2, vw, wall_u, force
+    real(dp) :: speed(bottom_wall:top_wall), relative_force(bottom_wall:top_wall)
+    integer :: a, j, k, m, w
 
+    do w = bottom_wall, top_wall
+      speed(w) = wall_speed_at(case, w, t)
+      relative_force(w) = body_force_at(case, t) - wall_acceleration_at(case, w, t)
+    end do
     !$omp parallel do schedule(static) private(sum_w, sum_u, sum_v, sum_p, &
-    !$omp&   dx0, dx, r2, vw, wall_u, j, k, m) if (case%n_total >= parallel_min_particles)
+    !$omp&   dx0, dx, r2, vw, wall_u, force, j, k, m) if (case%n_total >= parallel_min_particles)
     do a = case%n_fluid + 1, case%n_total
+      force = relative_force(kind(a))
       sum_w = 0; sum_u = 0; sum_v = 0; sum_p = 0
       do k = list%start(a), list%start(a + 1) - 1
         j = list%index(k)
@@ -72,10 +82,10 @@ contains
           sum_w = sum_w + vw
           sum_u = sum_u + u(j) * vw
           sum_v = sum_v + v(j) * vw
-          sum_p = sum_p + (p(j) + rho(j) * case%body_force * dx) * vw
+          sum_p = sum_p + (p(j) + rho(j) * force * dx) * vw
         end do
       end do
-      wall_u = wall_speed(case, kind(a))
+      wall_u = speed(kind(a))
       if (sum_w > 0) then
         p(a) = sum_p / sum_w
         if (case%wall_rule_kind == wall_rule_shepard) then
@@ -99,7 +109,6 @@ contains
   !> particle at y_j: beta = min(mirror_beta_max, 1 + d_j / d_i), d the
   !> distances to the wall between them.
   pure real(dp) function mirror_factor(case, y_i, y_j, kind_j) result(beta)
-    use sph_particles, only: bottom_wall
     type(case_t), intent(in) :: case
     real(dp), intent(in) :: y_i, y_j
     integer, intent(in) :: kind_j
@@ -113,22 +122,24 @@ contains
     if (d_i > 0) beta = min(case%mirror_beta_max, 1 + d_j / d_i)
   end function mirror_factor
 
-  !> Moves the virtual particles of moving walls with their wall; walls at
-  !> rest are skipped.
-  subroutine move_walls(case, dt, x, kind, wraps)
+  !> Moves the virtual particles of moving walls with their wall from t to
+  !> t + dt; walls at rest are skipped.
+  subroutine move_walls(case, t, dt, x, kind, wraps)
     type(case_t), intent(in) :: case
-    real(dp), intent(in) :: dt
+    real(dp), intent(in) :: t, dt
     real(dp), intent(inout) :: x(:)
     integer, intent(in) :: kind(:)
     integer, intent(inout) :: wraps(:)
-    integer :: a
-    real(dp) :: speed
+    integer :: a, w
+    real(dp) :: distance(bottom_wall:top_wall)
 
-    if (case%u_bottom == 0 .and. case%u_top == 0) return
+    if (.not. walls_move(case)) return
+    do w = bottom_wall, top_wall
+      distance(w) = wall_displacement(case, w, t, dt)
+    end do
     do a = case%n_fluid + 1, case%n_total
-      speed = wall_speed(case, kind(a))
-      if (speed == 0) cycle
-      x(a) = x(a) + dt * speed
+      if (distance(kind(a)) == 0) cycle
+      x(a) = x(a) + distance(kind(a))
       call wrap_periodic(x(a), case%period, wraps(a))
     end do
   end subroutine move_walls

@@ -12,7 +12,7 @@ f2py; this package loads cases through it, runs them, and plots.
 """
 
 from .case import Case, CaseError, load_case
-from .exact import exact_velocity, velocity_errors
+from .exact import exact_velocity, exact_wall_measures, velocity_errors
 from .output import load_output
 from .runner import OutputError, Result, RunInterrupted, Snapshot, UnstableRun, run
 from .settings import provenance
@@ -22,5 +22,6 @@ __version__: str = provenance()["version"]
 
 __all__ = [
     "Case", "CaseError", "OutputError", "Result", "RunInterrupted", "Snapshot", "UnstableRun",
-    "exact_velocity", "load_case", "load_output", "run", "velocity_errors",
+    "exact_velocity", "exact_wall_measures", "load_case", "load_output", "run",
+    "velocity_errors",
 ]

@@ -30,12 +30,14 @@ setting with its default). Any setting can be overridden, e.g. --set nx=20
 stable step).
 
 writes to DIR (default: output_dir of the case, else output/<case name>):
-  summary.json         settings, derived numbers, outcome, timing, errors per time
+  summary.json         settings, derived numbers, outcome, timing, and per output
+                       time the errors, wall shear stresses and flow rate
   profiles.csv         t,x,y,u,v,rho,p,u_exact for every fluid particle and time
   particles_NNNN.vtu   every particle at t = 0 and each output time (ParaView),
   particles.pvd        listed with their times: open particles.pvd in ParaView
   checkpoint.sphc      every checkpoint_interval and at the end; --restart it
-  profiles.png, errors.png, particles.png   the figures (sphchannel plot DIR)
+  profiles.png, errors.png, history.png, particles.png
+                       the figures (sphchannel plot DIR redraws them)
   on a blow-up also diagnosis.json and last_good_state.csv.
 
 Ctrl-C stops the run with a checkpoint at the current step, the snapshots so
@@ -205,7 +207,8 @@ def build_parser() -> argparse.ArgumentParser:
     run_parser.set_defaults(handler=command_run)
     plot_parser = commands.add_parser(
         "plot", help="redraw the figures of a run from its output folder",
-        description="Redraw profiles.png, errors.png and particles.png from the files of a "
+        description="Redraw profiles.png, errors.png, history.png and particles.png from the "
+                    "files of a "
                     "run (summary.json, profiles.csv, the ParaView series), without rerunning.")
     plot_parser.add_argument("folder", metavar="DIR", help="the output folder of a run")
     plot_parser.set_defaults(handler=command_plot)

@@ -36,3 +36,18 @@ def velocity_errors(case: Case, y: np.ndarray, u: np.ndarray, t: float) -> tuple
     if status != _native.STATUS_OK:
         raise CaseError(_native.reply(n_reply))
     return float(l2), float(linf)
+
+
+def exact_wall_measures(case: Case, t: np.ndarray | float) -> dict[str, np.ndarray]:
+    """The exact wall shear stresses ``tau_bottom``, ``tau_top`` [Pa] (rho0 nu
+    du/dy at y = 0 and y = height) and the flow rate per unit depth
+    ``flow_rate`` [m^2/s] at the times t (docs/physics.md, "Wall shear
+    stress and flow rate")."""
+    t_arr = np.ascontiguousarray(np.atleast_1d(t), dtype=np.float64).ravel()
+    tau_bottom, tau_top, flow_rate, status, n_reply = _native.api.exact_wall_measures(
+        _native.encode(case.text), t_arr)
+    if status != _native.STATUS_OK:
+        raise CaseError(_native.reply(n_reply))
+    shape = np.shape(t)
+    return {"tau_bottom": tau_bottom.reshape(shape), "tau_top": tau_top.reshape(shape),
+            "flow_rate": flow_rate.reshape(shape)}

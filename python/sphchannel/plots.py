@@ -1,6 +1,8 @@
 """The figures of a run, like the paper's: velocity profiles against the
-exact solution (Figs. 2-4), the particle distributions (Fig. 1), and the
-errors against time. Each is written under a temporary name and renamed."""
+exact solution (Figs. 2-4), the particle distributions (Fig. 1), the
+errors against time, and the history of the velocity at three heights, the
+wall shear stresses and the flow rate against their exact values. Each is
+written under a temporary name and renamed."""
 
 from __future__ import annotations
 
@@ -8,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .exact import exact_velocity
+from .exact import exact_velocity, exact_wall_measures
 from .runner import OutputError, Result
 
 #: At most this many output times are drawn, spread over the run.
@@ -44,6 +46,10 @@ def plot_profiles(result: Result, path: Path) -> None:
     case = result.case
     height, v_ref = case.settings["height"], case.derived["v_ref"]
     snaps = result.snapshots
+    frequency = case.settings["oscillation_frequency"]
+    if case.derived["v_ref_of"] == "periodic state" and snaps:
+        # An oscillating drive: the phases of the last period.
+        snaps = [snap for snap in snaps if snap.t > snaps[-1].t - 1 / frequency * (1 - 1e-9)]
     if len(snaps) > MAX_CURVES:
         picks = np.unique(np.linspace(0, len(snaps) - 1, MAX_CURVES).round().astype(int))
         snaps = [snaps[k] for k in picks]
@@ -121,6 +127,53 @@ def plot_errors(result: Result, path: Path) -> None:
     _save(fig, path)
 
 
+#: Heights (over the channel's) at which the history shows u.
+HISTORY_HEIGHTS = (0.1, 0.5, 0.9)
+
+
+def plot_history(result: Result, path: Path) -> None:
+    """Against time, SPH (markers) and exact (lines): u at three heights
+    (the particles of the row nearest each), the wall shear stress at both
+    walls and the flow rate per unit depth."""
+    plt = _pyplot()
+    case = result.case
+    height = case.settings["height"]
+    t = np.array([e["t"] for e in result.errors])
+    t_line = np.linspace(0.0, t.max(), 300)
+    exact = exact_wall_measures(case, t_line[1:])
+    fig, (ax_u, ax_tau, ax_q) = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+    colours = plt.cm.viridis(np.linspace(0, 0.85, len(HISTORY_HEIGHTS)))
+    for share, colour in zip(HISTORY_HEIGHTS, colours):
+        y0 = share * height
+        u_line = [exact_velocity(case, y0, tk) for tk in t_line]
+        ax_u.plot(t_line, u_line, "-", color=colour, lw=1.2)
+        if result.snapshots:
+            t_snap = [snap.t for snap in result.snapshots]
+            u_snap = [np.mean(snap.u[np.abs(snap.y - y0) <= np.min(np.abs(snap.y - y0)) + 1e-12
+                                     * height]) for snap in result.snapshots]
+            ax_u.plot(t_snap, u_snap, "o", color=colour, ms=4, label=f"y = {share:g} height")
+    ax_u.set_ylabel("u [m/s]")
+    ax_u.legend(fontsize=8)
+    for wall, marker, colour in (("bottom", "o", "C0"), ("top", "s", "C3")):
+        ax_tau.plot(t_line[1:], exact[f"tau_{wall}"], "-", color=colour, lw=1.2)
+        ax_tau.plot(t, [e[f"tau_{wall}"] for e in result.errors], marker, color=colour, ms=4,
+                    label=f"{wall} wall")
+    ax_tau.set_ylabel("wall shear stress [Pa]")
+    ax_tau.legend(fontsize=8)
+    ax_q.plot(t_line[1:], exact["flow_rate"], "-", color="C2", lw=1.2)
+    ax_q.plot(t, [e["flow_rate"] for e in result.errors], "o", color="C2", ms=4)
+    ax_q.set_ylabel("flow rate [m^2/s]")
+    ax_q.set_xlabel("t [s]  (markers: SPH, lines: exact)")
+    for ax in (ax_u, ax_tau, ax_q):
+        ax.grid(True, alpha=0.3)
+    worst = max(result.errors, key=lambda e: e["tau_error"])
+    fig.suptitle(f"{case.name}: largest errors tau_w {100 * worst['tau_error']:.2f} % "
+                 f"(t = {worst['t']:g} s), flow rate "
+                 f"{100 * max(e['flow_rate_error'] for e in result.errors):.3f} %", fontsize=10)
+    fig.tight_layout()
+    _save(fig, path)
+
+
 def plot_all(result: Result, folder: Path) -> list[str]:
     """Every figure the run's files allow; returns the names written."""
     from .output import read_pvd, read_vtu
@@ -132,6 +185,9 @@ def plot_all(result: Result, folder: Path) -> list[str]:
     if result.errors:
         plot_errors(result, folder / "errors.png")
         written.append("errors.png")
+    if len(result.errors) >= 2:
+        plot_history(result, folder / "history.png")
+        written.append("history.png")
     series = read_pvd(folder / "particles.pvd") if (folder / "particles.pvd").exists() else []
     if series and (folder / "particles_0000.vtu").exists():
         plot_particles(read_vtu(folder / "particles_0000.vtu"), read_vtu(series[-1][1]),

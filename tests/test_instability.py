@@ -1,0 +1,111 @@
+"""The two failures of long and fast runs, and their cures (docs/physics.md,
+"Time stepping", "The x-varying instability", "Particle shifting",
+"Density re-initialisation"): each against the exact solution or the
+study's figures (benchmarks/results/stability.md)."""
+
+import numpy as np
+import pytest
+import sphchannel
+from conftest import CASES
+
+POISEUILLE = CASES / "poiseuille_re0.1.nml"
+COUETTE = CASES / "couette_re0.1.nml"
+LATTICE = {"nx": 20, "ny": 40, "dt": 0.0, "reduction": "none", "output_times": []}
+
+
+def growth(result, t_from):
+    t = np.array([e["t"] for e in result.errors])
+    spread = np.array([e["spread"] for e in result.errors])
+    use = (t >= t_from) & (spread > 1e-13) & (spread < 1e-3)
+    assert use.sum() >= 3, spread
+    return np.polyfit(t[use], np.log(spread[use]), 1)[0]
+
+
+def test_a_seeded_mode_grows_at_the_studys_rate():
+    # Re = 10, 20 x 40, shifting off: the study measures 6.4 nu/height^2
+    # (1/s here) from rounding; a seed of 1e-9 V_ref grows at the same rate
+    # once the seed's own (decaying) shape has given way to the mode.
+    case = sphchannel.load_case(POISEUILLE, **LATTICE, body_force=8e-2, t_end=1.2,
+                                output_interval=0.1, shifting="off",
+                                perturbation_amplitude=1e-9)
+    assert case.derived["columns"] == 20
+    seeded = case.replace(reduction="auto")
+    assert seeded.derived["columns"] == 20 and "perturbation_amplitude" in seeded.derived[
+        "reduction"]
+    rate = growth(sphchannel.run(case), 0.4)
+    assert rate == pytest.approx(6.4, rel=0.2)
+
+
+def test_shifting_removes_the_growth_and_keeps_the_accuracy():
+    # Re = 10 on the lattice, shifted ('auto' chooses it: unshifted the mode
+    # would grow by e^19 by t_end, from rounding to about 1e-7 V_ref): the
+    # spread stays at rounding (study: growth rate about 0), and the error
+    # at its unshifted value (L2 0.127 %; bar 0.2 %).
+    case = sphchannel.load_case(POISEUILLE, **LATTICE, body_force=8e-2, t_end=3.0,
+                                output_interval=0.5)
+    assert case.settings["shifting"] == "auto" and "shifting on" in case.report
+    result = sphchannel.run(case)
+    assert result.outcome == "completed"
+    assert max(e["spread"] for e in result.errors) < 1e-12
+    for errors in result.errors[1:]:
+        assert errors["l2"] < 0.002 and errors["linf"] < 0.005, errors
+
+
+def test_density_reinitialisation_keeps_the_density_where_shifting_drifts_it():
+    # Shifting alone drifts the mean density (7e-4 in 8 s at Re = 10, and
+    # L2 0.13 -> 0.18 %); re-initialised every 20 steps it holds (2e-4).
+    base = {"nx": 20, "ny": 40, "dt": 0.0, "body_force": 8e-2, "t_end": 3.0,
+            "output_times": [3.0], "shifting": "on"}
+    drifting = sphchannel.run(sphchannel.load_case(POISEUILLE, **base, density_reinit=0))  # never
+    held = sphchannel.run(sphchannel.load_case(POISEUILLE, **base, density_reinit=20))
+    drift = np.mean(drifting.snapshots[-1].rho) / 1000 - 1
+    assert 1e-4 < drift < 1e-3
+    assert abs(np.mean(held.snapshots[-1].rho) / 1000 - 1) < 2e-4
+    assert held.errors[-1]["l2"] < drifting.errors[-1]["l2"]
+    assert held.errors[-1]["l2"] < 0.0015
+
+
+@pytest.mark.parametrize(("path", "drive"), [(POISEUILLE, {"body_force": 0.8}),
+                                             (COUETTE, {"u_top": 3e-2})])
+def test_the_start_at_mach_0_1_passes(path, drive):
+    # Re = 100 (Poiseuille) and 30 (Couette), Morris's c (Mach 0.1), dt = 0:
+    # the acoustic step, where c^2 dt / nu is 6.9 and 2.1, so euler takes
+    # the density from the kicked velocities. Once stopped on the density
+    # criterion at 0.01 and 0.03 s; against the exact solution now.
+    case = sphchannel.load_case(path, nx=20, ny=40, dt=0.0, t_end=0.1,
+                                output_times=[0.01, 0.05, 0.1], **drive)
+    assert case.derived["mach"] == pytest.approx(0.1, rel=1e-9)
+    assert "density from the kicked velocities" in case.report
+    result = sphchannel.run(case)
+    for errors in result.errors:
+        assert errors["l2"] < 0.002 and errors["linf"] < 0.005, errors
+    assert np.max(np.abs(result.snapshots[-1].rho / 1000 - 1)) < 0.01
+
+
+def test_the_early_warning_comes_long_before_the_blow_up():
+    case = sphchannel.load_case(POISEUILLE, **LATTICE, body_force=8e-2, t_end=2.6,
+                                output_interval=0.5, shifting="off")
+    warned = []
+    result = sphchannel.run(case, warning=warned.append)
+    assert len(warned) == 1 == len(result.warnings)
+    # The rate the study measures (6.4), at a spread of 1e-9, t ~ 1.9 s:
+    # the density criterion fires at 4.8 s.
+    rate = float(warned[0].split(" grows along the rows at ")[1].split()[0])
+    assert rate == pytest.approx(6.4, rel=0.15)
+    assert "t = 1.9" in warned[0] or "t = 2.0" in warned[0]
+    quiet = sphchannel.run(case.replace(body_force=8e-4, t_end=0.5), warning=warned.append)
+    assert quiet.warnings == [] and len(warned) == 1
+
+
+def test_re_10_runs_the_same_way_on_one_column_and_the_lattice():
+    # Never a false stability: 'auto' and 'none' have the same outcome (both
+    # shifted, both complete to 5.5 s, past the 4.9 s at which the unshifted
+    # lattice blew up), with the same answer to 1e-6 of V_ref.
+    settings = {"nx": 20, "ny": 40, "dt": 0.0, "body_force": 8e-2, "t_end": 5.5,
+                "output_times": [5.5]}
+    auto = sphchannel.load_case(POISEUILLE, **settings)
+    none = auto.replace(reduction="none")
+    assert auto.derived["columns"] == 1 and none.derived["columns"] == 20
+    a, b = sphchannel.run(auto), sphchannel.run(none)
+    assert a.outcome == b.outcome == "completed"
+    assert np.max(np.abs(a.snapshots[-1].u - b.snapshots[-1].u)) < 1e-6 * auto.derived["v_ref"]
