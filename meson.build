@@ -132,4 +132,6 @@ py.install_sources(
   'python/sphchannel/runner.py',
   'python/sphchannel/settings.py',
   'python/sphchannel/cli.py',
+  'python/sphchannel/sweep.py',
+  'python/sphchannel/_point.py',
   subdir: 'sphchannel')

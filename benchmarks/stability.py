@@ -15,12 +15,15 @@ and by the top wall (Couette), 20 x 40 (and 40 x 80 at Re 1, 10, 30),
 shifting off and on (with its density re-initialisation);
 at Re = 10 Poiseuille, one setting at a time: h / dx, sound speed, dt,
 integrator, wall rule, density re-initialisation alone; and a seeded
-perturbation. Writes stability.csv, stability.md and growth_rates.png.
+perturbation. Writes stability.csv, stability.md and growth_rates.png;
+each point as it finishes to stability_points.jsonl, from which a run
+started again resumes (delete it to start afresh).
 --quick: Re 1 and 10 at 20 x 40 over 0.5 s.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import multiprocessing
 import os
@@ -169,10 +172,22 @@ def main(argv: list[str] | None = None) -> int:
     args = cli.parse_args(argv)
     folder = results_folder(args)
     jobs = points(args.quick)
-    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
-        rows = []
-        for row in pool.imap_unordered(run_point, jobs):
+    # Each finished point is appended to a journal, so that a study stopped
+    # part-way (it takes about 1.5 hours at 2 workers) resumes where it was.
+    journal = folder / "stability_points.jsonl"
+    rows = [json.loads(line) for line in journal.read_text().splitlines()] \
+        if journal.exists() else []
+    finished = {(r["flow"], r["reynolds"], int(r["resolution"].split("x")[0]), r["shifting"],
+                 r["variation"]) for r in rows}
+    todo = [job for job in jobs if job[:5] not in finished]
+    print(f"{len(jobs) - len(todo)} of {len(jobs)} points in {journal.name}; "
+          f"running {len(todo)}", flush=True)
+    with multiprocessing.get_context("spawn").Pool(args.workers) as pool, \
+            journal.open("a") as record:
+        for row in pool.imap_unordered(run_point, todo):
             rows.append(row)
+            record.write(json.dumps(row) + "\n")
+            record.flush()
             print(row, flush=True)
     rows.sort(key=lambda r: (r["variation"] != "defaults", r["variation"], r["flow"],
                              r["resolution"], r["reynolds"], r["shifting"]))

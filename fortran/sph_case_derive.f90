@@ -21,10 +21,6 @@ module sph_case_derive
   private
   public :: derive_case, support_cells, morris_sound_speed
 
-  !> Safety factor on the smallest of the three limits when dt = 0. The
-  !> limits already hold Morris's margins (0.25, 0.125); the stress test
-  !> finds euler stable to 4 times the viscous limit and kdk to 2 times.
-  real(dp), parameter :: auto_dt_safety = 1.0_dp
   !> The fewest steps in a period of an oscillating drive when dt = 0.
   real(dp), parameter :: steps_per_period = 100
   real(dp), parameter :: pi = 3.14159265358979323846_dp
@@ -106,7 +102,10 @@ contains
     if (c%oscillating .and. c%omega > 0) c%dt_oscillation = 2 * pi / c%omega / steps_per_period
     limit = min(c%dt_acoustic, c%dt_force, c%dt_viscous, c%dt_oscillation)
     if (c%dt == 0) then
-      c%dt_used = auto_dt_safety * limit
+      ! dt_fraction 1 by default: the limits already hold Morris's margins
+      ! (0.25, 0.125); the stress test finds euler stable to 4 times the
+      ! viscous limit and kdk to 2 times.
+      c%dt_used = c%dt_fraction * limit
     else
       c%dt_used = c%dt
     end if

@@ -34,6 +34,7 @@ module sph_output
   !> over the case's scales.
   type :: snapshot_record_t
     real(dp) :: t = 0
+    real(dp) :: t_output = 0   !< the output time asked for (t: the step's time at or past it)
     integer :: step = 0
     real(dp) :: l2 = 0, linf = 0, change = 0
     real(dp) :: spread = 0   !< the largest spread of u along a row, over V_ref
@@ -134,7 +135,8 @@ contains
   function snapshot_json(r) result(json)
     type(snapshot_record_t), intent(in) :: r
     character(len=:), allocatable :: json
-    json = '{"t": ' // number_json(r%t) // ', "step": ' // int_text(r%step) &
+    json = '{"t": ' // number_json(r%t) // ', "t_output": ' // number_json(r%t_output) &
+      // ', "step": ' // int_text(r%step) &
       // ', "l2": ' // number_json(r%l2) // ', "linf": ' // number_json(r%linf) &
       // ', "change": ' // number_json(r%change) // ', "spread": ' // number_json(r%spread) &
       // ', "tau_bottom": ' // number_json(r%tau_bottom) &

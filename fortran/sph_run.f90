@@ -63,6 +63,7 @@ module sph_run
     type(state_t) :: state
     type(stepper_t) :: work
     integer, allocatable :: out_steps(:)
+    real(dp), allocatable :: out_times(:)         !< the times asked for (sph_schedule)
     integer :: next_out = 1                      !< the next snapshot, in out_steps
     integer :: n_done = 0                        !< snapshots taken by this run
     type(snapshot_record_t), allocatable :: records(:)
@@ -138,7 +139,7 @@ contains
       run%u_last = run%state%u(:nf)
       run%v_last = run%state%v(:nf)
     end if
-    call output_schedule(case, run%out_steps)
+    call output_schedule(case, run%out_steps, run%out_times)
     run%next_out = 1 + count(run%out_steps <= run%state%step)
     allocate (run%records(size(run%out_steps)))
     call schedule_checkpoint(run)
@@ -408,6 +409,7 @@ contains
     t = run%state%step * run%case%dt_used
     associate (c => run%case, s => run%state, record => run%records(run%n_done))
       record%t = t
+      record%t_output = run%out_times(run%next_out - 1)
       record%step = s%step
       call velocity_errors(drive_of(c), c%v_ref, s%y(:nf), s%u(:nf), t, record%l2, &
         record%linf)

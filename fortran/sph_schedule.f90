@@ -20,35 +20,33 @@ contains
     steps_to = max(0, ceiling(t / dt - 1.0e-6_dp))
   end function steps_to
 
-  !> The steps of the snapshots, increasing, the last one case%n_steps.
-  !> Listed times after t_end are dropped (a shorter run of the same file).
-  subroutine output_schedule(case, steps)
+  !> The steps of the snapshots, increasing, the last one case%n_steps, and
+  !> the times asked for (each snapshot is at the first step at or past its
+  !> time). Listed times after t_end are dropped (a shorter run of the same
+  !> file).
+  subroutine output_schedule(case, steps, times)
     type(case_t), intent(in) :: case
     integer, allocatable, intent(out) :: steps(:)
+    real(dp), allocatable, intent(out) :: times(:)
     integer :: k, n
-    integer, allocatable :: all(:)
+    real(dp), allocatable :: asked(:)
 
     if (size(case%output_times) > 0) then
       n = count(case%output_times <= case%t_end * (1 + 1.0e-12_dp))
-      allocate (all(n + 1))
-      do k = 1, n
-        all(k) = steps_to(case%output_times(k), case%dt_used)
-      end do
+      asked = case%output_times(:n)
     else
       n = int(case%t_end / case%output_interval + 1.0e-9_dp)
-      allocate (all(n + 1))
-      do k = 1, n
-        all(k) = steps_to(k * case%output_interval, case%dt_used)
-      end do
+      asked = [(k * case%output_interval, k = 1, n)]
     end if
+    steps = [(steps_to(asked(k), case%dt_used), k = 1, n)]
     if (n == 0) then
-      n = 1
-      all(1) = case%n_steps
-    else if (all(n) < case%n_steps) then
-      n = n + 1
-      all(n) = case%n_steps
+      steps = [case%n_steps]
+      asked = [case%t_end]
+    else if (steps(n) < case%n_steps) then
+      steps = [steps, case%n_steps]
+      asked = [asked, case%t_end]
     end if
-    steps = all(:n)
+    times = asked
   end subroutine output_schedule
 
 end module sph_schedule

@@ -22,5 +22,5 @@ fi
 native="true"
 if [ "${SPHCHANNEL_PORTABLE:-0}" = "1" ]; then native="false"; fi
 echo "setup: building sphchannel into .venv (about 30 s, native=$native)"
-.venv/bin/python -m pip install -q ".[test]" -Csetup-args=-Dnative=$native
+.venv/bin/python -m pip install -q ".[test,dask]" -Csetup-args=-Dnative=$native
 echo "setup: done; .venv/bin holds sphchannel and sphchannel-fortran"

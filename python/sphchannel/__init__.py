@@ -16,12 +16,13 @@ from .exact import exact_velocity, exact_wall_measures, velocity_errors
 from .output import load_output
 from .runner import OutputError, Result, RunInterrupted, Snapshot, UnstableRun, run
 from .settings import provenance
+from .sweep import SweepError, SweepResult, load_sweep, sweep
 
 #: The version meson's project() declares, as the core was built with it.
 __version__: str = provenance()["version"]
 
 __all__ = [
-    "Case", "CaseError", "OutputError", "Result", "RunInterrupted", "Snapshot", "UnstableRun",
-    "exact_velocity", "exact_wall_measures", "load_case", "load_output", "run",
-    "velocity_errors",
+    "Case", "CaseError", "OutputError", "Result", "RunInterrupted", "Snapshot", "SweepError",
+    "SweepResult", "UnstableRun", "exact_velocity", "exact_wall_measures", "load_case",
+    "load_output", "load_sweep", "run", "sweep", "velocity_errors",
 ]

@@ -1,4 +1,5 @@
-"""Command line: ``sphchannel run``, ``plot``, ``cases``, ``settings`` (see --help)."""
+"""Command line: ``sphchannel run``, ``plot``, ``sweep``, ``cases``, ``settings`` (see
+--help)."""
 
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ from .plots import plot_all
 from .runner import OutputError, Result, RunInterrupted, UnstableRun, run
 from .settings import settings_listing, settings_markdown
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0, 2, 3, 130
+EXIT_OK, EXIT_FAILED_POINTS, EXIT_BAD_INPUT, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 DESCRIPTION = """\
 SPH simulation of viscous flow between parallel plates (Poiseuille, Couette,
@@ -172,9 +173,80 @@ def command_cases(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def command_sweep(args: argparse.Namespace) -> int:
+    from .sweep import SweepError, sweep
+
+    try:
+        result = sweep(args.file, out=args.out, workers=args.workers, scheduler=args.scheduler,
+                       threads=args.threads, force=args.force, skip_invalid=args.skip_invalid,
+                       quick=args.quick, quiet=args.quiet)
+    except SweepError as error:
+        return fail(str(error), EXIT_BAD_INPUT)
+    for swept, message in result.invalid:
+        print(f"skipped invalid point {swept}: {message}", file=sys.stderr)
+    outcomes = [row["outcome"] for row in result.rows]
+    if not args.quiet:
+        counts = ", ".join(f"{outcomes.count(o)} {o}" for o in dict.fromkeys(outcomes))
+        print(f"{len(outcomes)} points: {counts or 'none'}")
+        print(f"wrote {result.out}/ (sweep.csv, sweep.json, pareto.png, points/)")
+    return EXIT_FAILED_POINTS if "failed" in outcomes else EXIT_OK
+
+
+SWEEP_EPILOG = """the sweep file (TOML):
+  case = "poiseuille_re0.1.nml"   # relative to the sweep file, or a shipped case
+  workers = 2                     # optional; --workers wins
+  [set]                           # overrides for every point
+  t_end = 0.1
+  [grid]                          # the Cartesian product of these lists
+  kernel = ["quintic", "wendland"]
+  resolution = [0.5, 1, 2]        # a factor on nx and ny (square particles)
+  [[points]]                      # and/or explicit points (each a table)
+  label = "wide kernel"           # optional: the point's name in sweep.csv
+  h_factor = 1.3
+  [quick]                         # overrides with --quick
+  t_end = 0.01
+
+Every point is validated by the core before any runs; a point the core
+refuses stops the sweep (exit 2) unless --skip-invalid. Each point runs in a
+process of its own through the Python API and writes its usual folder
+DIR/points/<id>/ (id: a hash of its settings). A point whose folder holds a
+finished run (completed, steady or unstable) is not run again: a sweep
+stopped and started again runs only what is missing; --force reruns all.
+
+writes to DIR (default output/<sweep file name>):
+  sweep.csv     a row a point: id, the swept settings, outcome (completed,
+                steady, unstable, failed), message, steps, wall seconds,
+                particle-steps/s, L2 and Linf (max, final, at each output time
+                every point has), largest wall-shear and flow-rate errors
+  sweep.json    the same, with the sweep file and the machine
+  pareto.png    wall time against L2, the Pareto front marked
+  points/<id>/  each point's run
+
+on a Dask cluster: --scheduler tcp://HOST:8786 sends the points as tasks to
+its workers (pip install 'sphchannel[dask]' on the client and the workers,
+the same sphchannel build on each); every worker writes DIR/points/<id>/, so
+on several machines DIR must be on a file system they share (sweep.csv and
+sweep.json are written by this command either way). A point's numbers are
+bit-identical alone, on the local pool or on Dask with the same build on the
+same kind of CPU (a native build on another CPU may differ in the last bits).
+
+exit status: 0 every point ran (unstable ones included), 1 some failed (the
+message says why), 2 bad sweep file or points, 130 interrupted."""
+
+
 def command_settings(args: argparse.Namespace) -> int:
     print(settings_markdown() if args.markdown else settings_listing(), end="")
     return EXIT_OK
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not accepted: expected an integer >= 1")
+    return value
 
 
 class _Parser(argparse.ArgumentParser):
@@ -221,6 +293,30 @@ def build_parser() -> argparse.ArgumentParser:
     what.add_argument("--path", metavar="NAME",
                       help="print the path of a shipped case (for sphchannel-fortran)")
     cases_parser.set_defaults(handler=command_cases)
+    sweep_parser = commands.add_parser(
+        "sweep", help="run the points of a sweep file (TOML) on a local pool or a Dask cluster",
+        description="Run every point of a sweep file: settings on a grid and/or listed, "
+                    "each checked against the exact solution.",
+        epilog=SWEEP_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sweep_parser.add_argument("file", metavar="FILE", help="the sweep file (TOML)")
+    sweep_parser.add_argument("--out", metavar="DIR", help="results folder")
+    sweep_parser.add_argument("--workers", type=_positive, metavar="N",
+                              help="points at once on this machine (default: the file's "
+                                   "workers, else the number of cores)")
+    sweep_parser.add_argument("--threads", type=_positive, metavar="T",
+                              help="OpenMP threads a point (default: cores / workers; 1 on "
+                                   "Dask)")
+    sweep_parser.add_argument("--scheduler", metavar="ADDRESS",
+                              help="a Dask scheduler, e.g. tcp://10.0.0.5:8786: run the "
+                                   "points on its workers")
+    sweep_parser.add_argument("--force", action="store_true",
+                              help="run every point again, finished or not")
+    sweep_parser.add_argument("--skip-invalid", action="store_true",
+                              help="run the valid points when the core refuses some")
+    sweep_parser.add_argument("--quick", action="store_true",
+                              help="apply the file's [quick] overrides")
+    sweep_parser.add_argument("--quiet", action="store_true", help="print only errors")
+    sweep_parser.set_defaults(handler=command_sweep)
     settings_parser = commands.add_parser(
         "settings", help="list every setting: group, default, accepted values, meaning",
         description="List every setting of a case file, with its default, the values "

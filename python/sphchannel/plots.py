@@ -65,6 +65,7 @@ def plot_profiles(result: Result, path: Path) -> None:
                   label=f"t = {snap.t:g} s")
         ax_e.plot(100 * (snap.u - u_exact) / v_ref, snap.y / height, ".", color=colour, ms=2)
     ax_u.set_xlabel("u [m/s]  (dots: SPH particles, lines: exact)")
+    ax_u.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
     ax_u.set_ylabel("y / height")
     ax_u.legend(fontsize=8, loc="best")
     ax_e.set_xlabel("(u - u_exact) / V_ref [%]")
@@ -145,13 +146,16 @@ def plot_history(result: Result, path: Path) -> None:
     colours = plt.cm.viridis(np.linspace(0, 0.85, len(HISTORY_HEIGHTS)))
     for share, colour in zip(HISTORY_HEIGHTS, colours):
         y0 = share * height
-        u_line = [exact_velocity(case, y0, tk) for tk in t_line]
-        ax_u.plot(t_line, u_line, "-", color=colour, lw=1.2)
         if result.snapshots:
-            t_snap = [snap.t for snap in result.snapshots]
-            u_snap = [np.mean(snap.u[np.abs(snap.y - y0) <= np.min(np.abs(snap.y - y0)) + 1e-12
-                                     * height]) for snap in result.snapshots]
-            ax_u.plot(t_snap, u_snap, "o", color=colour, ms=4, label=f"y = {share:g} height")
+            # The row of particles nearest the height, and the exact u there.
+            first = result.snapshots[0]
+            y0 = first.y[np.argmin(np.abs(first.y - y0))]
+            u_snap = [np.mean(snap.u[np.abs(snap.y - y0) < 0.25 * height / case.settings["ny"]])
+                      for snap in result.snapshots]
+            ax_u.plot([snap.t for snap in result.snapshots], u_snap, "o", color=colour, ms=4,
+                      label=f"y = {y0 / height:.4g} height")
+        ax_u.plot(t_line, [exact_velocity(case, y0, tk) for tk in t_line], "-", color=colour,
+                  lw=1.2)
     ax_u.set_ylabel("u [m/s]")
     ax_u.legend(fontsize=8)
     for wall, marker, colour in (("bottom", "o", "C0"), ("top", "s", "C3")):

@@ -1,0 +1,193 @@
+"""Convergence with resolution: errors against the exact solution for
+ny = 20, 40, 80, 160 at fixed h / dx = 1.1 and dt a fixed fraction (0.42,
+the paper's) of the viscous limit 0.125 h^2 / nu.
+
+    .venv/bin/python benchmarks/convergence.py [--quick] [--workers 2] [--out DIR]
+
+Flows: Poiseuille (Re 0.1) at t = 0.1 s and at t = 1 s (steady to 5e-5),
+Couette (Re 0.1) at t = 1 s, Womersley (alpha 2.8) at every eighth of a
+period over its three periods (the largest error). Options: the defaults;
+the viscous term normalised on the lattice (viscosity_correction); and the
+most accurate (that, with Morris's mirror walls, beta not capped). Every
+run steps one column (the scene is invariant along x), so ny = 160 takes
+seconds to a minute.
+
+For each flow and option, the fitted order p of L2 ~ dx^p over the four
+resolutions and between neighbours, and where the error sits: L2 over the
+particles within 3 h of a wall and over the core (more than L/4 from the
+walls). The fixed-h/dx lattice sum of Morris's operator (derived
+viscous_lattice_sum, 1 + 2.8e-4 at h = 1.1 dx, eta = 0.01 h) is the floor
+the default options cannot pass in the Poiseuille flows; the correction
+removes it, and the walls then set what remains.
+
+Writes convergence.csv, convergence.md and convergence.png to
+benchmarks/results. --quick runs ny = 20 and 40 to short times.
+"""
+
+from __future__ import annotations
+
+import itertools
+import multiprocessing
+import os
+import sys
+
+import numpy as np
+from common import (
+    CASES,
+    done,
+    parser,
+    provenance,
+    provenance_line,
+    results_folder,
+    sign_figure,
+    write_csv,
+)
+
+RESOLUTIONS = (20, 40, 80, 160)
+DT_FRACTION = 0.42
+#: flow: (case file, output times, what the error is)
+FLOWS = {
+    "poiseuille t=0.1": ("poiseuille_re0.1", [0.1], "at t = 0.1 s"),
+    "poiseuille steady": ("poiseuille_re0.1", [1.0], "at t = 1 s (steady)"),
+    "couette steady": ("couette_re0.1", [1.0], "at t = 1 s (steady)"),
+    "womersley": ("womersley_a3", None, "largest over 3 periods"),
+}
+OPTIONS = {
+    "defaults": {},
+    "corrected": {"viscosity_correction": True},
+    "most accurate": {"viscosity_correction": True, "wall_rule": "mirror",
+                      "mirror_beta_max": 1000.0},
+}
+
+
+def run_one(job: tuple[str, str, int, bool]) -> dict:
+    flow, option, ny, quick = job
+    os.environ["OMP_NUM_THREADS"] = "1"
+    import sphchannel
+
+    case_name, times, _ = FLOWS[flow]
+    base = sphchannel.load_case(CASES / f"{case_name}.nml")
+    h = base.settings["h_factor"] * base.height / ny
+    overrides = dict(OPTIONS[option]) | {
+        "nx": ny // 2, "ny": ny, "dt": DT_FRACTION * 0.125 * h**2 / base.nu,
+        "write_profiles": False, "write_vtk": False}
+    if times is not None:
+        overrides |= {"t_end": times[-1], "output_times": times}
+    if quick:
+        t_end = 0.02 if times is not None else 0.05
+        overrides |= {"t_end": t_end, "output_times": [t_end]}
+    case = sphchannel.load_case(CASES / f"{case_name}.nml", **overrides)
+    result = sphchannel.run(case)
+    worst = max(range(len(result.errors)), key=lambda k: result.errors[k]["l2"])
+    errors, snap = result.errors[worst], result.snapshots[worst]
+    exact = sphchannel.exact_velocity(case, snap.y, snap.t)
+    v_ref, height = case.derived["v_ref"], case.height
+    wall_distance = np.minimum(snap.y, height - snap.y)
+    near = wall_distance < 3 * case.derived["h"]
+    core = wall_distance > height / 4
+
+    def part(mask):
+        return float(np.sqrt(np.mean((snap.u[mask] - exact[mask]) ** 2)) / v_ref)
+
+    return {"flow": flow, "option": option, "ny": ny, "dx": case.derived["dx"],
+            "dt": case.derived["dt"], "t": errors["t"], "l2": errors["l2"],
+            "linf": errors["linf"], "l2_near_walls": part(near), "l2_core": part(core),
+            "tau_error": errors["tau_error"], "flow_rate_error": errors["flow_rate_error"],
+            "viscous_lattice_sum": case.derived["viscous_lattice_sum"],
+            "steps": result.steps, "wall_seconds": result.wall_seconds}
+
+
+def fitted_order(rows: list[dict], key: str = "l2") -> float:
+    dx = np.array([r["dx"] for r in rows])
+    err = np.array([r[key] for r in rows])
+    return float(np.polyfit(np.log(dx), np.log(err), 1)[0])
+
+
+def local_orders(rows: list[dict]) -> list[float]:
+    return [float(np.log(a["l2"] / b["l2"]) / np.log(a["dx"] / b["dx"]))
+            for a, b in itertools.pairwise(rows)]
+
+
+def markdown(rows: list[dict]) -> str:
+    resolutions = sorted({r["ny"] for r in rows})
+    lines = ["| flow | options | " + " | ".join(f"ny = {n}" for n in resolutions)
+             + " | fitted order | orders between neighbours |",
+             "|---|---|" + "---|" * (len(resolutions) + 2)]
+    for flow in FLOWS:
+        for option in OPTIONS:
+            sel = sorted((r for r in rows if r["flow"] == flow and r["option"] == option),
+                         key=lambda r: r["ny"])
+            if len(sel) < 2:
+                continue
+            cells = [f"{100 * r['l2']:.4f} / {100 * r['linf']:.4f}" for r in sel]
+            lines.append(f"| {flow} | {option} | " + " | ".join(cells)
+                         + f" | {fitted_order(sel):.2f} | "
+                         + ", ".join(f"{p:.2f}" for p in local_orders(sel)) + " |")
+    lines += ["", "Cells: L2 / Linf in % of V_ref (" + "; ".join(
+        f"{flow}: {what}" for flow, (_, _, what) in FLOWS.items()) + ").", "",
+        ("| flow | options | ny | L2 near the walls (< 3 h) % | L2 in the core (> L/4) % "
+         "| wall shear % | flow rate % | steps | wall s |"), "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['flow']} | {r['option']} | {r['ny']} | {100 * r['l2_near_walls']:.4f}"
+                     f" | {100 * r['l2_core']:.4f} | {100 * r['tau_error']:.3f}"
+                     f" | {100 * r['flow_rate_error']:.4f} | {r['steps']} "
+                     f"| {r['wall_seconds']:.1f} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot(rows: list[dict], path, info: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(FLOWS), figsize=(4 * len(FLOWS), 4.2), sharey=True)
+    for ax, flow in zip(axes, FLOWS):
+        for option, marker in zip(OPTIONS, "osd"):
+            sel = sorted((r for r in rows if r["flow"] == flow and r["option"] == option),
+                         key=lambda r: r["ny"])
+            if len(sel) < 2:
+                continue
+            ny = [r["ny"] for r in sel]
+            ax.loglog(ny, [100 * r["l2"] for r in sel], marker + "-",
+                      label=f"{option} (p = {fitted_order(sel):.2f})")
+        if ax.lines:
+            first = ax.lines[0].get_xydata()[0]
+            ny = np.array(sorted({r["ny"] for r in rows}))
+            ax.loglog(ny, first[1] * (ny / ny[0]) ** -2.0, ":", color="0.5", label="order 2")
+        ax.set_title(flow, fontsize=10)
+        ax.set_xlabel("ny (particles across)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("L2 error [% of V_ref]")
+    fig.suptitle("Convergence at h = 1.1 dx, dt = 0.42 of the viscous limit", fontsize=10)
+    sign_figure(fig, info)
+    fig.tight_layout(rect=(0, 0.02, 1, 1))
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    cli = parser(__doc__)
+    cli.add_argument("--workers", type=int, default=2, help="runs at once (default 2)")
+    args = cli.parse_args(argv)
+    folder = results_folder(args)
+    resolutions = RESOLUTIONS[:2] if args.quick else RESOLUTIONS
+    # Largest first, so that the pool is not left waiting on one long run.
+    jobs = [(flow, option, ny, args.quick) for ny in sorted(resolutions, reverse=True)
+            for flow in FLOWS for option in OPTIONS]
+    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
+        rows = list(pool.imap_unordered(run_one, jobs))
+    order = {(f, o): k for k, (f, o) in enumerate((f, o) for f in FLOWS for o in OPTIONS)}
+    rows.sort(key=lambda r: (order[(r["flow"], r["option"])], r["ny"]))
+    info = provenance(threads=1)
+    write_csv(folder / "convergence.csv", rows, info)
+    table = markdown(rows) + "\n" + provenance_line(info) + "\n"
+    (folder / "convergence.md").write_text(table)
+    plot(rows, folder / "convergence.png", info)
+    print(table)
+    return done(folder, ["convergence.csv", "convergence.md", "convergence.png"])
+
+
+if __name__ == "__main__":
+    sys.exit(main())

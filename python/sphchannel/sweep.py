@@ -1,0 +1,501 @@
+"""Parameter sweeps: the points of a TOML sweep file, run on a local pool of
+processes or on a Dask cluster (``sphchannel sweep --help``; README,
+"Sweeps").
+
+A sweep file names a case and the settings to vary::
+
+    case = "poiseuille_re0.1.nml"     # relative to the sweep file, or a shipped case
+    workers = 2                       # optional; --workers wins
+    [set]                             # overrides for every point
+    t_end = 0.1
+    [grid]                            # the Cartesian product of these lists
+    kernel = ["quintic", "wendland"]
+    resolution = [0.5, 1, 2]          # a factor on the case's nx and ny
+    [[points]]                        # and/or explicit points, each a table
+    label = "wide kernel"             # optional: a name, a column of sweep.csv
+    h_factor = 1.3
+    [quick]                           # overrides with --quick
+    t_end = 0.01
+
+Every point is ``set``, then one combination of the grid, then one of the
+``points`` (the product of the two when both are given); ``case`` and
+``label`` may also be grid axes or a point's keys. Each is validated by the core before any
+runs. A point's id is a hash of its validated settings (the output folder
+left out), so a sweep started again skips what it has done.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import os
+import subprocess
+import sys
+import threading
+import uuid
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .case import Case, CaseError, load_case
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+#: Top-level keys of a sweep file.
+SWEEP_KEYS = {"case", "workers", "set", "grid", "points", "quick"}
+#: Outcomes after which a point is not run again.
+FINISHED = {"completed", "steady", "unstable"}
+#: The columns of sweep.csv before the swept settings' and the errors'.
+LEADING_COLUMNS = ["id"]
+RESULT_COLUMNS = ["outcome", "message", "steps", "wall_seconds", "particle_steps_per_second",
+                  "l2_max", "linf_max", "l2_final", "linf_final", "tau_error_max",
+                  "flow_rate_error_max"]
+
+
+class SweepError(ValueError):
+    """A sweep file or one of its points was rejected; the message says what."""
+
+
+@dataclass(frozen=True)
+class Point:
+    """One validated point: its id, the settings it sets (the sweep's
+    columns) and the case the core made of them."""
+
+    id: str
+    swept: dict[str, Any]
+    case: Case
+
+
+@dataclass
+class Sweep:
+    """A sweep file read and every point validated."""
+
+    path: Path
+    text: str
+    points: list[Point]
+    invalid: list[tuple[dict[str, Any], str]]
+    workers: int | None
+    columns: list[str]                       # the swept settings, in file order
+
+
+@dataclass
+class SweepResult:
+    """The rows of sweep.csv (one a point, in the file's order), and the
+    points refused by the core (with --skip-invalid)."""
+
+    rows: list[dict[str, Any]]
+    invalid: list[tuple[dict[str, Any], str]] = field(default_factory=list)
+    out: Path | None = None
+
+
+def point_id(case: Case) -> str:
+    """12 hex digits of the SHA-256 of the canonical settings, the output
+    folder left out."""
+    text = "".join(line + "\n" for line in case.text.splitlines()
+                   if not line.startswith("output_dir="))
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def _as_list(name: str, value: Any) -> list:
+    if not isinstance(value, list) or not value:
+        raise SweepError(f"grid.{name} = {value!r} is not accepted: expected a non-empty list")
+    return value
+
+
+def load_sweep(path: str | Path, quick: bool = False) -> Sweep:
+    """Read a sweep file and validate every point with the core.
+
+    Raises
+    ------
+    SweepError
+        For a file that cannot be read or parsed, or a key it does not know.
+        Points the core refuses are listed in ``Sweep.invalid``.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+        data = tomllib.loads(text)
+    except OSError as error:
+        raise SweepError(f"sweep file {path} cannot be read ({error.strerror or error})") \
+            from error
+    except tomllib.TOMLDecodeError as error:
+        raise SweepError(f"sweep file {path} is not valid TOML: {error}") from error
+    unknown = sorted(set(data) - SWEEP_KEYS)
+    if unknown:
+        raise SweepError(f"sweep file {path}: key {unknown[0]} is not accepted: expected "
+                         + ", ".join(sorted(SWEEP_KEYS)))
+    for name in ("set", "grid", "quick"):
+        if not isinstance(data.get(name, {}), dict):
+            raise SweepError(f"sweep file {path}: {name} must be a table")
+    workers = data.get("workers")
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise SweepError(f"sweep file {path}: workers = {workers!r} is not accepted: "
+                         "expected an integer >= 1")
+    explicit = data.get("points", [{}])
+    if not isinstance(explicit, list) or not all(isinstance(p, dict) for p in explicit):
+        raise SweepError(f"sweep file {path}: points must be an array of tables ([[points]])")
+    grid = {name: _as_list(name, values) for name, values in data.get("grid", {}).items()}
+    base = dict(data.get("set", {}))
+    quick_settings = dict(data.get("quick", {})) if quick else {}
+    if "case" not in data and "case" not in grid and not all("case" in p for p in explicit):
+        raise SweepError(f"sweep file {path}: case is missing: expected the case file to sweep")
+    combos = [dict(zip(grid, values)) for values in itertools.product(*grid.values())]
+    columns = list(dict.fromkeys([*grid, *(k for p in explicit for k in p)]))
+    points, invalid = [], []
+    for combo, extra in itertools.product(combos, explicit):
+        swept = combo | extra
+        # --quick's overrides win: they shorten every point alike.
+        settings = base | swept | quick_settings
+        case_file = settings.pop("case", data.get("case"))
+        settings.pop("label", None)            # a name for the point, not a setting
+        try:
+            case = _point_case(path.parent, case_file, settings)
+        except CaseError as error:
+            invalid.append((swept, str(error)))
+            continue
+        points.append(Point(id=point_id(case), swept=swept, case=case))
+    return Sweep(path=path, text=text, points=points, invalid=invalid, workers=workers,
+                 columns=columns)
+
+
+def _point_case(folder: Path, case_file: Any, settings: dict) -> Case:
+    if not isinstance(case_file, str):
+        raise CaseError(f"case = {case_file!r} is not accepted: expected a case file name")
+    local = folder / case_file
+    source = local if local.exists() else case_file       # else a shipped case
+    resolution = settings.pop("resolution", None)
+    if resolution is not None:
+        # A factor on nx and ny (the case's, or the point's own), so that
+        # the particles stay square.
+        base = load_case(source, **{k: v for k, v in settings.items()
+                                    if k in ("nx", "ny", "length", "height")})
+        if not isinstance(resolution, (int, float)) or isinstance(resolution, bool) \
+                or resolution <= 0:
+            raise CaseError(f"setting resolution = {resolution!r} is not accepted: "
+                            "expected a factor > 0 on nx and ny")
+        for name in ("nx", "ny"):
+            scaled = base.settings[name] * resolution
+            if abs(scaled - round(scaled)) > 1e-9 or round(scaled) < 1:
+                raise CaseError(f"setting resolution = {resolution!r} is not accepted: "
+                                f"{name} = {base.settings[name]} x {resolution} = {scaled:g} "
+                                "is not a whole number of particles")
+            settings[name] = round(scaled)
+    return load_case(source, **settings)
+
+
+def _threads_each(workers: int) -> int:
+    return max(1, (os.cpu_count() or 1) // workers)
+
+
+def run_point(spec: dict) -> dict:
+    """Run one point in a process of its own; the task of both engines.
+
+    ``spec``: text, source, out (the point's folder), threads. Returns
+    {"outcome", "message", "summary"} (summary.json's content, or None).
+    """
+    env = dict(os.environ, OMP_NUM_THREADS=str(spec["threads"]))
+    try:
+        done = subprocess.run([sys.executable, "-m", "sphchannel._point"],
+                              input=json.dumps(spec), capture_output=True, text=True, env=env,
+                              check=False)
+    except OSError as error:
+        return {"outcome": "failed", "message": f"the point's process did not start ({error})",
+                "summary": None}
+    if done.returncode != 0:
+        why = (f"signal {-done.returncode}" if done.returncode < 0
+               else f"exit status {done.returncode}")
+        last = (done.stderr.strip().splitlines() or [""])[-1]
+        return {"outcome": "failed", "message": f"the point's process died ({why}) {last}"
+                .strip(), "summary": None}
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def _finished(folder: Path) -> dict | None:
+    """The reply of a point already run to the end in folder, else None."""
+    try:
+        summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if summary.get("outcome") not in FINISHED:
+        return None
+    message = ""
+    if summary["outcome"] == "unstable":
+        try:
+            message = json.loads((folder / "diagnosis.json").read_text())["message"]
+        except (OSError, ValueError, KeyError):
+            message = "unstable"
+    return {"outcome": summary["outcome"], "message": message, "summary": summary}
+
+
+def _row(point: Point, reply: dict) -> dict[str, Any]:
+    row: dict[str, Any] = {"id": point.id, **point.swept, "outcome": reply["outcome"],
+                           "message": reply["message"]}
+    summary = reply["summary"]
+    snaps = summary["snapshots"] if summary else []
+    row |= {"steps": summary["steps"] if summary else 0,
+            "wall_seconds": summary["wall_seconds"] if summary else 0.0,
+            "particle_steps_per_second": summary["particle_steps_per_second"] if summary
+            else 0.0}
+    if snaps:
+        row |= {"l2_max": max(s["l2"] for s in snaps), "linf_max": max(s["linf"] for s in snaps),
+                "l2_final": snaps[-1]["l2"], "linf_final": snaps[-1]["linf"],
+                "tau_error_max": max(s["tau_error"] for s in snaps),
+                "flow_rate_error_max": max(s["flow_rate_error"] for s in snaps)}
+        for s in snaps:   # by the output time asked for (t is the step's)
+            row[f"l2_at_{s.get('t_output', s['t']):g}"] = s["l2"]
+            row[f"linf_at_{s.get('t_output', s['t']):g}"] = s["linf"]
+    return row
+
+
+class _Progress:
+    """A bar over the points on a terminal, else a line a point."""
+
+    def __init__(self, total: int, quiet: bool):
+        self.total, self.quiet = total, quiet
+        self.done = self.failed = self.running = 0
+        self.lock = threading.Lock()
+        self.bar = None
+        if not quiet and sys.stderr.isatty():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="point", file=sys.stderr, ncols=100)
+
+    def started(self) -> None:
+        with self.lock:
+            self.running += 1
+            self._show()
+
+    def finished(self, row: dict, reused: bool) -> None:
+        with self.lock:
+            self.running -= 0 if reused else 1
+            self.done += 1
+            self.failed += row["outcome"] == "failed"
+            if self.bar is not None:
+                self.bar.update(1)
+                self._show()
+            elif not self.quiet:
+                swept = " ".join(f"{k}={v}" for k, v in row.items()
+                                 if k not in ("id", *RESULT_COLUMNS) and not k.startswith(
+                                     ("l2_at_", "linf_at_")))
+                error = f"  L2 max {100 * row['l2_max']:.4f} %" if "l2_max" in row else ""
+                note = " (done before)" if reused else ""
+                print(f"[{self.done}/{self.total}] {row['id']} {swept}: {row['outcome']}"
+                      f"{error}{note} {row['message']}".rstrip(), file=sys.stderr, flush=True)
+
+    def _show(self) -> None:
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"failed {self.failed}, running {self.running}")
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def sweep(path: str | Path, out: str | Path | None = None, workers: int | None = None,
+          scheduler: str | None = None, threads: int | None = None, force: bool = False,
+          skip_invalid: bool = False, quick: bool = False, quiet: bool = True,
+          on_point: Callable[[dict], None] | None = None) -> SweepResult:
+    """Run every point of a sweep file; write sweep.csv, sweep.json,
+    pareto.png and each point's folder points/<id>/ under ``out``.
+
+    Parameters
+    ----------
+    path : the sweep file.
+    out : the results folder (default output/<sweep file name>).
+    workers : points at once on the local pool (default: the file's
+        ``workers``, else the number of cores); ignored with ``scheduler``.
+    scheduler : a Dask scheduler's address (tcp://host:port): the points
+        become tasks of that cluster (needs the ``dask`` extra).
+    threads : OpenMP threads a point (default: cores / workers locally, 1 on
+        Dask).
+    force : run points again even when their folder holds a finished run.
+    skip_invalid : run the valid points when some are refused (else raise).
+    quiet : no progress output.
+    on_point : called with each point's row as it finishes.
+
+    Raises
+    ------
+    SweepError
+        A bad sweep file, or points the core refuses (without skip_invalid).
+    """
+    plan = load_sweep(path, quick=quick)
+    if plan.invalid and not skip_invalid:
+        raise SweepError("; ".join(f"point {swept}: {message}" for swept, message
+                                   in plan.invalid[:5])
+                         + (f" (and {len(plan.invalid) - 5} more)" if len(plan.invalid) > 5
+                            else "") + "; fix them or pass --skip-invalid")
+    out = Path(out) if out is not None else Path("output") / plan.path.stem
+    points_folder = out / "points"
+    points_folder.mkdir(parents=True, exist_ok=True)
+    if workers is None:
+        workers = plan.workers or os.cpu_count() or 1
+    if threads is None:
+        threads = 1 if scheduler else _threads_each(workers)
+    unique = list({p.id: p for p in plan.points}.values())
+    replies: dict[str, dict] = {}
+    todo = []
+    for point in unique:
+        previous = None if force else _finished(points_folder / point.id)
+        if previous is not None:
+            replies[point.id] = previous
+        else:
+            todo.append(point)
+    progress = _Progress(len(unique), quiet)
+    rows_by_id: dict[str, dict] = {}
+
+    def record(point: Point, reply: dict, reused: bool) -> None:
+        row = _row(point, reply)
+        rows_by_id[point.id] = row
+        progress.finished(row, reused)
+        if on_point is not None:
+            on_point(row)
+
+    try:
+        for point in unique:
+            if point.id in replies:
+                record(point, replies[point.id], reused=True)
+        specs = {p.id: {"text": p.case.text, "source": p.case.path,
+                        "out": str((points_folder / p.id).resolve()), "threads": threads}
+                 for p in todo}
+        by_id = {p.id: p for p in todo}
+        if scheduler:
+            _run_on_dask(scheduler, specs, by_id, record, progress)
+        else:
+            _run_locally(workers, specs, by_id, record, progress)
+    finally:
+        progress.close()
+    rows = [rows_by_id[p.id] for p in unique if p.id in rows_by_id]
+    _write_results(out, plan, rows)
+    return SweepResult(rows=rows, invalid=plan.invalid, out=out)
+
+
+def _run_locally(workers, specs, by_id, record, progress) -> None:
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        futures = {}
+        for point_id, spec in specs.items():
+            futures[pool.submit(_started_then_run, spec, progress)] = point_id
+        for future in as_completed(futures):
+            record(by_id[futures[future]], future.result(), reused=False)
+
+
+def _started_then_run(spec: dict, progress: _Progress) -> dict:
+    progress.started()
+    return run_point(spec)
+
+
+def _run_on_dask(scheduler, specs, by_id, record, progress) -> None:
+    try:
+        from dask.distributed import Client
+        from dask.distributed import as_completed as dask_completed
+    except ImportError as error:
+        raise SweepError("--scheduler needs Dask: pip install 'sphchannel[dask]'") from error
+    try:
+        client = Client(scheduler, timeout="10s")
+    except (OSError, TimeoutError) as error:
+        raise SweepError(f"scheduler {scheduler} cannot be reached ({error})") from error
+    try:
+        keys = list(specs)
+        # A fresh key a task: a scheduler that ran this point before must
+        # not hand back its old result.
+        tag = uuid.uuid4().hex[:8]
+        futures = client.map(run_point, [specs[k] for k in keys],
+                             key=[f"sphchannel-point-{k}-{tag}" for k in keys], pure=False,
+                             retries=0)
+        ids = {future.key: point_id for future, point_id in zip(futures, keys)}
+        for _ in futures:
+            progress.started()
+        for future in dask_completed(futures):
+            try:
+                reply = future.result()
+            except Exception as error:  # noqa: BLE001 - a worker lost, or any error a task raised
+                reply = {"outcome": "failed", "message": f"on Dask: {error!r}",
+                         "summary": None}
+            record(by_id[ids[future.key]], reply, reused=False)
+    finally:
+        client.close()
+
+
+def _write_results(out: Path, plan: Sweep, rows: list[dict]) -> None:
+    """sweep.csv, sweep.json and pareto.png, each under a temporary name
+    renamed when complete."""
+    import csv
+
+    from .settings import provenance
+
+    shared_times = None
+    for row in rows:
+        times = {k for k in row if k.startswith(("l2_at_", "linf_at_"))}
+        shared_times = times if shared_times is None else shared_times & times
+    at_columns = sorted(shared_times or set(), key=lambda k: (float(k.split("_at_")[1]), k))
+    columns = LEADING_COLUMNS + plan.columns + RESULT_COLUMNS + at_columns
+    part = out / "sweep.csv.part"
+    with open(part, "w", newline="", encoding="utf-8") as stream:
+        writer = csv.DictWriter(stream, fieldnames=columns, extrasaction="ignore")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: _csv_value(row.get(k, "")) for k in columns})
+    part.replace(out / "sweep.csv")
+    document = {"sweep_file": str(plan.path), "sweep_text": plan.text, "machine": provenance(),
+                "invalid": [{"point": swept, "message": message}
+                            for swept, message in plan.invalid],
+                "rows": rows}
+    part = out / "sweep.json.part"
+    part.write_text(json.dumps(document, indent=1, default=str) + "\n", encoding="utf-8")
+    part.replace(out / "sweep.json")
+    plot_pareto(rows, plan.columns, out / "pareto.png")
+
+
+def _csv_value(value: Any) -> Any:
+    return json.dumps(value) if isinstance(value, (list, dict)) else value
+
+
+def pareto_front(rows: list[dict], error: str = "l2_max") -> list[dict]:
+    """The points no other beats in both wall time and error, fastest first."""
+    done = sorted((r for r in rows if r["outcome"] in ("completed", "steady") and error in r),
+                  key=lambda r: (r["wall_seconds"], r[error]))
+    front, best = [], float("inf")
+    for row in done:
+        if row[error] < best:
+            front.append(row)
+            best = row[error]
+    return front
+
+
+def plot_pareto(rows: list[dict], columns: list[str], path: Path,
+                error: str = "l2_max") -> None:
+    """Wall time against error, every finished point, the front joined."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    done = [r for r in rows if r["outcome"] in ("completed", "steady") and error in r]
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    if done:
+        ax.scatter([r["wall_seconds"] for r in done], [100 * r[error] for r in done], s=18,
+                   color="0.55", label="points")
+        front = pareto_front(rows, error)
+        ax.plot([r["wall_seconds"] for r in front], [100 * r[error] for r in front], "o-",
+                color="C3", ms=6, label="Pareto front")
+        for r in front:
+            ax.annotate(", ".join(f"{k}={r[k]}" for k in columns if k in r), (
+                r["wall_seconds"], 100 * r[error]), fontsize=6, xytext=(4, 3),
+                textcoords="offset points")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+    ax.set_xlabel("wall time of the stepping [s]")
+    ax.set_ylabel(f"{error.replace('_', ' ')} [% of V_ref]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{path.parent.name}: {len(done)} points", fontsize=10)
+    fig.tight_layout()
+    part = path.with_name(path.stem + ".part.png")
+    fig.savefig(part, dpi=120)
+    plt.close(fig)
+    part.replace(path)
