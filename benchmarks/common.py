@@ -1,5 +1,5 @@
 """What every benchmark shares: the command line (--quick, --out), where the
-results go, and the provenance every results file carries (version, commit,
+results go, running its sweep file (benchmarks/sweeps/), and the provenance every results file carries (version, commit,
 native or portable build, compiler, CPU model, threads)."""
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 CASES = ROOT / "cases"
+SWEEPS = ROOT / "benchmarks" / "sweeps"
 
 
 def parser(doc: str) -> argparse.ArgumentParser:
@@ -29,6 +30,21 @@ def results_folder(args: argparse.Namespace) -> Path:
     folder = args.out or (RESULTS / "quick" if args.quick else RESULTS)
     folder.mkdir(parents=True, exist_ok=True)
     return folder
+
+
+def run_sweep(name: str, folder: Path, args: argparse.Namespace) -> list[dict]:
+    """The rows of benchmarks/sweeps/<name>.toml, run (or resumed: points
+    already finished are not run again) into <folder>/sweeps/<name>/, with
+    --quick's overrides and --workers if given."""
+    import sphchannel
+
+    result = sphchannel.sweep(SWEEPS / f"{name}.toml", out=folder / "sweeps" / name,
+                              workers=getattr(args, "workers", None), quick=args.quick,
+                              quiet=False)
+    failed = [row for row in result.rows if row["outcome"] == "failed"]
+    if failed:
+        raise SystemExit(f"{len(failed)} points of {name} failed: {failed[0]['message']}")
+    return result.rows
 
 
 def provenance(threads: int) -> dict:

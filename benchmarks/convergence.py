@@ -4,97 +4,90 @@ the paper's) of the viscous limit 0.125 h^2 / nu.
 
     .venv/bin/python benchmarks/convergence.py [--quick] [--workers 2] [--out DIR]
 
+Runs the sweep file benchmarks/sweeps/convergence.toml (each flow at each
+resolution with three options: the defaults; the viscous term normalised
+on the lattice, viscosity_correction; and the most accurate, that with
+Morris's mirror walls, beta not capped). Every point steps one column (the
+scene is invariant along x), so ny = 160 takes seconds to a minute.
 Flows: Poiseuille (Re 0.1) at t = 0.1 s and at t = 1 s (steady to 5e-5),
 Couette (Re 0.1) at t = 1 s, Womersley (alpha 2.8) at every eighth of a
-period over its three periods (the largest error). Options: the defaults;
-the viscous term normalised on the lattice (viscosity_correction); and the
-most accurate (that, with Morris's mirror walls, beta not capped). Every
-run steps one column (the scene is invariant along x), so ny = 160 takes
-seconds to a minute.
+period over its three periods (the largest error).
 
 For each flow and option, the fitted order p of L2 ~ dx^p over the four
 resolutions and between neighbours, and where the error sits: L2 over the
 particles within 3 h of a wall and over the core (more than L/4 from the
-walls). The fixed-h/dx lattice sum of Morris's operator (derived
-viscous_lattice_sum, 1 + 2.8e-4 at h = 1.1 dx, eta = 0.01 h) is the floor
-the default options cannot pass in the Poiseuille flows; the correction
-removes it, and the walls then set what remains.
+walls), from each point's profiles.csv. The fixed-h/dx lattice sum of
+Morris's operator (derived viscous_lattice_sum, 1 + 2.8e-4 at h = 1.1 dx,
+eta = 0.01 h) is the floor the default options cannot pass in the
+Poiseuille flows; the correction removes it, and the walls then set what
+remains.
 
 Writes convergence.csv, convergence.md and convergence.png to
-benchmarks/results. --quick runs ny = 20 and 40 to short times.
+benchmarks/results (the sweep's own files in results/sweeps/convergence/).
+--quick runs every point to t = 0.02 s.
 """
 
 from __future__ import annotations
 
 import itertools
-import multiprocessing
-import os
+import json
 import sys
 
 import numpy as np
 from common import (
-    CASES,
     done,
     parser,
     provenance,
     provenance_line,
     results_folder,
+    run_sweep,
     sign_figure,
     write_csv,
 )
+from sphchannel.output import read_profiles
 
-RESOLUTIONS = (20, 40, 80, 160)
-DT_FRACTION = 0.42
-#: flow: (case file, output times, what the error is)
+#: flow: (case file, the output time it is measured at (None: the largest
+#: error over all of them), what the error is)
 FLOWS = {
-    "poiseuille t=0.1": ("poiseuille_re0.1", [0.1], "at t = 0.1 s"),
-    "poiseuille steady": ("poiseuille_re0.1", [1.0], "at t = 1 s (steady)"),
-    "couette steady": ("couette_re0.1", [1.0], "at t = 1 s (steady)"),
+    "poiseuille t=0.1": ("poiseuille_re0.1", 0.1, "at t = 0.1 s"),
+    "poiseuille steady": ("poiseuille_re0.1", 1.0, "at t = 1 s (steady)"),
+    "couette steady": ("couette_re0.1", 1.0, "at t = 1 s (steady)"),
     "womersley": ("womersley_a3", None, "largest over 3 periods"),
 }
-OPTIONS = {
-    "defaults": {},
-    "corrected": {"viscosity_correction": True},
-    "most accurate": {"viscosity_correction": True, "wall_rule": "mirror",
-                      "mirror_beta_max": 1000.0},
-}
+#: With --quick the points stop at 0.02 s: the times stand in for 0.1 and 1.
+QUICK_TIMES = {0.1: 0.01, 1.0: 0.02}
+OPTIONS = ("defaults", "corrected", "most accurate")
 
 
-def run_one(job: tuple[str, str, int, bool]) -> dict:
-    flow, option, ny, quick = job
-    os.environ["OMP_NUM_THREADS"] = "1"
-    import sphchannel
-
-    case_name, times, _ = FLOWS[flow]
-    base = sphchannel.load_case(CASES / f"{case_name}.nml")
-    h = base.settings["h_factor"] * base.height / ny
-    overrides = dict(OPTIONS[option]) | {
-        "nx": ny // 2, "ny": ny, "dt": DT_FRACTION * 0.125 * h**2 / base.nu,
-        "write_profiles": False, "write_vtk": False}
-    if times is not None:
-        overrides |= {"t_end": times[-1], "output_times": times}
-    if quick:
-        t_end = 0.02 if times is not None else 0.05
-        overrides |= {"t_end": t_end, "output_times": [t_end]}
-    case = sphchannel.load_case(CASES / f"{case_name}.nml", **overrides)
-    result = sphchannel.run(case)
-    worst = max(range(len(result.errors)), key=lambda k: result.errors[k]["l2"])
-    errors, snap = result.errors[worst], result.snapshots[worst]
-    exact = sphchannel.exact_velocity(case, snap.y, snap.t)
-    v_ref, height = case.derived["v_ref"], case.height
-    wall_distance = np.minimum(snap.y, height - snap.y)
-    near = wall_distance < 3 * case.derived["h"]
-    core = wall_distance > height / 4
+def measure(point: dict, folder, flow: str, quick: bool) -> dict:
+    """One table row: a point's errors at the flow's time, split into the
+    near-wall layer and the core."""
+    _, at, _ = FLOWS[flow]
+    run = folder / "sweeps" / "convergence" / "points" / point["id"]
+    summary = json.loads((run / "summary.json").read_text())
+    snaps = summary["snapshots"]
+    if at is None:
+        snap = max(snaps, key=lambda s: s["l2"])
+    else:
+        at = QUICK_TIMES[at] if quick else at
+        snap = min(snaps, key=lambda s: abs(s["t_output"] - at))
+    profile = read_profiles(run / "profiles.csv")[snap["t"]]
+    derived, height = summary["derived"], summary["settings"]["height"]
+    wall_distance = np.minimum(profile["y"], height - profile["y"])
+    error = profile["u"] - profile["u_exact"]
 
     def part(mask):
-        return float(np.sqrt(np.mean((snap.u[mask] - exact[mask]) ** 2)) / v_ref)
+        return float(np.sqrt(np.mean(error[mask] ** 2)) / derived["v_ref"])
 
-    return {"flow": flow, "option": option, "ny": ny, "dx": case.derived["dx"],
-            "dt": case.derived["dt"], "t": errors["t"], "l2": errors["l2"],
-            "linf": errors["linf"], "l2_near_walls": part(near), "l2_core": part(core),
-            "tau_error": errors["tau_error"], "flow_rate_error": errors["flow_rate_error"],
-            "viscous_lattice_sum": case.derived["viscous_lattice_sum"],
-            "steps": result.steps, "wall_seconds": result.wall_seconds}
+    return {"flow": flow, "option": point["label"], "ny": summary["settings"]["ny"],
+            "dx": derived["dx"], "dt": derived["dt"],
+            "dt_over_viscous_limit": derived["dt"] / derived["dt_viscous"], "t": snap["t"],
+            "l2": snap["l2"], "linf": snap["linf"],
+            "l2_near_walls": part(wall_distance < 3 * derived["h"]),
+            "l2_core": part(wall_distance > height / 4), "tau_error": snap["tau_error"],
+            "flow_rate_error": snap["flow_rate_error"],
+            "viscous_lattice_sum": derived["viscous_lattice_sum"], "steps": summary["steps"],
+            "wall_seconds": summary["wall_seconds"], "point": point["id"]}
 
 
 def fitted_order(rows: list[dict], key: str = "l2") -> float:
@@ -169,17 +162,15 @@ def plot(rows: list[dict], path, info: dict) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     cli = parser(__doc__)
-    cli.add_argument("--workers", type=int, default=2, help="runs at once (default 2)")
+    cli.add_argument("--workers", type=int, default=None,
+                     help="points at once (default: the sweep file's)")
     args = cli.parse_args(argv)
     folder = results_folder(args)
-    resolutions = RESOLUTIONS[:2] if args.quick else RESOLUTIONS
-    # Largest first, so that the pool is not left waiting on one long run.
-    jobs = [(flow, option, ny, args.quick) for ny in sorted(resolutions, reverse=True)
-            for flow in FLOWS for option in OPTIONS]
-    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
-        rows = list(pool.imap_unordered(run_one, jobs))
-    order = {(f, o): k for k, (f, o) in enumerate((f, o) for f in FLOWS for o in OPTIONS)}
-    rows.sort(key=lambda r: (order[(r["flow"], r["option"])], r["ny"]))
+    points = run_sweep("convergence", folder, args)
+    rows = [measure(point, folder, flow, args.quick) for flow, (case_name, _, _) in FLOWS.items()
+            for point in points if point["case"].endswith(f"/{case_name}.nml")]
+    rows.sort(key=lambda r: (list(FLOWS).index(r["flow"]), OPTIONS.index(r["option"]),
+                             r["ny"]))
     info = provenance(threads=1)
     write_csv(folder / "convergence.csv", rows, info)
     table = markdown(rows) + "\n" + provenance_line(info) + "\n"

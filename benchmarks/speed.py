@@ -2,17 +2,20 @@
 
     .venv/bin/python benchmarks/speed.py [--quick] [--out DIR]
 
-Part 1: the Poiseuille, Couette and shear cases from rest to t = 1 s at
-20 x 40 (every kernel, fixed dt = 0.42 dt_viscous as in the paper, or dt = 0,
-each integrator), at 40 x 80 (quintic) and at 80 x 160 (quintic, dt = 0;
-run to 0.1 s and its time to 1 s extrapolated). Records wall time, steps,
-particle-steps per second and L2 / Linf at t = 0.1 and 1 s. The paper's
-algorithm (all-pair search every step, forward Euler, dt = 1e-5 s) is timed
-per step over a short run and extrapolated, as is the cell-list run of the
-same case, in the same process, for the ratio.
-Part 2: cost per particle-step from 20 x 40 to 320 x 640 (200 steps, median
-of 3). Part 3: 1 against 2 threads on the paper case (median of 3), in
-separate processes. Part 4: dt = 0 and steady_tol to steady state.
+Every part runs the full lattice (reduction = 'none') unless it says so.
+Part 1, the sweep file benchmarks/sweeps/speed.toml: the Poiseuille, Couette
+and shear cases from rest to t = 1 s at 20 x 40 (every kernel) and 40 x 80
+(quintic), each integrator, dt at 0.42 of the viscous limit (the paper's)
+or at the limit (dt = 0). Records wall time, steps, particle-steps per
+second and L2 / Linf at t = 0.1 and 1 s. The paper's algorithm (all-pair
+search every step, forward Euler, dt = 1e-5 s) is timed per step over a
+short run and extrapolated, as is the cell-list run of the same case, for
+the ratio. Part 1b: the scene skip, the paper case on one column
+(reduction = 'auto') against the full lattice to t = 1 s, interleaved,
+median of 3. Part 2: cost per particle-step from 20 x 40 to 320 x 640
+(200 steps, median of 3). Part 3: 1 against 2 threads on the paper case
+(median of 3), in separate processes. Part 4: dt = 0 and steady_tol to
+steady state.
 Writes speed.csv, speed.md and speed.png to benchmarks/results. --quick
 shortens every part to a few steps (it checks that the script runs).
 Run it alone on the machine: two OpenMP processes on 2 cores slow each
@@ -35,6 +38,7 @@ from common import (
     provenance,
     provenance_line,
     results_folder,
+    run_sweep,
     sign_figure,
     write_csv,
 )
@@ -44,13 +48,16 @@ SCENES = {"poiseuille": "poiseuille_re0.1.nml", "couette": "couette_re0.1.nml",
 
 
 def timed_run(case_name: str, threads: int = 2, **overrides) -> dict:
-    """One run in a fresh process (so OMP_NUM_THREADS takes effect)."""
+    """One run in a fresh process (so OMP_NUM_THREADS takes effect), on the
+    full lattice unless the overrides say otherwise."""
+    overrides = {"reduction": "none", "write_vtk": False} | overrides
     code = (
         "import json, sys, sphchannel\n"
         "case = sphchannel.load_case(sys.argv[1], **json.loads(sys.argv[2]))\n"
         "r = sphchannel.run(case)\n"
         "print(json.dumps(dict(steps=r.steps, seconds=r.wall_seconds,"
-        " n=case.derived['n_total'], dt=case.derived['dt'], errors=r.errors)))\n")
+        " n=case.derived['n_total'], n_stepped=case.derived['n_stepped'],"
+        " dt=case.derived['dt'], errors=r.errors)))\n")
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     finished = subprocess.run([sys.executable, "-c", code, str(CASES / case_name),
                                json.dumps(overrides)], capture_output=True, text=True, env=env,
@@ -58,51 +65,23 @@ def timed_run(case_name: str, threads: int = 2, **overrides) -> dict:
     return json.loads(finished.stdout.strip().splitlines()[-1])
 
 
-def error_at(run: dict, t: float) -> tuple[float, float]:
-    """Errors of the snapshot taken for time t (snapshots land on whole
-    steps, so within one dt of t; each is measured at its own time)."""
-    for e in run["errors"]:
-        if abs(e["t"] - t) <= 1.0001 * run["dt"]:
-            return e["l2"], e["linf"]
-    return float("nan"), float("nan")
-
-
-def part_one(quick: bool) -> list[dict]:
+def part_one(folder: Path, args) -> list[dict]:
+    """The sweep file speed.toml: run time against error on the full lattice."""
     rows = []
-    t_end = 0.004 if quick else 1.0
-    times = [0.004] if quick else [0.1, 1.0]
-    configs = []
-    for scene in (["poiseuille"] if quick else SCENES):
-        if quick:
-            configs += [(scene, 20, 40, "quintic", "fixed", "euler", t_end),
-                        (scene, 20, 40, "quintic", "auto", "kdk", t_end)]
-            continue
-        for kernel in ("quintic", "cubic", "wendland"):
-            for dt_mode in ("fixed", "auto"):
-                for integrator in ("euler", "kdk"):
-                    configs.append((scene, 20, 40, kernel, dt_mode, integrator, t_end))
-        for dt_mode in ("fixed", "auto"):
-            for integrator in ("euler", "kdk"):
-                configs.append((scene, 40, 80, "quintic", dt_mode, integrator, t_end))
-        configs.append((scene, 80, 160, "quintic", "auto", "euler", 0.1))
-    for scene, nx, ny, kernel, dt_mode, integrator, t_run in configs:
-        dt_visc = 0.125 * (1.1 * 5e-4 / nx) ** 2 / 1e-6
-        dt = 0.42314 * dt_visc if dt_mode == "fixed" else 0.0
-        run = timed_run(SCENES[scene], nx=nx, ny=ny, kernel=kernel, integrator=integrator,
-                        dt=dt, t_end=t_run, output_times=[t for t in times if t <= t_run])
-        extrapolated = t_run < 1.0
-        seconds = run["seconds"] * (1.0 / t_run if extrapolated else 1.0)
-        l2_01, linf_01 = error_at(run, 0.1)
-        l2_1, linf_1 = error_at(run, 1.0)
-        rows.append({"part": "time-vs-error", "scene": scene, "resolution": f"{nx}x{ny}",
-                     "kernel": kernel, "search": "cell", "dt": dt_mode, "integrator": integrator,
-                     "steps": round(run["steps"] / t_run), "wall_seconds_to_1s": seconds,
-                     "extrapolated": extrapolated,
-                     "particle_steps_per_s": run["steps"] * run["n"] / run["seconds"],
-                     "l2_t0_1": l2_01, "linf_t0_1": linf_01, "l2_t1": l2_1, "linf_t1": linf_1})
-        print(rows[-1], flush=True)
+    for point in run_sweep("speed", folder, args):
+        at_01 = "0.004" if args.quick else "0.1"
+        at_1 = "0.004" if args.quick else "1"
+        rows.append({"part": "time-vs-error", "scene": point["case"].rsplit("/", 1)[-1]
+                     .split("_")[0], "resolution": f"{point['nx']}x{point['ny']}",
+                     "kernel": point["kernel"], "search": "cell",
+                     "dt": "fixed" if point["dt_fraction"] < 1 else "auto",
+                     "integrator": point["integrator"], "steps": point["steps"],
+                     "wall_seconds_to_1s": point["wall_seconds"], "extrapolated": False,
+                     "particle_steps_per_s": point["particle_steps_per_second"],
+                     "l2_t0_1": point[f"l2_at_{at_01}"], "linf_t0_1": point[f"linf_at_{at_01}"],
+                     "l2_t1": point[f"l2_at_{at_1}"], "linf_t1": point[f"linf_at_{at_1}"]})
     # The paper's algorithm and the cell list on the paper case, per step.
-    for search, steps in ((("all-pair", 2), ("cell", 20)) if quick
+    for search, steps in ((("all-pair", 2), ("cell", 20)) if args.quick
                           else (("all-pair", 20), ("cell", 2000))):
         run = timed_run(SCENES["poiseuille"], neighbour_search=search, dt=1e-5,
                         t_end=steps * 1e-5, output_times=[steps * 1e-5])
@@ -115,6 +94,29 @@ def part_one(quick: bool) -> list[dict]:
                      "l2_t0_1": float("nan"), "linf_t0_1": float("nan"), "l2_t1": float("nan"),
                      "linf_t1": float("nan")})
         print(rows[-1], flush=True)
+    return rows
+
+
+def part_one_column(quick: bool) -> list[dict]:
+    """The paper case with the scene skip (reduction = 'auto': one column,
+    the flow being invariant along x) and without, interleaved, median of 3."""
+    t_end = 0.01 if quick else 1.0
+    times: dict[str, list[float]] = {"auto": [], "none": []}
+    errors = {}
+    for _ in range(1 if quick else 3):
+        for reduction in ("none", "auto"):
+            run = timed_run(SCENES["poiseuille"], reduction=reduction, t_end=t_end,
+                            output_times=[0.01] if quick else [0.01, 0.1, 0.5, 1.0])
+            times[reduction].append(run["seconds"])
+            errors[reduction] = (max(e["l2"] for e in run["errors"]),
+                                 max(e["linf"] for e in run["errors"]), run["n_stepped"],
+                                 run["steps"])
+    rows = [{"part": "one-column", "reduction": r, "t_end": t_end, "particles": errors[r][2],
+             "steps": errors[r][3], "wall_seconds": statistics.median(times[r]),
+             "runs": len(times[r]), "l2_max": errors[r][0], "linf_max": errors[r][1]}
+            for r in ("none", "auto")]
+    for row in rows:
+        print(row, flush=True)
     return rows
 
 
@@ -171,7 +173,7 @@ def plot(rows: list[dict], path: Path, info: dict) -> None:
     pts = [r for r in rows if r["part"] == "time-vs-error" and r["scene"] == "poiseuille"
            and r["l2_t0_1"] == r["l2_t0_1"]]
     fig, ax = plt.subplots(figsize=(8, 5.5))
-    markers = {"20x40": "o", "40x80": "s", "80x160": "D"}
+    markers = {"20x40": "o", "40x80": "s"}
     colours = {"quintic": "C0", "cubic": "C1", "wendland": "C2"}
     for r in pts:
         ax.scatter(r["wall_seconds_to_1s"], 100 * r["l2_t0_1"], marker=markers[r["resolution"]],
@@ -202,10 +204,14 @@ def plot(rows: list[dict], path: Path, info: dict) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parser(__doc__).parse_args(argv)
+    cli = parser(__doc__)
+    cli.add_argument("--workers", type=int, default=None,
+                     help="points of part 1 at once (default: the sweep file's 1; more "
+                          "spoils the timing)")
+    args = cli.parse_args(argv)
     folder = results_folder(args)
-    rows = (part_one(args.quick) + part_two(args.quick) + part_three(args.quick)
-            + part_four(args.quick))
+    rows = (part_one(folder, args) + part_one_column(args.quick) + part_two(args.quick)
+            + part_three(args.quick) + part_four(args.quick))
     info = provenance(threads=2)
     write_csv(folder / "speed.csv", rows, info)
     plot(rows, folder / "speed.png", info)
@@ -225,7 +231,19 @@ def main(argv: list[str] | None = None) -> int:
     paper = {r["search"]: r for r in rows if r["part"] == "paper-algorithm"}
     ratio = paper["all-pair"]["wall_seconds_to_1s"] / paper["cell"]["wall_seconds_to_1s"]
     lines += ["", (f"Paper case per step: all-pair / cell list = {ratio:.0f}x "
-              "(same process, same settings)."), "", "## Cost per particle-step", "",
+              "(same settings, full lattice)."), ""]
+    column = {r["reduction"]: r for r in rows if r["part"] == "one-column"}
+    lines += [("## The scene skip on the paper case (Poiseuille Re 0.1, 40 x 80, dt = 1e-5 s, "
+              f"to t = {column['auto']['t_end']:g} s)"), "",
+              ("| reduction | particles stepped | steps | wall s (median of "
+              f"{column['auto']['runs']}) | max L2 % | max Linf % |"), "|---|---|---|---|---|---|"]
+    for r in column.values():
+        lines.append(f"| {r['reduction']} | {r['particles']} | {r['steps']} "
+                     f"| {r['wall_seconds']:.2f} | {100 * r['l2_max']:.4f} "
+                     f"| {100 * r['linf_max']:.4f} |")
+    lines += ["", (f"One column is {column['none']['wall_seconds'] / column['auto']['wall_seconds']:.0f}x "
+              "faster than the full lattice (interleaved runs)."), "",
+              "## Cost per particle-step (full lattice)", "",
               "| resolution | particles | ns per particle-step | ratio to 40x80 |",
               "|---|---|---|---|"]
     scaling = [r for r in rows if r["part"] == "scaling"]

@@ -2,8 +2,9 @@
 
     .venv/bin/python benchmarks/stress.py [--quick] [--workers 2] [--out DIR]
 
-Sweeps, on the Poiseuille case at 20 x 40 particles (unless said), from rest
-to t = 0.5 s:
+The sweep files benchmarks/sweeps/stress_dt.toml, stress_reynolds.toml and
+stress_resolution.toml, on the Poiseuille case at 20 x 40 particles (unless
+said), from rest to t = 0.5 s:
   (a) dt / dt_viscous from 0.25 to 6, for each integrator;
   (b) Reynolds number 0.1, 1, 10, 100, by the body force (Poiseuille) and
       by the wall speed (Couette), dt = 0 (automatic);
@@ -18,108 +19,99 @@ total mass is exact; the volume sum_i m_i / rho_i against the channel's
 measures how well the continuity equation keeps the density consistent).
 Writes stress.csv, stress.md and stability_map.png to benchmarks/results,
 and prints the predicted stability limits next to the observed ones.
---quick runs a few points of each sweep to t = 0.02 s.
+The sweeps' own files are in results/sweeps/stress_*/. --quick runs every
+point to t = 0.02 s.
 """
 
 from __future__ import annotations
 
 import csv
-import multiprocessing
-import os
+import math
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 from common import (
-    CASES,
+    SWEEPS,
     done,
     parser,
     provenance,
     provenance_line,
     results_folder,
+    run_sweep,
     sign_figure,
     write_csv,
 )
 
-POISEUILLE = CASES / "poiseuille_re0.1.nml"
-COUETTE = CASES / "couette_re0.1.nml"
-BASE = {"nx": 20, "ny": 40, "t_end": 0.5, "output_times": [0.1, 0.5], "allow_unstable": True,
-            "wall_layers": 0}  # as many wall layers as the kernel support needs
-QUICK = {"t_end": 0.02, "output_times": [0.01, 0.02]}
-DT_FACTORS = [0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0]
+#: The sweep files of the stress test, and how each point's row names it.
+SWEEP_FILES = ("stress_dt", "stress_reynolds", "stress_resolution")
+MORRIS_SOUND_SPEED = 0.00894427190999916   # c of the Poiseuille case, as in stress_resolution
+SOUND_LABELS = {"h": ("c: h / dx", "h_factor"), "jitter": ("d: jitter / dx", "jitter"),
+                "c": ("e: c / c_Morris", "sound_speed"), "long": ("f: long run", "t_end")}
 
 
-def points(quick: bool) -> list[tuple[str, str, float, str, dict]]:
-    """(sweep, label, value, case file, overrides)."""
-    out = [point + (quick,) for point in all_points()]
-    if not quick:
-        return out
-    # The first and the last point of each sweep.
-    keys = [(p[0], p[1]) for p in out] + [None]
-    return [p for k, p in enumerate(out)
-            if k == 0 or keys[k] != keys[k - 1] or keys[k] != keys[k + 1]]
+def sweep_label(point, settings: dict) -> tuple[str, str, float]:
+    """(sweep, label, value) of a point, for the table and the map."""
+    swept = point.swept
+    if "dt_fraction" in swept:
+        return "a: dt / dt_viscous", swept["integrator"], swept["dt_fraction"]
+    if "case" in swept:
+        flow = "poiseuille (force)" if "body_force" in swept else "couette (wall)"
+        return "b: Reynolds number", flow, round(point.case.derived["reynolds"], 6)
+    sweep, key = SOUND_LABELS[swept["label"]]
+    value = settings[key] / (MORRIS_SOUND_SPEED if key == "sound_speed" else 1.0)
+    return sweep, "euler", value
 
 
-def all_points() -> list[tuple[str, str, float, str, dict]]:
-    out = []
-    for integrator in ("euler", "kdk"):
-        for f in DT_FACTORS:
-            out.append(("a: dt / dt_viscous", integrator, f, str(POISEUILLE),
-                        {"integrator": integrator, "dt_factor": f}))
-    for re in (0.1, 1.0, 10.0, 100.0):
-        out.append(("b: Reynolds number", "poiseuille (force)", re, str(POISEUILLE),
-                    {"body_force": 8e-4 * re / 0.1, "dt": 0.0}))
-        out.append(("b: Reynolds number", "couette (wall)", re, str(COUETTE),
-                    {"u_top": 1e-4 * re / 0.1, "dt": 0.0}))
-    for hf in (1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6):
-        out.append(("c: h / dx", "euler", hf, str(POISEUILLE), {"h_factor": hf, "dt": 0.0}))
-    for jitter in (0.0, 0.02, 0.04, 0.06, 0.08, 0.1):
-        out.append(("d: jitter / dx", "euler", jitter, str(POISEUILLE),
-                    {"jitter": jitter, "dt": 0.0}))
-    for cf in (0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0):
-        out.append(("e: c / c_Morris", "euler", cf, str(POISEUILLE),
-                    {"sound_factor": cf, "dt": 0.0}))
-    out.append(("f: long run", "euler", 10.0, str(POISEUILLE),
-                {"dt": 0.0, "t_end": 10.0, "output_times": [1.0, 5.0, 10.0]}))
-    return out
+def measure(point, folder: Path, outcome: str, message: str) -> dict:
+    """A point's row: outcome, errors, density and volume at its last good
+    state (the last snapshot, or on a blow-up the state written before it)."""
+    import sphchannel
+    from sphchannel.output import read_profiles
+
+    run = folder / "points" / point.id
+    result = sphchannel.load_output(run)
+    case, derived = point.case, point.case.derived
+    if (run / "last_good_state.csv").exists():
+        data = np.loadtxt(run / "last_good_state.csv", delimiter=",", skiprows=1, ndmin=2)
+        t, y, u, rho = data[0, 0], data[:, 2], data[:, 3], data[:, 5]
+    else:
+        profiles = read_profiles(run / "profiles.csv")
+        t = max(profiles)
+        y, u, rho = profiles[t]["y"], profiles[t]["u"], profiles[t]["rho"]
+    if outcome == "unstable":
+        outcome = message.removeprefix("unstable run: ").split(" ")[0]
+    elif outcome in ("completed", "steady"):
+        outcome = "stable"
+    l2, linf = sphchannel.velocity_errors(case, y, u, t) if t > 0 else (math.nan, math.nan)
+    dx = derived["dx"]
+    volume = np.sum(dx * dx * case.rho0 / rho)  # sum m_i / rho_i, m = rho0 dx^2
+    sweep, label, value = sweep_label(point, case.settings)
+    return {"sweep": sweep, "label": label, "value": value, "outcome": outcome,
+            "dt_over_viscous": derived["dt"] / derived["dt_viscous"], "t_last": t,
+            "l2": l2, "linf": linf,
+            "max_density_deviation": float(np.max(np.abs(rho / case.rho0 - 1))),
+            "volume_balance": float(volume / (case.length * case.height) - 1),
+            "seconds": result.wall_seconds, "reynolds": derived["reynolds"],
+            "mach": derived["mach"], "point": point.id}
 
 
-def run_point(point) -> dict:
-    sweep, label, value, path, overrides, quick = point
-    os.environ["OMP_NUM_THREADS"] = "1"
+def run_all(folder: Path, args) -> list[dict]:
     import sphchannel
 
-    overrides = dict(overrides)
-    if quick:
-        overrides |= QUICK
-    probe = sphchannel.load_case(path, **BASE)
-    if "dt_factor" in overrides:
-        overrides["dt"] = overrides.pop("dt_factor") * probe.derived["dt_viscous"]
-    if "sound_factor" in overrides:
-        factor = overrides.pop("sound_factor")
-        overrides["sound_speed"] = factor * sphchannel.load_case(
-            path, **(BASE | {k: v for k, v in overrides.items() if k != "dt"})).derived["c"]
-    case = sphchannel.load_case(path, **(BASE | overrides))
-    start = time.perf_counter()
-    try:
-        result = sphchannel.run(case)
-        outcome, last = "stable", result.snapshots[-1]
-    except sphchannel.UnstableRun as unstable:
-        outcome, last = unstable.criterion, unstable.last_good
-    seconds = time.perf_counter() - start
-    l2 = linf = float("nan")
-    if last.step > 0:
-        l2, linf = sphchannel.velocity_errors(case, last.y, last.u, last.t)
-    dx = case.derived["dx"]
-    volume = np.sum(dx * dx * case.rho0 / last.rho)  # sum m_i / rho_i, m = rho0 dx^2
-    return {"sweep": sweep, "label": label, "value": value, "outcome": outcome,
-                "dt_over_viscous": case.derived["dt"] / case.derived["dt_viscous"],
-                "t_last": last.t, "l2": l2, "linf": linf,
-                "max_density_deviation": float(np.max(np.abs(last.rho / case.rho0 - 1))),
-                "volume_balance": float(volume / (case.length * case.height) - 1),
-                "seconds": seconds, "reynolds": case.derived["reynolds"],
-                "mach": case.derived["mach"]}
+    rows = []
+    for name in SWEEP_FILES:
+        outcomes = {r["id"]: r for r in run_sweep(name, folder, args)}
+        plan = sphchannel.load_sweep(SWEEPS / f"{name}.toml", quick=args.quick)
+        for point in plan.points:
+            if point.swept.get("label") == "c" and point.swept["sound_speed"] \
+                    == MORRIS_SOUND_SPEED and point.case.derived["c"] != MORRIS_SOUND_SPEED:
+                raise SystemExit("Morris's c of the case is no longer the sweep file's")
+            row = outcomes[point.id]
+            rows.append(measure(point, folder / "sweeps" / name, row["outcome"],
+                                row["message"]))
+    return rows
 
 
 def predicted_limits() -> dict[str, float]:
@@ -196,7 +188,8 @@ def stability_map(rows: list[dict], path: Path, info: dict) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     cli = parser(__doc__)
-    cli.add_argument("--workers", type=int, default=2)
+    cli.add_argument("--workers", type=int, default=None,
+                     help="points at once (default: the sweep files' 2)")
     cli.add_argument("--replot", action="store_true",
                      help="only redraw stability_map.png from stress.csv")
     args = cli.parse_args(argv)
@@ -210,8 +203,7 @@ def main(argv: list[str] | None = None) -> int:
         stability_map(rows, folder / "stability_map.png", info)
         return 0
     start = time.perf_counter()
-    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
-        rows = pool.map(run_point, points(args.quick))
+    rows = run_all(folder, args)
     write_csv(folder / "stress.csv", rows, info)
     stability_map(rows, folder / "stability_map.png", info)
 

@@ -72,16 +72,6 @@ contains
     c%wall_shear_scale = c%rho0 * c%wall_shear_scale
     c%reynolds = c%v_ref * c%height / c%nu
 
-    ! The x-varying instability: shifting, then the lattice stepped, nx
-    ! columns or one (docs/physics.md, "The x-varying instability" and
-    ! "Translation invariance").
-    call choose_shifting(c)
-    if (particles < huge(1)) then
-      call choose_lattice(c, c%cutoff)
-    else
-      c%n_fluid = huge(1); c%n_wall = huge(1); c%n_total = huge(1)
-      c%columns = c%nx; c%period = c%length; c%reduction_note = ''
-    end if
     if (c%sound_speed > 0) then
       c%c = c%sound_speed
     else
@@ -114,6 +104,17 @@ contains
       c%n_steps = steps_to(c%t_end, c%dt_used)
     c%semi_implicit_density = c%integrator_kind == integrator_euler &
       .and. c%c**2 * c%dt_used / c%nu > explicit_density_limit
+
+    ! The x-varying instability: shifting, then the lattice stepped, nx
+    ! columns or one (docs/physics.md, "The x-varying instability" and
+    ! "Translation invariance"); after dt, which one column must not exceed.
+    call choose_shifting(c)
+    if (particles < huge(1)) then
+      call choose_lattice(c, c%cutoff, limit)
+    else
+      c%n_fluid = huge(1); c%n_wall = huge(1); c%n_total = huge(1)
+      c%columns = c%nx; c%period = c%length; c%reduction_note = ''
+    end if
 
     ! Morris's operator on the lattice (docs/physics.md, "Lattice sums").
     c%viscous_lattice_sum = viscous_lattice_sum(c%kernel_kind, c%h_factor, c%eta_factor)

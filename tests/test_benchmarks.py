@@ -12,6 +12,7 @@ from conftest import ROOT
 
 SCRIPTS = {
     "accuracy.py": ["accuracy.csv", "accuracy.md"],
+    "convergence.py": ["convergence.csv", "convergence.md", "convergence.png"],
     "speed.py": ["speed.csv", "speed.md", "speed.png"],
     "stress.py": ["stress.csv", "stress.md", "stability_map.png"],
     "stability.py": ["stability.csv", "stability.md", "growth_rates.png"],

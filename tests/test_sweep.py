@@ -151,6 +151,23 @@ def test_a_resolution_axis_keeps_the_particles_square(tmp_path):
     assert not bad.points and "nx = 40 x 0.33" in bad.invalid[0][1]
 
 
+def test_a_label_names_a_point_and_is_not_a_setting(tmp_path):
+    text = TINY.split("[grid]")[0] + """\
+[[points]]
+label = "narrow"
+h_factor = 1.0
+[[points]]
+label = "wide"
+h_factor = 1.3
+"""
+    plan = sphchannel.load_sweep(write(tmp_path, text, "labels.toml"))
+    assert [(p.swept["label"], p.case.settings["h_factor"]) for p in plan.points] \
+        == [("narrow", 1.0), ("wide", 1.3)]
+    assert "label" in plan.columns and "label" not in plan.points[0].case.text
+    renamed = sphchannel.load_sweep(write(tmp_path, text.replace("wide", "broad"), "b.toml"))
+    assert renamed.points[1].id == plan.points[1].id   # the id is the settings' alone
+
+
 def test_quick_overrides_win(tmp_path):
     plan = sphchannel.load_sweep(write(tmp_path, TINY), quick=True)
     assert {p.case.t_end for p in plan.points} == {0.002}
