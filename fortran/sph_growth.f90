@@ -15,14 +15,19 @@ module sph_growth
   public :: mode_growth, choose_shifting, growth_allowed
 
   !> Growth rates in nu / height^2 at the Reynolds numbers measured by
-  !> benchmarks/stability.py: the largest over Poiseuille and Couette flow,
-  !> 20 x 40 and 40 x 80, euler and kdk, the default kernel, walls, dt and
-  !> sound speed. Between them log-linear; beyond the last, unknown.
+  !> benchmarks/stability.py (results/stability.md): the largest over
+  !> Poiseuille and Couette flow at 20 x 40 and 40 x 80 and, at Re = 10,
+  !> over one setting at a time (h / dx 1.3, kdk, c x 2, dt x 0.5, mirror
+  !> walls, re-initialisation alone, shifting beta 0.5, a seed), kept no
+  !> lower than an earlier study's figures and non-decreasing in Re. Between
+  !> them log-linear; beyond the last, unknown. Finer lattices than 40 x 80
+  !> are extrapolated (at Re = 10 shifted, 40 x 80 grew at 0.76 where
+  !> 20 x 40 decayed).
   real(dp), parameter :: measured_re(6) = [0.1_dp, 1.0_dp, 3.0_dp, 10.0_dp, 30.0_dp, 100.0_dp]
   real(dp), parameter :: growth_unshifted(6) = &
-    [0.31_dp, 1.03_dp, 2.29_dp, 6.5_dp, 18.7_dp, 62.0_dp]
+    [0.31_dp, 1.03_dp, 2.29_dp, 10.2_dp, 19.3_dp, 62.0_dp]
   real(dp), parameter :: growth_shifted(6) = &
-    [0.31_dp, 0.31_dp, 0.31_dp, 0.31_dp, 0.84_dp, 3.0_dp]
+    [0.31_dp, 0.31_dp, 0.31_dp, 1.09_dp, 1.09_dp, 10.7_dp]
   !> The mode starts at about 1e-15 V_ref; it stays below 1e-10 V_ref while
   !> growth t_end <= ln(1e5).
   real(dp), parameter :: growth_allowed = 11.5_dp

@@ -60,6 +60,7 @@ contains
     real(dp), intent(in) :: u(:)
     real(dp) :: spread, first, second
     integer :: k
+    character(len=120) :: remedy
 
     if (watch%warned) return
     spread = row_spread(case, u)
@@ -74,12 +75,17 @@ contains
         second = watch%crossed(3) - watch%crossed(2)
         if (first > 0 .and. second > 0 .and. max(first, second) < 3 * min(first, second)) then
           watch%rate = log(1.0e3_dp) / (t - watch%crossed(1))
+          if (case%shift_particles) then
+            remedy = 'a larger shifting_coefficient damps it harder (docs/physics.md)'
+          else
+            remedy = 'shifting = ''on'' damps this mode'
+          end if
           watch%warned = .true.
           watch%message = 'warning: an x-varying mode grows along the rows at ' &
             // number_text(watch%rate * case%height**2 / case%nu) // ' nu/height^2 (' &
             // number_text(watch%rate) // ' /s; the spread of u along a row passed 1e-9' &
             // ' V_ref at t = ' // number_text(t) // ' s): the flow is leaving' &
-            // ' translation invariance; shifting = ''on'' damps this mode'
+            // ' translation invariance; ' // trim(remedy)
         end if
       end if
     end do
