@@ -133,6 +133,7 @@ def plot(rows: list[dict], path, info: dict) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     fig, axes = plt.subplots(1, len(FLOWS), figsize=(4 * len(FLOWS), 4.2), sharey=True)
     for ax, flow in zip(axes, FLOWS):
@@ -149,6 +150,9 @@ def plot(rows: list[dict], path, info: dict) -> None:
             ny = np.array(sorted({r["ny"] for r in rows}))
             ax.loglog(ny, first[1] * (ny / ny[0]) ** -2.0, ":", color="0.5", label="order 2")
         ax.set_title(flow, fontsize=10)
+        ax.set_xticks(sorted({r["ny"] for r in rows}))
+        ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("ny (particles across)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
