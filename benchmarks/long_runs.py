@@ -6,7 +6,7 @@ from Re = 0.1 to 100, to t = 10 s, with L2 <= 0.5 % of V_ref at the end?
 Runs the sweep file benchmarks/sweeps/long_runs.toml (each flow at Re 0.1,
 1, 3, 10, 30 at 20 x 40 and 40 x 80, Re 100 at 20 x 40, from rest to
 t = 10 s = 100 height^2 / (pi^2 nu), dt = 0; and a few of them on the full
-lattice where the defaults step one column, to check the growth bound that
+lattice (20 x 40) where the defaults step one column, to check the growth bound that
 lets them). Writes long_runs.csv and long_runs.md: for each point the
 lattice and shifting the defaults chose, the outcome, the errors at the
 end and the largest over the run, the early warning if any, and the wall
@@ -31,7 +31,7 @@ def measure(row: dict, folder) -> dict:
     derived, snaps = summary["derived"], summary["snapshots"]
     return {"point": row["label"], "resolution": f"{summary['settings']['nx']}x"
             f"{summary['settings']['ny']}", "reynolds": derived["reynolds"],
-            "columns": derived["columns"], "shifting": derived["shifting"],
+            "columns": derived["columns"], "shifting": "on" if derived["shifting"] else "off",
             "outcome": row["outcome"], "t_last": snaps[-1]["t"] if snaps else 0.0,
             "l2_end": row.get("l2_final", math.nan), "linf_end": row.get("linf_final", math.nan),
             "l2_max": row.get("l2_max", math.nan),

@@ -107,10 +107,10 @@ contains
 
     ! The x-varying instability: shifting, then the lattice stepped, nx
     ! columns or one (docs/physics.md, "The x-varying instability" and
-    ! "Translation invariance"); after dt, which one column must not exceed.
+    ! "Translation invariance").
     call choose_shifting(c)
     if (particles < huge(1)) then
-      call choose_lattice(c, c%cutoff, limit)
+      call choose_lattice(c, c%cutoff)
     else
       c%n_fluid = huge(1); c%n_wall = huge(1); c%n_total = huge(1)
       c%columns = c%nx; c%period = c%length; c%reduction_note = ''

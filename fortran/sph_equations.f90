@@ -184,7 +184,7 @@ contains
     real(dp) :: nu_s, dx0, dx, dy, r2, s, frac, f, g, uij, vij, d, pa, pb, wj
     real(dp) :: p_sum, visc, d_m, pa_m, pb_m, beta
     real(dp) :: support2, inv_period, half_width, half_width2, sum_f, sum_fdx, sum_g
-    integer :: j, k, t, k_wall, m, images
+    integer :: j, k, t, k_wall, m, images, k_first_general
     logical :: volume_form
 
     xi = x(i); yi = y(i); ui = u(i); vi = v(i)
@@ -205,7 +205,36 @@ contains
     end if
 
     div_i = 0; ax_i = 0; ay_i = 0
-    do k = k_first, k_wall - 1
+    if (images == 0 .and. .not. geometry) then
+      ! The common case, the nearest image only and no pair geometry kept,
+      ! in a loop of its own: the general loop below costs it a quarter more
+      ! instructions (callgrind), a few per cent of the run.
+      do k = k_first, k_wall - 1
+        j = nbr(k)
+        dx = minimum_image(xi - x(j), period)
+        dy = yi - y(j)
+        r2 = dx * dx + dy * dy
+        ! F and G from the table (0 beyond the support).
+        s = r2 * inv_step
+        t = max(0, min(int(s), table_intervals))
+        frac = s - t
+        f = force(1, t) + frac * force(2, t)
+        g = force(3, t) + frac * force(4, t)
+        call one_pair(dx, dy, ui - u(j), vi - v(j), f, pi_i + p_rho2(j), &
+          nu_s * (inv_rho_i + inv_rho(j)) * g, d, pa, pb)
+        wj = merge(volume(j), mass(j), volume_form)
+        div_i = div_i + wj * d
+        ax_i = ax_i - mass(j) * pa
+        ay_i = ay_i - mass(j) * pb
+        share_div(k + pair_offset) = wi * d
+        share_ax(k + pair_offset) = mi * pa
+        share_ay(k + pair_offset) = mi * pb
+      end do
+      k_first_general = k_wall
+    else
+      k_first_general = k_first
+    end if
+    do k = k_first_general, k_wall - 1
       j = nbr(k)
       dx0 = minimum_image(xi - x(j), period)
       dy = yi - y(j)

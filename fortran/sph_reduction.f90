@@ -29,10 +29,9 @@ contains
 
   !> Sets columns, period, images, the stepped counts and the note that
   !> says which lattice and why.
-  subroutine choose_lattice(c, support, dt_limit)
+  subroutine choose_lattice(c, support)
     type(case_t), intent(inout) :: c
     real(dp), intent(in) :: support   !< the kernel's, [m]
-    real(dp), intent(in) :: dt_limit  !< the smallest time-step limit, [s]
     real(dp) :: exponent
     logical :: reduce
 
@@ -46,12 +45,6 @@ contains
         // number_text(c%perturbation_amplitude)
     else if (c%nx == 1) then
       c%reduction_note = 'nx = 1'
-    else if (c%dt_used > dt_limit * (1 + 1e-9_dp)) then
-      ! Past the limits the modes that vary along x (the lattice's largest
-      ! eigenvalue, kx = pi / dx) set stability; one column has none.
-      c%reduction_note = 'invariant along x, but dt = ' // number_text(c%dt_used) &
-        // ' s is above the smallest time-step limit ' // number_text(dt_limit) &
-        // ' s: modes varying along x decide its stability'
     else
       exponent = mode_growth(c, c%shift_particles)
       if (exponent < 0) then

@@ -120,15 +120,6 @@ def test_the_report_and_summary_say_which_lattice_and_why(tmp_path):
     assert "jitter" in jittered.derived["reduction"]
 
 
-def test_a_step_past_the_limits_runs_the_full_lattice():
-    # One column lacks the modes that vary along x; past the limits they may
-    # be the ones that blow up, so the scene skip stands aside.
-    for fraction, columns in ((1.0, 1), (1.5, 12)):
-        case = sphchannel.load_case(CASES / "couette_re0.1.nml", nx=12, ny=24, dt=0.0,
-                                    dt_fraction=fraction, allow_unstable=True)
-        assert case.derived["columns"] == columns
-    assert "above the smallest time-step limit" in case.derived["reduction"]
-
 
 def test_the_executable_expands_one_column_like_the_python_front_end(tmp_path):
     from conftest import fortran_executable

@@ -467,26 +467,44 @@ def pareto_front(rows: list[dict], error: str = "l2_max") -> list[dict]:
     return front
 
 
+def _point_text(row: dict, columns: list[str]) -> str:
+    """The settings that tell a point apart, a case file by its name."""
+    parts = []
+    for key in columns:
+        if key not in row:
+            continue
+        value = row[key]
+        if key == "case" and isinstance(value, str):
+            value = Path(value).stem
+        parts.append(str(value) if key == "label" else f"{key}={value}")
+    return ", ".join(parts)
+
+
 def plot_pareto(rows: list[dict], columns: list[str], path: Path,
                 error: str = "l2_max") -> None:
-    """Wall time against error, every finished point, the front joined."""
+    """Wall time against error, every finished point, the front joined and
+    numbered, its points' settings listed below the axes."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     done = [r for r in rows if r["outcome"] in ("completed", "steady") and error in r]
-    fig, ax = plt.subplots(figsize=(7.5, 5))
+    front = pareto_front(rows, error) if done else []
+    # Only the settings that vary between the points name them.
+    varying = [k for k in columns if len({json.dumps(r.get(k), default=str) for r in rows}) > 1]
+    legend_lines = [f"{n}: {_point_text(r, varying)}" for n, r in enumerate(front, 1)]
+    fig = plt.figure(figsize=(7.5, 5 + 0.16 * len(legend_lines)))
+    bottom = (0.16 * len(legend_lines) + 0.5) / (5 + 0.16 * len(legend_lines))
+    ax = fig.add_axes((0.11, bottom + 0.04, 0.85, 0.88 - bottom - 0.04))
     if done:
         ax.scatter([r["wall_seconds"] for r in done], [100 * r[error] for r in done], s=18,
                    color="0.55", label="points")
-        front = pareto_front(rows, error)
         ax.plot([r["wall_seconds"] for r in front], [100 * r[error] for r in front], "o-",
                 color="C3", ms=6, label="Pareto front")
-        for r in front:
-            ax.annotate(", ".join(f"{k}={r[k]}" for k in columns if k in r), (
-                r["wall_seconds"], 100 * r[error]), fontsize=6, xytext=(4, 3),
-                textcoords="offset points")
+        for n, r in enumerate(front, 1):
+            ax.annotate(str(n), (r["wall_seconds"], 100 * r[error]), fontsize=7,
+                        xytext=(4, 3), textcoords="offset points", color="C3")
         ax.set_xscale("log")
         ax.set_yscale("log")
     ax.set_xlabel("wall time of the stepping [s]")
@@ -494,7 +512,8 @@ def plot_pareto(rows: list[dict], columns: list[str], path: Path,
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"{path.parent.name}: {len(done)} points", fontsize=10)
-    fig.tight_layout()
+    fig.text(0.02, 0.01, "\n".join(legend_lines), fontsize=6.5, va="bottom", ha="left",
+             family="monospace")
     part = path.with_name(path.stem + ".part.png")
     fig.savefig(part, dpi=120)
     plt.close(fig)
