@@ -77,6 +77,7 @@ core_sources = files(
   'fortran/sph_vtk.f90',
   'fortran/sph_checkpoint.f90',
   'fortran/sph_provenance.f90',
+  'fortran/sph_signals.f90',
   'fortran/sph_run.f90',
   'fortran/sph_registry.f90',
   'fortran/sph_api.f90',
@@ -86,10 +87,10 @@ core = static_library('sphcore', [core_sources, settings_source, build_info_sour
   fortran_args: fortran_args,
   dependencies: openmp)
 
-# -fno-backtrace: gfortran's runtime would otherwise replace the handling of
-# signals such as SIGXFSZ that the executable inherits (an ignored SIGXFSZ
-# lets a write past a file-size limit fail with EFBIG, reported as an error,
-# instead of killing the run).
+# -fno-backtrace: gfortran's runtime would otherwise install its own handlers
+# of fatal signals; the executable handles the stop signals itself
+# (sph_signals: SIGINT, SIGTERM, SIGHUP stop the run with its files, SIGXFSZ
+# is ignored so a write past a file-size limit fails with EFBIG instead).
 executable('sphchannel-fortran', 'fortran/sphchannel_main.f90',
   link_with: core,
   fortran_args: fortran_args + ['-fno-backtrace'],

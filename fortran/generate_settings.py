@@ -104,7 +104,8 @@ def load_table(path: Path) -> list[dict]:
             if name in seen:
                 raise TableError(f"{where} is declared twice (names are unique across groups)")
             seen.add(name)
-            unknown = set(spec) - {"type", "default", "range", "choices", "unit", "meaning"}
+            unknown = set(spec) - {"type", "default", "range", "choices", "unit", "meaning",
+                                   "restart"}
             if unknown:
                 raise TableError(f"{where}: unknown fields {sorted(unknown)}")
             for key in ("type", "default", "unit", "meaning"):
@@ -118,6 +119,8 @@ def load_table(path: Path) -> list[dict]:
                 parse_range(spec["range"])
             if "choices" in spec and spec["type"] != "text":
                 raise TableError(f"{where}: choices need type text")
+            if not isinstance(spec.get("restart", False), bool):
+                raise TableError(f"{where}: restart must be true or false")
             if "choices" in spec and spec["default"] not in spec["choices"]:
                 raise TableError(f"{where}: the default is not one of the choices")
             settings.append(dict(spec, name=name, group=group))
@@ -216,6 +219,7 @@ def schema(settings: list[dict]) -> str:
     rows = []
     for s in settings:
         row = {k: s[k] for k in ("name", "group", "type", "default", "unit", "meaning")}
+        row["restart"] = s.get("restart", False)
         if "range" in s:
             row["range"] = s["range"]
         if "choices" in s:
@@ -243,6 +247,7 @@ def generate(settings: list[dict], source: str) -> str:
         "  public :: settings_t, default_settings, assign_setting, check_settings",
         "  public :: settings_json, settings_text, setting_value",
         "  public :: setting_count, setting_names, setting_groups, setting_types, group_names",
+        "  public :: setting_restart",
         "",
         f"  integer, parameter :: setting_count = {n}",
         (f"  character(len=*), parameter :: setting_names(setting_count) = "
@@ -255,6 +260,11 @@ def generate(settings: list[dict], source: str) -> str:
     out.append("  character(len=*), parameter :: setting_types(setting_count) = "
                "[character(len=7) :: &")
     out += packed([s["type"] for s in settings])
+    out.append("  !> Whether a restart may change the setting (the table's restart column).")
+    out.append("  logical, parameter :: setting_restart(setting_count) = [ &")
+    flags = [".true." if s.get("restart", False) else ".false." for s in settings]
+    out += ["    " + ", ".join(flags[k:k + 8]) + (", &" if k + 8 < n else "]")
+            for k in range(0, n, 8)]
     out.append(f"  character(len=*), parameter :: group_names({len(groups)}) = "
                f"[character(len={max(map(len, groups))}) :: &")
     out += packed(groups)

@@ -16,13 +16,14 @@ module sph_api
   use sph_kernels, only: kernel_id, kernel_values, kernel_gradient_factors, &
     kernel_table_t, build_kernel_table, table_value, table_force
   use sph_neighbours, only: neighbour_list_t, build_neighbour_list
-  use sph_run, only: run_t, start_run, step_run, interrupt_run, fluid_state, event_chunk, &
+  use sph_run, only: run_t, start_run, step_run, interrupt_run, fluid_state, restart_case, &
+    event_chunk, &
     event_snapshot, event_finished, event_unstable, event_interrupted
   use sph_registry, only: slots, new_slot, free_slot, valid_handle, reply, set_reply
   use sph_text, only: json_string, number_json, int_text
   implicit none
   private
-  public :: case_load, build_provenance, fetch_reply
+  public :: case_load, case_load_restart, build_provenance, fetch_reply
   public :: exact_profile, profile_errors, exact_wall_measures
   public :: run_create, run_step, run_interrupt, run_fluid, run_free
   public :: kernel, kernel_table, neighbours
@@ -39,6 +40,27 @@ contains
     character(len=:), allocatable :: message, json
 
     call load_case(path, overrides, case, status, message, source)
+    n_reply = case_reply(case, status, message)
+  end subroutine case_load
+
+  !> The case of a checkpoint (its settings and source) with `overrides`,
+  !> for a restart without the case file. Reply as for case_load.
+  subroutine case_load_restart(checkpoint, overrides, status, n_reply)
+    character(len=*), intent(in) :: checkpoint, overrides
+    integer, intent(out) :: status, n_reply
+    type(case_t) :: case
+    character(len=:), allocatable :: message
+
+    call restart_case(checkpoint, overrides, case, status, message)
+    n_reply = case_reply(case, status, message)
+  end subroutine case_load_restart
+
+  !> The reply of case_load: the case as JSON, or the message of the refusal.
+  integer function case_reply(case, status, message) result(n_reply)
+    type(case_t), intent(in) :: case
+    integer, intent(in) :: status
+    character(len=*), intent(in) :: message
+    character(len=:), allocatable :: json
     if (status /= 0) then
       n_reply = set_reply(message)
       return
@@ -46,8 +68,8 @@ contains
     json = case_json(case)
     n_reply = set_reply(json(:len(json) - 1) // ', "report": ' &
       // json_string(case_report(case)) // ', "text": ' // json_string(case_text(case)) &
-      // '}')
-  end subroutine case_load
+      // ', "source": ' // json_string(case%source) // '}')
+  end function case_reply
 
   !> Reply: the build and machine as JSON (sph_provenance).
   subroutine build_provenance(n_reply)
@@ -187,16 +209,17 @@ contains
   end subroutine run_step
 
   !> Stops a run where it is: with files, a checkpoint, the snapshots so
-  !> far and the summary (outcome 'interrupted'). event 5, or 3 if the
+  !> far and the summary (outcome 'interrupted', and the signal). event 5, or 3 if the
   !> state fails the blow-up checks, or 4 if a file cannot be written.
-  subroutine run_interrupt(handle, event, n_reply)
+  subroutine run_interrupt(handle, signal, event, n_reply)
     integer, intent(in) :: handle
+    character(len=*), intent(in) :: signal   !< its name ('SIGTERM'), '' for an interrupt
     integer, intent(out) :: event, n_reply
 
     event = 4
     n_reply = set_reply('{"event": "failed", "line": "no run with this handle"}')
     if (.not. valid_handle(handle)) return
-    call interrupt_run(slots(handle)%run, event)
+    call interrupt_run(slots(handle)%run, signal, event)
     n_reply = set_reply(event_json(slots(handle)%run, event))
   end subroutine run_interrupt
 

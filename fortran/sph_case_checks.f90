@@ -43,8 +43,13 @@ contains
     ! Geometry (docs/physics.md, "Geometry").
     dx_y = c%height / c%ny
     if (abs(c%dx - dx_y) > 1.0e-9_dp * c%dx) then
-      call refuse('ny', int_text(c%ny), 'particles must be square: length/nx = ' &
-        // number_text(c%dx) // ' m but height/ny = ' // number_text(dx_y) // ' m')
+      status = 2
+      message = 'settings nx = ' // int_text(c%nx) // ' and ny = ' // int_text(c%ny) &
+        // ' are not accepted together: particles must be square, length/nx = height/ny,' &
+        // ' but length/nx = ' // number_text(c%dx) // ' m and height/ny = ' &
+        // number_text(dx_y) // ' m (with length = ' // number_text(c%length) &
+        // ' m and height = ' // number_text(c%height) // ' m, ny must be nx height/length' &
+        // ' = ' // number_text(c%nx * c%height / c%length) // ')'
       return
     end if
     cells = support_cells(c)

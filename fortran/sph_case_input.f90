@@ -58,7 +58,8 @@ contains
         status = 2
         if (k == 0) then
           message = where // 'unknown setting "' // as%name // '" in &' // as%group &
-            // ' (accepted: ' // members(as%group) // ')'
+            // suggestion(as%name) // ' (accepted in &' // as%group // ': ' &
+            // members(as%group) // ')'
           return
         end if
         if (trim(setting_groups(k)) /= as%group) then
@@ -116,7 +117,8 @@ contains
       value = trim(adjustl(entry(eq + 1:)))
       k = setting_index(name)
       if (k == 0) then
-        message = 'unknown setting "' // name // '" (accepted: ' // all_names() // ')'
+        message = 'unknown setting "' // name // '"' // suggestion(name) // ' (accepted: ' &
+          // all_names() // ')'
         return
       end if
       n = len(value)
@@ -193,6 +195,47 @@ contains
     end if
     status = 0
   end subroutine read_file_text
+
+  !> ': did you mean X?' for the setting nearest to an unknown name (at
+  !> most a third of its letters edited), or ''.
+  function suggestion(name) result(text)
+    character(len=*), intent(in) :: name
+    character(len=:), allocatable :: text
+    integer :: k, best, distance, best_distance
+    best = 0
+    best_distance = huge(1)
+    do k = 1, setting_count
+      distance = edit_distance(lower(name), trim(setting_names(k)))
+      if (distance < best_distance) then
+        best = k
+        best_distance = distance
+      end if
+    end do
+    text = ''
+    if (best > 0 .and. 3 * best_distance <= max(len(name), 3)) &
+      text = ': did you mean ' // trim(setting_names(best)) // '?'
+  end function suggestion
+
+  !> The edit distance of a and b: the fewest insertions, deletions,
+  !> substitutions and swaps of neighbouring letters that turn a into b
+  !> (optimal string alignment).
+  pure integer function edit_distance(a, b) result(distance)
+    character(len=*), intent(in) :: a, b
+    integer :: d(0:len(a), 0:len(b)), i, j
+    d(:, 0) = [(i, i = 0, len(a))]
+    d(0, :) = [(j, j = 0, len(b))]
+    do i = 1, len(a)
+      do j = 1, len(b)
+        d(i, j) = min(d(i - 1, j) + 1, d(i, j - 1) + 1, &
+          d(i - 1, j - 1) + merge(0, 1, a(i:i) == b(j:j)))
+        if (i > 1 .and. j > 1) then
+          if (a(i:i) == b(j - 1:j - 1) .and. a(i - 1:i - 1) == b(j:j)) &
+            d(i, j) = min(d(i, j), d(i - 2, j - 2) + 1)
+        end if
+      end do
+    end do
+    distance = d(len(a), len(b))
+  end function edit_distance
 
   pure integer function setting_index(name)
     character(len=*), intent(in) :: name

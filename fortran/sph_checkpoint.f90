@@ -12,11 +12,23 @@
 !>              int32 kind (n), int32 wraps (n: the periods each has
 !>              crossed), float64 u_last, v_last (n_fluid: the fluid
 !>              at the last snapshot, which steady_tol compares against),
-!>              float64 the times of the n_series VTK files written so far
+!>              float64 the times of the n_series VTK files written so far,
+!>              int64 length + the case's source (its file name),
+!>              int32 n_records, record_fields, float64 the snapshot
+!>              records so far (record_fields each, sph_output), int64
+!>              length + the run's warnings (JSON strings), and the early
+!>              warning's state: int32 decades, warned, float64 crossed(3),
+!>              rate, int64 length + its message
 !>   int64      CRC-32 of the payload (zlib's), so a corrupted file is refused
+!>
+!> A restart continues the record from these: the summary holds every
+!> snapshot from t = 0, and the files of the series are found beside the
+!> checkpoint.
 module sph_checkpoint
   use sph_kinds, only: dp
   use sph_particles, only: state_t
+  use sph_output, only: snapshot_record_t, record_fields, record_values, record_of
+  use sph_stability, only: row_watch_t
   use sph_files, only: output_file_t, open_output, write_bytes, close_output
   use sph_case_input, only: read_file_text
   use sph_text, only: int_text
@@ -25,7 +37,7 @@ module sph_checkpoint
   public :: checkpoint_t, write_checkpoint, read_checkpoint, format_version
 
   character(len=*), parameter :: magic = 'SPHCHKPT'
-  integer, parameter :: format_version = 1
+  integer, parameter :: format_version = 2
 
   type :: checkpoint_t
     character(len=:), allocatable :: version   !< sphchannel version that wrote it
@@ -33,29 +45,45 @@ module sph_checkpoint
     type(state_t) :: state
     real(dp), allocatable :: u_last(:), v_last(:)
     real(dp), allocatable :: series_times(:)
+    character(len=:), allocatable :: source    !< the case file it was run from
+    type(snapshot_record_t), allocatable :: records(:)   !< every snapshot so far
+    character(len=:), allocatable :: warnings  !< JSON strings, comma-separated
+    type(row_watch_t) :: watch
   end type checkpoint_t
 
 contains
 
-  subroutine write_checkpoint(path, version, text, state, u_last, v_last, series_times, &
-      ok, message)
-    character(len=*), intent(in) :: path, version, text
-    type(state_t), intent(in) :: state
-    real(dp), intent(in) :: u_last(:), v_last(:), series_times(:)
+  subroutine write_checkpoint(path, version, checkpoint, ok, message)
+    character(len=*), intent(in) :: path, version
+    type(checkpoint_t), intent(in) :: checkpoint
     logical, intent(out) :: ok
     character(len=:), allocatable, intent(out) :: message
     type(output_file_t) :: file
     character(len=:), allocatable :: payload
-    integer :: n
+    integer :: n, k
 
-    n = size(state%x)
-    payload = i4(len(version)) // version // i8(int(len(text), 8)) // text &
-      // i4(state%step) // i4(n) // i4(size(u_last)) // i4(size(series_times)) &
-      // r8(state%x) // r8(state%y) // r8(state%u) // r8(state%v) // r8(state%rho) &
-      // r8(state%p) // r8(state%mass) // r8(state%drho) // r8(state%ax) &
-      // r8(state%ay) // transfer(int(state%kind, 4), repeat(' ', 4 * n)) &
-      // transfer(int(state%wraps, 4), repeat(' ', 4 * n)) &
-      // r8(u_last) // r8(v_last) // r8(series_times)
+    associate (state => checkpoint%state, watch => checkpoint%watch)
+      n = size(state%x)
+      payload = i4(len(version)) // version // text8(checkpoint%text) &
+        // i4(state%step) // i4(n) // i4(size(checkpoint%u_last)) &
+        // i4(size(checkpoint%series_times)) &
+        // r8(state%x) // r8(state%y) // r8(state%u) // r8(state%v) // r8(state%rho) &
+        // r8(state%p) // r8(state%mass) // r8(state%drho) // r8(state%ax) &
+        // r8(state%ay) // transfer(int(state%kind, 4), repeat(' ', 4 * n)) &
+        // transfer(int(state%wraps, 4), repeat(' ', 4 * n)) &
+        // r8(checkpoint%u_last) // r8(checkpoint%v_last) // r8(checkpoint%series_times) &
+        // text8(checkpoint%source) // i4(size(checkpoint%records)) // i4(record_fields)
+      do k = 1, size(checkpoint%records)
+        payload = payload // r8(record_values(checkpoint%records(k)))
+      end do
+      payload = payload // text8(checkpoint%warnings) // i4(watch%decades) &
+        // i4(merge(1, 0, watch%warned)) // r8(watch%crossed) // r8([watch%rate])
+      if (allocated(watch%message)) then
+        payload = payload // text8(watch%message)
+      else
+        payload = payload // text8('')
+      end if
+    end associate
     call open_output(file, path, .true.)
     call write_bytes(file, magic // i4(format_version) // i8(int(len(payload), 8)) &
       // payload // i8(crc32(payload)))
@@ -89,9 +117,11 @@ contains
       return
     end if
     version = transfer(bytes(9:12), 1_4)
-    if (version > format_version .or. version < 1) then
+    if (version /= format_version) then
       call refuse('has format version ' // int_text(version) // '; this sphchannel reads' &
-        // ' version ' // int_text(format_version) // ' (written by a newer sphchannel?)')
+        // ' version ' // int_text(format_version) // ' (written by ' &
+        // trim(merge('a newer sphchannel ', 'an older sphchannel', version > format_version)) &
+        // ': run it with that version, or start again)')
       return
     end if
     payload_bytes = transfer(bytes(13:20), 1_8)
@@ -115,7 +145,7 @@ contains
       n_series = get_i4()
       if (n < 0 .or. n_fluid < 0 .or. n_series < 0 .or. n_fluid > n .or. &
           at - 1 + (10_8 * 8 + 8) * n + 16_8 * n_fluid + 8_8 * n_series &
-          /= 20 + payload_bytes) then
+          > 20 + payload_bytes) then
         call refuse('is damaged (its particle counts do not match its length)')
         return
       end if
@@ -128,10 +158,63 @@ contains
     checkpoint%u_last = get_r8(n_fluid)
     checkpoint%v_last = get_r8(n_fluid)
     checkpoint%series_times = get_r8(n_series)
+    if (.not. get_text(checkpoint%source)) return
+    if (.not. get_records()) return
+    if (.not. get_text(checkpoint%warnings)) return
+    associate (watch => checkpoint%watch)
+      if (at + 8 + 32 - 1 > 20 + payload_bytes) then
+        call refuse('is damaged (it ends inside the early warning''s state)')
+        return
+      end if
+      watch%decades = get_i4()
+      watch%warned = get_i4() == 1
+      watch%crossed = get_r8(3)
+      watch%rate = transfer(take(8_8), 1.0_dp)
+      if (.not. get_text(watch%message)) return
+    end associate
+    if (at /= 21 + payload_bytes) then
+      call refuse('is damaged (its parts do not add up to its length)')
+      return
+    end if
     status = 0
     message = ''
 
   contains
+
+    !> A length-prefixed text; false (and refused) if it runs past the end.
+    logical function get_text(text) result(ok)
+      character(len=:), allocatable, intent(out) :: text
+      integer(8) :: length
+      ok = at + 8 - 1 <= 20 + payload_bytes
+      if (ok) then
+        length = get_i8()
+        ok = length >= 0 .and. at + length - 1 <= 20 + payload_bytes
+      end if
+      if (.not. ok) then
+        call refuse('is damaged (a text in it runs past its end)')
+        return
+      end if
+      text = take(length)
+    end function get_text
+
+    logical function get_records() result(ok)
+      integer :: n_records, n_fields, k
+      ok = at + 8 - 1 <= 20 + payload_bytes
+      if (ok) then
+        n_records = get_i4()
+        n_fields = get_i4()
+        ok = n_records >= 0 .and. n_fields == record_fields .and. &
+          at - 1 + 8_8 * n_fields * n_records <= 20 + payload_bytes
+      end if
+      if (.not. ok) then
+        call refuse('is damaged (its snapshot records do not match its length)')
+        return
+      end if
+      allocate (checkpoint%records(n_records))
+      do k = 1, n_records
+        checkpoint%records(k) = record_of(get_r8(n_fields))
+      end do
+    end function get_records
 
     subroutine refuse(what)
       character(len=*), intent(in) :: what
@@ -168,6 +251,13 @@ contains
     character(len=4) :: bytes
     bytes = transfer(int(value, 4), bytes)
   end function i4
+
+  !> A text with its int64 length before it.
+  function text8(text) result(bytes)
+    character(len=*), intent(in) :: text
+    character(len=:), allocatable :: bytes
+    bytes = i8(int(len(text), 8)) // text
+  end function text8
 
   function i8(value) result(bytes)
     integer(8), intent(in) :: value

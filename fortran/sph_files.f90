@@ -10,7 +10,8 @@ module sph_files
   implicit none
   private
   public :: output_file_t, open_output, write_line, write_bytes, write_values, &
-    close_output, discard_output, make_folders, remove_file, file_exists
+    close_output, discard_output, make_folders, remove_file, file_exists, copy_lines, &
+    folder_of, same_path
 
   !> Raw values into a binary file (native byte order).
   interface write_values
@@ -26,6 +27,7 @@ module sph_files
     integer :: unit = -1
     character(len=:), allocatable :: path, part
     logical :: ok = .false.
+    logical :: binary = .false.
     character(len=:), allocatable :: message
     integer(8) :: bytes = 0
   end type output_file_t
@@ -44,6 +46,11 @@ module sph_files
       import :: c_int, c_char
       character(kind=c_char), intent(in) :: path(*)
     end function c_unlink
+    type(c_ptr) function c_realpath(path, resolved) bind(c, name='realpath')
+      import :: c_ptr, c_char
+      character(kind=c_char), intent(in) :: path(*)
+      character(kind=c_char), intent(out) :: resolved(*)
+    end function c_realpath
     type(c_ptr) function c_errno_location() bind(c, name='__errno_location')
       import :: c_ptr
     end function c_errno_location
@@ -70,6 +77,7 @@ contains
     file%part = path // '.part'
     file%message = ''
     file%bytes = 0
+    file%binary = binary
     if (binary) then
       open (newunit=file%unit, file=file%part, status='replace', action='write', &
         access='stream', form='unformatted', iostat=ios, iomsg=iomsg)
@@ -95,14 +103,18 @@ contains
     call note_failure(file, ios, iomsg)
   end subroutine write_line
 
-  !> Raw bytes (a binary file).
+  !> Raw bytes (in a text file, text as it is, newlines included).
   subroutine write_bytes(file, bytes)
     type(output_file_t), intent(inout) :: file
     character(len=*), intent(in) :: bytes
     integer :: ios
     character(len=512) :: iomsg
     if (.not. file%ok) return
-    write (file%unit, iostat=ios, iomsg=iomsg) bytes
+    if (file%binary) then
+      write (file%unit, iostat=ios, iomsg=iomsg) bytes
+    else
+      write (file%unit, '(a)', advance='no', iostat=ios, iomsg=iomsg) bytes
+    end if
     file%bytes = file%bytes + len(bytes)
     call note_failure(file, ios, iomsg)
   end subroutine write_bytes
@@ -205,6 +217,89 @@ contains
     file%ok = .false.
     file%message = file%path // ' cannot be written (' // trim(iomsg) // ')'
   end subroutine note_failure
+
+  !> Appends the first n_lines lines of the text file `source` (all of it
+  !> for n_lines < 0) to `file`, in chunks. copied: the lines copied (fewer
+  !> than asked if the source is shorter; -1 if it cannot be read).
+  subroutine copy_lines(source, file, n_lines, copied)
+    character(len=*), intent(in) :: source
+    type(output_file_t), intent(inout) :: file
+    integer(8), intent(in) :: n_lines
+    integer(8), intent(out) :: copied
+    integer, parameter :: chunk = 1048576
+    character(len=chunk) :: buffer
+    integer(8) :: size_bytes, at, length
+    integer :: unit, ios, k, last
+
+    copied = -1
+    open (newunit=unit, file=source, access='stream', form='unformatted', status='old', &
+      action='read', iostat=ios)
+    if (ios /= 0) return
+    inquire (unit=unit, size=size_bytes)
+    copied = 0
+    at = 0
+    do while (at < size_bytes .and. (n_lines < 0 .or. copied < n_lines) .and. file%ok)
+      length = min(int(chunk, 8), size_bytes - at)
+      read (unit, iostat=ios) buffer(:length)
+      if (ios /= 0) exit
+      last = int(length)
+      if (n_lines >= 0) then
+        do k = 1, int(length)
+          if (buffer(k:k) /= achar(10)) cycle
+          copied = copied + 1
+          if (copied == n_lines) then
+            last = k
+            exit
+          end if
+        end do
+      else
+        copied = copied + count([(buffer(k:k) == achar(10), k = 1, int(length))])
+      end if
+      call write_bytes(file, buffer(:last))
+      at = at + length
+    end do
+    close (unit)
+  end subroutine copy_lines
+
+  !> The folder part of a path ('.' for a bare name).
+  pure function folder_of(path) result(folder)
+    character(len=*), intent(in) :: path
+    character(len=:), allocatable :: folder
+    integer :: slash
+    slash = index(path, '/', back=.true.)
+    if (slash == 0) then
+      folder = '.'
+    else if (slash == 1) then
+      folder = '/'
+    else
+      folder = path(:slash - 1)
+    end if
+  end function folder_of
+
+  !> Whether two paths name the same existing file or folder (the same
+  !> after resolving '.', '..' and links; false if either is missing).
+  logical function same_path(a, b)
+    character(len=*), intent(in) :: a, b
+    character(len=:), allocatable :: ra, rb
+    ra = resolved_path(a)
+    rb = resolved_path(b)
+    same_path = len(ra) > 0 .and. ra == rb
+  end function same_path
+
+  !> realpath(3) of a path, '' if it cannot be resolved.
+  function resolved_path(path) result(resolved)
+    character(len=*), intent(in) :: path
+    character(len=:), allocatable :: resolved
+    character(kind=c_char) :: buffer(4097)
+    integer :: k
+    resolved = ''
+    buffer = c_null_char
+    if (.not. c_associated(c_realpath(c_text(path), buffer))) return
+    do k = 1, size(buffer)
+      if (buffer(k) == c_null_char) exit
+      resolved = resolved // buffer(k)
+    end do
+  end function resolved_path
 
   !> mkdir -p: makes the folder and any missing parents. status 0, or 2
   !> with the reason.

@@ -22,6 +22,7 @@ module sph_output
   private
   public :: profile_header, write_profile_rows, write_state_file, write_text_file
   public :: summary_json, snapshot_record_t, snapshot_json
+  public :: record_fields, record_values, record_of
 
   character(len=*), parameter :: profile_header = 't,x,y,u,v,rho,p,u_exact'
   character(len=*), parameter :: state_header = 't,x,y,u,v,rho,p'
@@ -43,7 +44,31 @@ module sph_output
     real(dp) :: tau_error = 0, flow_rate_error = 0     !< over wall_shear_scale, flow_rate_scale
   end type snapshot_record_t
 
+  !> The numbers of a record, as record_values lists them (checkpoints).
+  integer, parameter :: record_fields = 15
+
 contains
+
+  !> A record's numbers in a fixed order (the step exact as a double), for
+  !> the checkpoint; record_of reads them back.
+  pure function record_values(r) result(values)
+    type(snapshot_record_t), intent(in) :: r
+    real(dp) :: values(record_fields)
+    values = [r%t, r%t_output, real(r%step, dp), r%l2, r%linf, r%change, r%spread, &
+      r%tau_bottom, r%tau_top, r%tau_bottom_exact, r%tau_top_exact, r%flow_rate, &
+      r%flow_rate_exact, r%tau_error, r%flow_rate_error]
+  end function record_values
+
+  pure function record_of(values) result(r)
+    real(dp), intent(in) :: values(record_fields)
+    type(snapshot_record_t) :: r
+    r%t = values(1); r%t_output = values(2); r%step = nint(values(3))
+    r%l2 = values(4); r%linf = values(5); r%change = values(6); r%spread = values(7)
+    r%tau_bottom = values(8); r%tau_top = values(9)
+    r%tau_bottom_exact = values(10); r%tau_top_exact = values(11)
+    r%flow_rate = values(12); r%flow_rate_exact = values(13)
+    r%tau_error = values(14); r%flow_rate_error = values(15)
+  end function record_of
 
   !> The rows of one snapshot: one a fluid particle.
   subroutine write_profile_rows(file, t, x, y, u, v, rho, p, u_exact)
@@ -94,14 +119,16 @@ contains
 
   !> summary.json. Both front ends write the same fields; they differ only
   !> in front_end and in the timing fields.
-  function summary_json(case, front_end, outcome, steps, threads, wall_seconds, &
-      write_seconds, records, provenance, restarted_from, checkpoint, warnings) result(json)
+  function summary_json(case, front_end, outcome, signal, steps, start_step, threads, &
+      wall_seconds, write_seconds, particle_steps_per_second, records, provenance, &
+      restarted_from, checkpoint, warnings) result(json)
     type(case_t), intent(in) :: case
     character(len=*), intent(in) :: front_end, outcome, provenance
+    character(len=*), intent(in) :: signal       !< what interrupted the run, '' for none
     character(len=*), intent(in) :: restarted_from, checkpoint  !< '' for none
     character(len=*), intent(in) :: warnings   !< JSON strings, comma-separated
-    integer, intent(in) :: steps, threads
-    real(dp), intent(in) :: wall_seconds, write_seconds
+    integer, intent(in) :: steps, start_step, threads
+    real(dp), intent(in) :: wall_seconds, write_seconds, particle_steps_per_second
     type(snapshot_record_t), intent(in) :: records(:)
     character(len=:), allocatable :: json, whole
     character(len=*), parameter :: nl = achar(10)
@@ -110,7 +137,8 @@ contains
     json = '{"front_end": ' // json_string(front_end) // ',' // nl &
       // ' "case": ' // json_string(case%source) // ',' // nl &
       // ' "outcome": ' // json_string(outcome) // ',' // nl &
-      // ' "restarted_from": ' // optional_string(restarted_from) // ',' // nl &
+      // ' "signal": ' // optional_string(signal) // ',' // nl &
+      // ' "restarted_from": ' // restart_json(restarted_from, start_step) // ',' // nl &
       // ' "checkpoint": ' // optional_string(checkpoint) // ',' // nl &
       // ' "warnings": [' // warnings // '],' // nl &
       // ' "steps": ' // int_text(steps) // ', "particles": ' // int_text(case%n_total_out) &
@@ -118,8 +146,7 @@ contains
       // ', "threads": ' // int_text(threads) // ',' // nl &
       // ' "wall_seconds": ' // number_json(wall_seconds) // ',' // nl &
       // ' "write_seconds": ' // number_json(write_seconds) // ',' // nl &
-      // ' "particle_steps_per_second": ' &
-      // number_json(real(steps, dp) * case%n_total / max(wall_seconds, 1.0e-9_dp)) &
+      // ' "particle_steps_per_second": ' // number_json(particle_steps_per_second) &
       // ',' // nl // ' "build": ' // provenance // ',' // nl // ' "snapshots": ['
     do k = 1, size(records)
       if (k > 1) json = json // ','
@@ -148,6 +175,16 @@ contains
       // ', "tau_error": ' // number_json(r%tau_error) &
       // ', "flow_rate_error": ' // number_json(r%flow_rate_error) // '}'
   end function snapshot_json
+
+  !> {"checkpoint": path, "step": the step it continued from}, or null.
+  function restart_json(checkpoint, step) result(json)
+    character(len=*), intent(in) :: checkpoint
+    integer, intent(in) :: step
+    character(len=:), allocatable :: json
+    json = 'null'
+    if (len(checkpoint) > 0) json = '{"checkpoint": ' // json_string(checkpoint) &
+      // ', "step": ' // int_text(step) // '}'
+  end function restart_json
 
   !> A JSON string, or null for ''.
   function optional_string(text) result(json)

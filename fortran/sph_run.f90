@@ -20,7 +20,7 @@ module sph_run
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_case, only: load_case, case_text
-  use sph_settings, only: setting_count, setting_names, setting_value
+  use sph_settings, only: setting_count, setting_names, setting_value, setting_restart
   use sph_particles, only: state_t, initial_state, copy_state
   use sph_drive, only: drive_of, wall_speed_at
   use sph_flow_measures, only: wall_shear_estimate, flow_rate_estimate
@@ -34,13 +34,14 @@ module sph_run
   use sph_vtk, only: write_vtu, write_pvd, vtu_name
   use sph_checkpoint, only: checkpoint_t, write_checkpoint, read_checkpoint
   use sph_files, only: output_file_t, open_output, write_line, close_output, &
-    discard_output, make_folders, remove_file, file_exists
-  use sph_provenance, only: provenance_json, thread_count
+    discard_output, make_folders, remove_file, file_exists, copy_lines, folder_of, same_path
+  use sph_threads, only: most_used_threads
+  use sph_provenance, only: provenance_json
   use sph_build_info, only: build_version
-  use sph_text, only: number_text, int_text, json_string
+  use sph_text, only: number_text, int_text, json_string, sci, column
   implicit none
   private
-  public :: run_t, start_run, step_run, interrupt_run, fluid_state
+  public :: run_t, start_run, step_run, interrupt_run, fluid_state, restart_case
   public :: event_chunk, event_snapshot, event_finished, event_unstable, event_failed, &
     event_interrupted
 
@@ -52,11 +53,10 @@ module sph_run
   integer, parameter :: event_failed = 4       !< a file could not be written (run%line)
   integer, parameter :: event_interrupted = 5  !< stopped with a checkpoint (run%line)
 
-  !> Settings a restart may change; every other must be the checkpoint's.
-  character(len=*), parameter :: restart_may_change(11) = [character(len=21) :: &
-    't_end', 'output_interval', 'output_times', 'output_dir', 'write_profiles', &
-    'write_vtk', 'checkpoint_interval', 'steady_tol', 'max_density_deviation', &
-    'max_speed_factor', 'check_interval']
+  !> The figures the Python front end draws (python/sphchannel/plots.py),
+  !> as <name>.png: a run removes those of an earlier run of its folder.
+  character(len=*), parameter :: figure_names(4) = [character(len=9) :: 'profiles', &
+    'errors', 'history', 'particles']
 
   type :: run_t
     type(case_t) :: case
@@ -74,7 +74,10 @@ module sph_run
                                                  !< interrupted, failed
     character(len=diagnosis_len) :: diagnosis = ''
     character(len=:), allocatable :: line        !< what the front end prints
-    character(len=:), allocatable :: warning     !< a warning to print now ('' for none)
+    character(len=:), allocatable :: warning     !< warnings to print now, a line each
+                                                 !< ('' for none)
+    logical :: warning_shown = .false.           !< the front end has had run%warning
+    logical :: watch_reported = .false.          !< the early warning is in warnings
     character(len=:), allocatable :: warnings    !< every warning of the run, as JSON strings
     logical :: files = .false.
     character(len=:), allocatable :: out_dir, front_end, restarted_from, checkpoint
@@ -83,14 +86,17 @@ module sph_run
     logical, allocatable :: series_listed(:)     !< ... and whether particles.pvd lists it
     real(dp) :: wall_seconds = 0                 !< stepping only
     real(dp) :: write_seconds = 0                !< writing files
-    integer :: threads = 1
+    integer :: threads = 1                       !< the count most steps took
+    integer :: start_step = 0                    !< where this run started (a restart's)
+    character(len=:), allocatable :: signal      !< the signal that interrupted it, or ''
   end type run_t
 
 contains
 
   !> Sets up a run of `case`, at rest or (restart /= '') from a checkpoint.
   !> With files, the folder out_dir is made (and checked writable) before
-  !> any step. status 0, or 2 with a one-line message.
+  !> any step; a restart continues the record of the checkpoint's run
+  !> (continue_record). status 0, or 2 with a one-line message.
   subroutine start_run(run, case, out_dir, front_end, files, restart, status, message)
     type(run_t), intent(out) :: run
     type(case_t), intent(in) :: case
@@ -100,7 +106,7 @@ contains
     character(len=:), allocatable, intent(out) :: message
     type(checkpoint_t) :: checkpoint
     integer(8) :: t0
-    integer :: nf, k
+    integer :: nf, kept_series
 
     run%case = case
     run%out_dir = out_dir
@@ -112,7 +118,7 @@ contains
     run%warnings = ''
     run%restarted_from = restart
     run%checkpoint = ''
-    run%threads = thread_count()
+    run%signal = ''
     allocate (run%series_times(0), run%series_listed(0))
     nf = case%n_fluid
     if (len(restart) > 0) then
@@ -121,38 +127,127 @@ contains
       if (status /= 0) return
     end if
     if (files) then
-      call prepare_folder(run, len(restart) > 0, status, message)
+      kept_series = 0
+      if (len(restart) > 0) kept_series = size(checkpoint%series_times)
+      call prepare_folder(run, len(restart) > 0, kept_series, status, message)
       if (status /= 0) return
     end if
+    call output_schedule(case, run%out_steps, run%out_times)
+    allocate (run%records(size(run%out_steps)))
     t0 = clock()
     if (len(restart) > 0) then
       run%state = checkpoint%state
       run%u_last = checkpoint%u_last
       run%v_last = checkpoint%v_last
       run%series_times = checkpoint%series_times
-      ! The files of the series before the checkpoint are listed if the
-      ! restart writes into the folder that holds them.
-      run%series_listed = [(files .and. file_exists(run%out_dir // '/' // vtu_name(k - 1)), &
-        k = 1, size(run%series_times))]
+      run%n_done = size(checkpoint%records)
+      run%records(:run%n_done) = checkpoint%records
+      run%warnings = checkpoint%warnings
+      run%watch_reported = checkpoint%watch%warned
     else
       call initial_state(case, run%state)
       run%u_last = run%state%u(:nf)
       run%v_last = run%state%v(:nf)
     end if
-    call output_schedule(case, run%out_steps, run%out_times)
+    run%start_step = run%state%step
     run%next_out = 1 + count(run%out_steps <= run%state%step)
-    allocate (run%records(size(run%out_steps)))
     call schedule_checkpoint(run)
     call start_stepper(case, run%state, run%work, rates_known=len(restart) > 0)
+    if (len(restart) > 0) run%work%watch = checkpoint%watch
+    run%threads = most_used_threads(run%work%tuner)
     run%wall_seconds = seconds_since(t0)
-    if (files .and. len(restart) == 0 .and. case%write_vtk) then
-      call write_series_file(run, status, message)
-      if (status /= 0) call discard_output(run%profiles)
+    if (.not. files) return
+    if (len(restart) > 0) then
+      call continue_record(run, folder_of(restart), status, message)
+    else if (case%write_profiles) then
+      call write_line(run%profiles, profile_header)
     end if
+    if (status == 0 .and. case%write_vtk .and. len(restart) == 0) &
+      call write_series_file(run, status, message)
+    if (status /= 0) call discard_output(run%profiles)
   end subroutine start_run
 
+  !> A restart's files begin with the record of the run before it, from
+  !> the checkpoint's folder: the first rows of its profiles.csv (one a
+  !> fluid particle for each snapshot the checkpoint holds) and, into
+  !> another folder, its VTK files. What is missing there is said in a
+  !> warning (the summary keeps it), and the record starts at the restart.
+  subroutine continue_record(run, earlier, status, message)
+    type(run_t), intent(inout) :: run
+    character(len=*), intent(in) :: earlier   !< the checkpoint's folder
+    integer, intent(out) :: status
+    character(len=:), allocatable, intent(out) :: message
+    type(output_file_t) :: copy
+    integer(8) :: wanted, copied
+    integer :: k
+    logical :: same_folder, missing, ok
+
+    status = 0
+    message = ''
+    same_folder = same_path(earlier, run%out_dir)
+    missing = .false.
+    if (run%case%write_profiles) then
+      wanted = 1 + int(run%n_done, 8) * run%case%n_fluid_out
+      call copy_lines(earlier // '/profiles.csv', run%profiles, wanted, copied)
+      if (copied /= wanted) then
+        missing = run%n_done > 0
+        call discard_output(run%profiles)
+        call open_output(run%profiles, run%out_dir // '/profiles.csv', .false.)
+        call write_line(run%profiles, profile_header)
+      end if
+      if (.not. run%profiles%ok) then
+        status = 2
+        message = run%profiles%message
+        return
+      end if
+    end if
+    do k = 1, size(run%series_times)
+      if (.not. same_folder .and. file_exists(earlier // '/' // vtu_name(k - 1))) then
+        call open_output(copy, run%out_dir // '/' // vtu_name(k - 1), .true.)
+        call copy_lines(earlier // '/' // vtu_name(k - 1), copy, -1_8, copied)
+        call close_output(copy, ok, message)
+        if (.not. ok) then
+          status = 2
+          return
+        end if
+      end if
+      missing = missing .or. (run%case%write_vtk .and. &
+        .not. file_exists(run%out_dir // '/' // vtu_name(k - 1)))
+    end do
+    run%series_listed = [(file_exists(run%out_dir // '/' // vtu_name(k - 1)), &
+      k = 1, size(run%series_times))]
+    if (missing) call add_warning(run, 'warning: the files of the run before t = ' &
+      // number_text(run%state%step * run%case%dt_used) // ' s are not all in ' // earlier &
+      // ' (profiles.csv, particles_NNNN.vtu): this record starts at the restart')
+    if (size(run%series_times) > 0 .and. run%case%write_vtk) &
+      call write_series_list(run, status, message)
+  end subroutine continue_record
+
+  !> The case of a checkpoint (its settings and source) with `overrides`
+  !> (key=value lines), for a restart without the case file; written into
+  !> the checkpoint's folder unless output_dir says otherwise. status 0, or
+  !> 2 with a one-line message.
+  subroutine restart_case(path, overrides, case, status, message)
+    character(len=*), intent(in) :: path, overrides
+    type(case_t), intent(out) :: case
+    integer, intent(out) :: status
+    character(len=:), allocatable, intent(out) :: message
+    type(checkpoint_t) :: checkpoint
+
+    call read_checkpoint(path, checkpoint, status, message)
+    if (status /= 0) return
+    call load_case('', checkpoint%text // achar(10) // overrides, case, status, message, &
+      checkpoint%source)
+    if (status /= 0) then
+      message = 'checkpoint ' // path // ' with these overrides: ' // message
+      return
+    end if
+    if (len(case%output_dir) == 0) case%out_dir = folder_of(path)
+  end subroutine restart_case
+
   !> A restart continues the checkpoint's run: its settings must be the
-  !> checkpoint's but for restart_may_change, and its end must not be before.
+  !> checkpoint's but for those the table marks restart = true, and its end
+  !> must not be before.
   subroutine check_restart(case, path, checkpoint, status, message)
     type(case_t), intent(in) :: case
     character(len=*), intent(in) :: path
@@ -170,15 +265,14 @@ contains
     end if
     status = 2
     do k = 1, setting_count
-      if (any(restart_may_change == setting_names(k))) cycle
+      if (setting_restart(k)) cycle
       now = setting_value(case%settings_t, k, .true.)
       then = setting_value(old%settings_t, k, .true.)
       if (now /= then) then
         message = 'setting ' // trim(setting_names(k)) // ' = ' &
           // setting_value(case%settings_t, k, .false.) // ' differs from the checkpoint''s ' &
           // setting_value(old%settings_t, k, .false.) // ' (' // path // '); a restart may' &
-          // ' change only t_end, the output settings, checkpoint_interval, steady_tol and' &
-          // ' the blow-up settings'
+          // ' change only ' // restart_settings()
         return
       end if
     end do
@@ -203,37 +297,70 @@ contains
     message = ''
   end subroutine check_restart
 
-  !> Makes the folder and removes the files an earlier run left that this
-  !> one will not write (they would mislead); opens profiles.csv, or probes
-  !> that the folder can be written.
-  subroutine prepare_folder(run, restart, status, message)
+  !> The settings a restart may change, as a list for messages.
+  function restart_settings() result(text)
+    character(len=:), allocatable :: text
+    integer :: k
+    text = ''
+    do k = 1, setting_count
+      if (.not. setting_restart(k)) cycle
+      if (len(text) > 0) text = text // ', '
+      text = text // trim(setting_names(k))
+    end do
+  end function restart_settings
+
+  !> Makes the folder and removes what an earlier run left that this one
+  !> would not replace (it would mislead): its stale temporary files, its
+  !> figures (the Python front end draws them again from the whole record),
+  !> its blow-up files and, but for a restart into its own folder, its
+  !> checkpoint and series. Opens profiles.csv, or probes that the folder
+  !> can be written.
+  subroutine prepare_folder(run, restart, kept_series, status, message)
     type(run_t), intent(inout) :: run
     logical, intent(in) :: restart
+    integer, intent(in) :: kept_series   !< the VTK files the checkpoint's run wrote
     integer, intent(out) :: status
     character(len=:), allocatable, intent(out) :: message
+    character(len=*), parameter :: run_files(6) = [character(len=19) :: 'profiles.csv', &
+      'summary.json', 'checkpoint.sphc', 'particles.pvd', 'diagnosis.json', &
+      'last_good_state.csv']
     type(output_file_t) :: probe
-    integer :: k
-    logical :: ok
+    integer :: k, n_kept
+    logical :: ok, own_folder
 
     call make_folders(run%out_dir, status, message)
     if (status /= 0) return
+    do k = 1, size(run_files)
+      call remove_file(run%out_dir // '/' // trim(run_files(k)) // '.part')
+    end do
+    do k = 1, size(figure_names)
+      call remove_file(run%out_dir // '/' // trim(figure_names(k)) // '.png')
+      call remove_file(run%out_dir // '/' // trim(figure_names(k)) // '.part.png')
+    end do
     call remove_file(run%out_dir // '/diagnosis.json')
     call remove_file(run%out_dir // '/last_good_state.csv')
-    call remove_file(run%out_dir // '/profiles.csv')
-    call remove_file(run%out_dir // '/profiles.png')
-    if (.not. restart) then
+    own_folder = restart .and. same_path(folder_of(run%restarted_from), run%out_dir)
+    ! A restart into the checkpoint's folder keeps profiles.csv until its
+    ! own replaces it (continue_record copies from it).
+    if (.not. (own_folder .and. run%case%write_profiles)) &
+      call remove_file(run%out_dir // '/profiles.csv')
+    n_kept = 0
+    if (own_folder) then
+      n_kept = kept_series
+    else
       call remove_file(run%out_dir // '/checkpoint.sphc')
       call remove_file(run%out_dir // '/particles.pvd')
-      ! Series files of an earlier run of this folder: this run numbers from 0.
-      k = 0
-      do while (file_exists(run%out_dir // '/' // vtu_name(k)))
-        call remove_file(run%out_dir // '/' // vtu_name(k))
-        k = k + 1
-      end do
     end if
+    ! Series files of an earlier run beyond those a restart continues.
+    k = n_kept
+    do while (file_exists(run%out_dir // '/' // vtu_name(k)) &
+        .or. file_exists(run%out_dir // '/' // vtu_name(k) // '.part'))
+      call remove_file(run%out_dir // '/' // vtu_name(k))
+      call remove_file(run%out_dir // '/' // vtu_name(k) // '.part')
+      k = k + 1
+    end do
     if (run%case%write_profiles) then
       call open_output(run%profiles, run%out_dir // '/profiles.csv', .false.)
-      call write_line(run%profiles, profile_header)
       ok = run%profiles%ok
       message = run%profiles%message
     else
@@ -272,7 +399,8 @@ contains
     character(len=:), allocatable :: message
 
     run%line = ''
-    run%warning = ''
+    if (run%warning_shown) run%warning = ''
+    run%warning_shown = .true.
     if (run%outcome /= 'running') then
       event = outcome_event(run%outcome)
       return
@@ -295,9 +423,10 @@ contains
     if (run%next_checkpoint > 0) target = min(target, run%next_checkpoint)
     call advance(run%case, run%state, run%work, target, deadline, status, run%diagnosis)
     run%wall_seconds = run%wall_seconds + seconds_since(t0)
-    if (run%work%watch%warned .and. len(run%warnings) == 0) then
-      run%warning = run%work%watch%message
-      run%warnings = json_string(run%warning)
+    run%threads = most_used_threads(run%work%tuner)
+    if (run%work%watch%warned .and. .not. run%watch_reported) then
+      run%watch_reported = .true.
+      call add_warning(run, run%work%watch%message)
     end if
     if (status /= 0) then
       call blow_up(run, event)
@@ -320,12 +449,13 @@ contains
     end if
   end subroutine step_run
 
-  !> Stops the run where it is (a front end's interrupt): with files, a
-  !> checkpoint at the current step, the snapshots so far and the summary
-  !> with outcome 'interrupted'. A state that fails the blow-up checks is
+  !> Stops the run where it is (a front end's interrupt, or a signal it
+  !> caught): with files, a checkpoint at the current step, the snapshots so
+  !> far and the summary with outcome 'interrupted' and the signal. A state that fails the blow-up checks is
   !> reported as the blow-up it is instead.
-  subroutine interrupt_run(run, event)
+  subroutine interrupt_run(run, signal, event)
     type(run_t), intent(inout) :: run
+    character(len=*), intent(in) :: signal   !< the signal's name ('SIGTERM'), or ''
     integer, intent(out) :: event
     integer :: status
     character(len=:), allocatable :: message
@@ -343,6 +473,7 @@ contains
       return
     end if
     run%outcome = 'interrupted'
+    run%signal = signal
     event = event_interrupted
     if (run%files) then
       call save_checkpoint(run, status, message)
@@ -352,7 +483,9 @@ contains
         return
       end if
     end if
-    run%line = 'interrupted at t = ' // number_text(run%state%step * run%case%dt_used) &
+    run%line = 'interrupted'
+    if (len(signal) > 0) run%line = run%line // ' by ' // signal
+    run%line = run%line // ' at t = ' // number_text(run%state%step * run%case%dt_used) &
       // ' s, step ' // int_text(run%state%step)
     if (run%files) run%line = run%line // '; continue with --restart ' // run%checkpoint
   end subroutine interrupt_run
@@ -456,8 +589,7 @@ contains
     character(len=:), allocatable, intent(out) :: message
     real(dp), allocatable :: x(:), y(:), u(:), v(:), rho(:), p(:), u_exact(:)
     integer, allocatable :: kind(:)
-    character(len=32), allocatable :: names(:)
-    integer :: k, n
+    integer :: n
     real(dp) :: t
     logical :: ok
 
@@ -466,28 +598,62 @@ contains
     n = size(run%series_times)
     call write_vtu(run%out_dir // '/' // vtu_name(n), t, x, y, u, v, rho, p, u_exact, kind, &
       ok, message)
-    if (ok) then
-      run%series_times = [run%series_times, t]
-      run%series_listed = [run%series_listed, .true.]
-      names = [character(len=32) :: (vtu_name(k - 1), k = 1, size(run%series_times))]
-      names = pack(names, run%series_listed)
-      call write_pvd(run%out_dir // '/particles.pvd', pack(run%series_times, &
-        run%series_listed), names, ok, message)
-    end if
     status = merge(0, 2, ok)
+    if (.not. ok) return
+    run%series_times = [run%series_times, t]
+    run%series_listed = [run%series_listed, .true.]
+    call write_series_list(run, status, message)
   end subroutine write_series_file
+
+  !> particles.pvd: the files of the series that are in the folder.
+  subroutine write_series_list(run, status, message)
+    type(run_t), intent(inout) :: run
+    integer, intent(out) :: status
+    character(len=:), allocatable, intent(out) :: message
+    character(len=32), allocatable :: names(:)
+    integer :: k
+    logical :: ok
+    names = [character(len=32) :: (vtu_name(k - 1), k = 1, size(run%series_times))]
+    names = pack(names, run%series_listed)
+    call write_pvd(run%out_dir // '/particles.pvd', pack(run%series_times, &
+      run%series_listed), names, ok, message)
+    status = merge(0, 2, ok)
+  end subroutine write_series_list
+
+  !> Keeps a warning for the summary and for the front end to print.
+  subroutine add_warning(run, text)
+    type(run_t), intent(inout) :: run
+    character(len=*), intent(in) :: text
+    if (run%warning_shown .or. len(run%warning) == 0) then
+      run%warning = text
+    else
+      run%warning = run%warning // achar(10) // text
+    end if
+    run%warning_shown = .false.
+    if (len(run%warnings) > 0) run%warnings = run%warnings // ', '
+    run%warnings = run%warnings // json_string(text)
+  end subroutine add_warning
 
   subroutine save_checkpoint(run, status, message)
     type(run_t), intent(inout) :: run
     integer, intent(out) :: status
     character(len=:), allocatable, intent(out) :: message
+    type(checkpoint_t) :: checkpoint
     integer(8) :: t0
     logical :: ok
 
     t0 = clock()
     run%checkpoint = run%out_dir // '/checkpoint.sphc'
-    call write_checkpoint(run%checkpoint, build_version, case_text(run%case), run%state, &
-      run%u_last, run%v_last, run%series_times, ok, message)
+    checkpoint%text = case_text(run%case)
+    checkpoint%source = run%case%source
+    checkpoint%state = run%state
+    checkpoint%u_last = run%u_last
+    checkpoint%v_last = run%v_last
+    checkpoint%series_times = run%series_times
+    checkpoint%records = run%records(:run%n_done)
+    checkpoint%warnings = run%warnings
+    checkpoint%watch = run%work%watch
+    call write_checkpoint(run%checkpoint, build_version, checkpoint, ok, message)
     run%write_seconds = run%write_seconds + seconds_since(t0)
     status = merge(0, 2, ok)
   end subroutine save_checkpoint
@@ -495,15 +661,28 @@ contains
   !> The line both front ends print for a snapshot.
   function snapshot_line(record) result(line)
     type(snapshot_record_t), intent(in) :: record
-    character(len=:), allocatable :: line
-    character(len=160) :: buffer
-    write (buffer, '(a, f10.5, a, i8, a, f9.5, a, f9.5, a, es9.2, a, f9.4, a, f9.4, a)') &
-      't = ', record%t, ' s  step ', record%step, '  L2 = ', 100 * record%l2, &
-      ' %  Linf = ', 100 * record%linf, ' %  change ', record%change, '  tau_w ', &
-      min(9999.0_dp, 100 * record%tau_error), ' %  Q ', &
-      min(9999.0_dp, 100 * record%flow_rate_error), ' %'
-    line = trim(buffer)
+    character(len=:), allocatable :: line, step
+    step = int_text(record%step)
+    if (len(step) < 8) step = repeat(' ', 8 - len(step)) // step
+    line = 't = ' // column(record%t, 10, 5) // ' s  step ' // step &
+      // '  L2 = ' // column(100 * record%l2, 9, 5) // ' %  Linf = ' &
+      // column(100 * record%linf, 9, 5) // ' %  change ' // change_text(record%change) &
+      // '  tau_w ' // column(100 * record%tau_error, 9, 4) // ' %  Q ' &
+      // column(100 * record%flow_rate_error, 9, 4) // ' %'
   end function snapshot_line
+
+  !> The velocity change as 9 characters, 8.00E-02 (no asterisks for any value).
+  function change_text(change) result(text)
+    real(dp), intent(in) :: change
+    character(len=:), allocatable :: text
+    character(len=16) :: buffer
+    if (abs(change) < 1.0e99_dp) then
+      write (buffer, '(es9.2)') change
+      text = buffer(:9)
+    else
+      text = column(change, 9, 2)
+    end if
+  end function change_text
 
   !> Completed or steady: the last checkpoint, profiles.csv and summary.json.
   subroutine finish(run, outcome, event)
@@ -581,9 +760,9 @@ contains
       end if
     end if
     if (ok) call write_text_file(run%out_dir // '/summary.json', summary_json(run%case, &
-      run%front_end, run%outcome, run%state%step, run%threads, run%wall_seconds, &
-      run%write_seconds, run%records(:run%n_done), provenance_json(), run%restarted_from, &
-      run%checkpoint, run%warnings), ok, message)
+      run%front_end, run%outcome, run%signal, run%state%step, run%start_step, run%threads, &
+      run%wall_seconds, run%write_seconds, steps_per_second(run), run%records(:run%n_done), &
+      provenance_json(), run%restarted_from, run%checkpoint, run%warnings), ok, message)
     run%write_seconds = run%write_seconds + seconds_since(t0)
     status = merge(0, 2, ok)
   end subroutine write_files
@@ -613,16 +792,29 @@ contains
     end select
   end function outcome_event
 
+  !> The speed of this run: only the steps it took (a restart's after its
+  !> checkpoint), on the thread count most of them took.
   function timing_line(run) result(line)
     type(run_t), intent(in) :: run
     character(len=:), allocatable :: line
-    character(len=160) :: buffer
-    write (buffer, '(a, a, i0, a, es10.3, a, i0, a)') 'wall time ' &
-      // number_text(run%wall_seconds), ' s, ', run%state%step, ' steps, ', &
-      real(run%state%step, dp) * run%case%n_total / max(run%wall_seconds, 1.0e-9_dp), &
-      ' particle-steps/s on ', run%threads, ' threads'
-    line = trim(buffer)
+    integer :: steps
+    steps = run%state%step - run%start_step
+    line = 'wall time ' // number_text(run%wall_seconds) // ' s, ' // int_text(steps) &
+      // merge(' step ', ' steps', steps == 1)
+    if (run%start_step > 0) line = line // ' from step ' // int_text(run%start_step)
+    if (steps > 0) then
+      line = line // ', ' // sci(steps_per_second(run)) // ' particle-steps/s on ' &
+        // int_text(run%threads) // trim(merge(' thread ', ' threads', run%threads == 1))
+    end if
   end function timing_line
+
+  !> Particle-steps per second of this run (0 before its first step).
+  real(dp) function steps_per_second(run) result(rate)
+    type(run_t), intent(in) :: run
+    rate = 0
+    if (run%state%step > run%start_step) rate = real(run%state%step - run%start_step, dp) &
+      * run%case%n_total / max(run%wall_seconds, 1.0e-9_dp)
+  end function steps_per_second
 
   !> The "message" field of a diagnosis (sph_stability writes it last).
   function diagnosis_message(json) result(text)

@@ -5,7 +5,7 @@ module sph_text
   use sph_kinds, only: dp
   implicit none
   private
-  public :: number_text, number_json, real_text, int_text, long_text, sci, fixed
+  public :: number_text, number_json, real_text, int_text, long_text, sci, fixed, column
   public :: json_string, logical_json, logical_text, quoted, lower
 
 contains
@@ -124,6 +124,25 @@ contains
       if (text(1:2) == '-.') text = '-0' // text(2:)
     end if
   end function fixed
+
+  !> A number in a column of a table: `decimals` fixed decimals, right
+  !> aligned in `width` characters, or, where that does not fit (or for
+  !> NaN and infinities), number_text: never Fortran's asterisks.
+  function column(x, width, decimals) result(text)
+    real(dp), intent(in) :: x
+    integer, intent(in) :: width, decimals
+    character(len=:), allocatable :: text
+    character(len=64) :: buffer
+    character(len=16) :: form
+    if (abs(x) < 10.0_dp**(width - decimals - 2)) then
+      write (form, '(a, i0, a, i0, a)') '(f', width, '.', decimals, ')'
+      write (buffer, form) x
+      text = buffer(:width)
+    else
+      text = number_text(x)
+      if (len(text) < width) text = repeat(' ', width - len(text)) // text
+    end if
+  end function column
 
   !> A JSON string literal: quotes, backslashes and control characters
   !> escaped; other bytes (UTF-8 included) kept as they are.

@@ -20,7 +20,8 @@
 !> add exact zeros, so when the list is built does not change any number.
 module sph_time_stepping
   use sph_kinds, only: dp
-  use sph_threads, only: parallel_min_particles
+  use sph_threads, only: parallel_min_particles, thread_tuner_t, start_tuner, tuner_enter, &
+    tuner_after_step, tuner_leave
   use sph_case_type, only: case_t
   use sph_particles, only: state_t, copy_state
   use sph_neighbours, only: neighbour_list_t, build_neighbour_list, max_displacement, &
@@ -60,6 +61,7 @@ module sph_time_stepping
     real(dp), allocatable :: share(:)          !< see continuity_increment
     type(state_t) :: good                      !< the last state that passed the checks
     type(row_watch_t) :: watch                 !< the early warning (sph_stability)
+    type(thread_tuner_t) :: tuner              !< the thread count (sph_threads)
     logical :: all_pair = .false.
     real(dp) :: reach = 0
   end type stepper_t
@@ -87,6 +89,7 @@ contains
     type(stepper_t), intent(out) :: work
     logical, intent(in) :: rates_known
 
+    call start_tuner(work%tuner, case%n_total)
     work%all_pair = case%search_kind == search_all_pair
     work%reach = case%cutoff
     if (.not. work%all_pair) work%reach = case%cutoff + case%skin
@@ -121,6 +124,7 @@ contains
 
     status = 0
     diagnosis = ''
+    call tuner_enter(work%tuner)
     do while (state%step < target_step)
       if (case%integrator_kind == integrator_kdk) then
         call kdk_step(case, state, work)
@@ -136,13 +140,13 @@ contains
           state%rho, state%p, status, diagnosis)
         if (status /= 0) then
           call copy_state(work%good, state)
-          return
+          exit
         end if
         call copy_state(state, work%good)
         if (case%watch_rows .and. .not. work%watch%warned) then
           call watch_rows(case, work%watch, state%step * case%dt_used, state%u(:case%n_fluid))
           ! Back to the driver, which reports the warning at once.
-          if (work%watch%warned) return
+          if (work%watch%warned) exit
         end if
       end if
       if (work%all_pair) then
@@ -153,11 +157,13 @@ contains
         call build_neighbour_list(.false., case%period, work%reach, state%x, state%y, &
           state%kind, work%list)
       end if
+      call tuner_after_step(work%tuner)
       if (deadline > 0 .and. mod(state%step, clock_every) == 0) then
         call system_clock(now)
-        if (now >= deadline) return
+        if (now >= deadline) exit
       end if
     end do
+    call tuner_leave(work%tuner)
   end subroutine advance
 
   !> Virtual particles from the fluid, then the rates of the fluid, at time t.

@@ -1,47 +1,70 @@
 !> sphchannel-fortran: runs a namelist case file with the Fortran core alone.
 !>
 !>   sphchannel-fortran CASE.nml [--set key=value ...] [--out DIR] [--restart FILE]
+!>   sphchannel-fortran --restart FILE [--set key=value ...] [--out DIR]
 !>
 !> The same core, driver (sph_run) and writers (sph_output) as the Python
 !> front end: the same report, lines and files. Exit status: 0 success,
-!> 2 bad input or a file that cannot be written, 3 unstable run.
+!> 2 bad input or a file that cannot be written, 3 unstable run, 128 + the
+!> signal's number when stopped by SIGINT (130), SIGTERM (143) or SIGHUP
+!> (129), after writing a checkpoint and the summary.
 program sphchannel_fortran
   use sph_kinds, only: dp
   use sph_case, only: case_t, load_case
   use sph_report, only: case_report
-  use sph_run, only: run_t, start_run, step_run, event_snapshot, event_finished, &
-    event_unstable, event_failed
+  use sph_run, only: run_t, start_run, step_run, interrupt_run, restart_case, &
+    event_snapshot, event_finished, event_unstable, event_failed, event_interrupted
+  use sph_signals, only: catch_stop_signals, caught_signal, signal_name
   use sph_build_info, only: build_version
   use, intrinsic :: iso_fortran_env, only: output_unit, error_unit
   implicit none
+
+  !> Wall time of one chunk of stepping [s]: how soon a caught signal stops
+  !> the run (where the stepping is cut changes no number).
+  real(dp), parameter :: chunk_seconds = 0.2_dp
 
   character(len=:), allocatable :: path, overrides, out_dir, restart, message
   type(case_t) :: case
   type(run_t), allocatable :: run
   integer :: status, event
 
+  call catch_stop_signals()
   call parse_arguments()
-  call load_case(path, overrides, case, status, message)
+  if (len(path) > 0) then
+    call load_case(path, overrides, case, status, message)
+  else
+    call restart_case(restart, overrides, case, status, message)
+  end if
   if (status /= 0) call fail(message, 2)
   if (len(out_dir) == 0) out_dir = case%out_dir
 
   allocate (run)
   call start_run(run, case, out_dir, 'fortran', .true., restart, status, message)
   if (status /= 0) call fail(message, 2)
-  call say('case         ' // path)
+  call say('case         ' // case%source)
   call say(case_report(case), advance=.false.)
   do
-    call step_run(run, 0.0_dp, event)
+    if (caught_signal() /= 0) then
+      call interrupt_run(run, signal_name(caught_signal()), event)
+    else
+      call step_run(run, chunk_seconds, event)
+    end if
     if (len(run%warning) > 0) call say(run%warning, to_error=.true.)
-    if (len(run%line) > 0 .and. event /= event_unstable .and. event /= event_failed) &
+    select case (event)
+    case (event_finished)
       call say(run%line)
-    if (event == event_finished) exit
-    if (event == event_unstable) then
+      exit
+    case (event_unstable)
       call say('wrote ' // out_dir // '/ (diagnosis.json, last_good_state.csv)', &
         to_error=.true.)
       call fail(run%line, 3)
-    end if
-    if (event == event_failed) call fail(run%line, 2)
+    case (event_failed)
+      call fail(run%line, 2)
+    case (event_interrupted)
+      call fail(run%line, 128 + caught_signal())
+    case default
+      if (len(run%line) > 0) call say(run%line)
+    end select
   end do
   call say('wrote ' // out_dir // '/')
 
@@ -87,8 +110,9 @@ contains
       end select
       i = i + 1
     end do
-    if (len(path) == 0) call fail('no case file given; usage: sphchannel-fortran' &
-      // ' CASE.nml [--set key=value ...] [--out DIR]', 2)
+    if (len(path) == 0 .and. len(restart) == 0) call fail('no case file given; usage:' &
+      // ' sphchannel-fortran CASE.nml [--set key=value ...] [--out DIR] [--restart FILE],' &
+      // ' or sphchannel-fortran --restart FILE', 2)
   end subroutine parse_arguments
 
   function argument(i) result(text)
@@ -103,6 +127,7 @@ contains
   subroutine print_help()
     write (output_unit, '(a)') &
       'usage: sphchannel-fortran CASE.nml [--set key=value ...] [--out DIR] [--restart FILE]', &
+      '       sphchannel-fortran --restart FILE [--set key=value ...] [--out DIR]', &
       '', &
       'Runs a channel-flow case (a Fortran namelist file, see cases/) with the', &
       'Fortran SPH core alone and compares it with the exact solution at every', &
@@ -111,11 +136,16 @@ contains
       '  --set key=value  override a setting of the case file (repeatable),', &
       '                   e.g. --set nx=20 --set ny=40 --set t_end=0.1', &
       '  --out DIR        output folder (default: output_dir of the case, or', &
-      '                   output/<case name>)', &
-      '  --restart FILE   continue from a checkpoint (checkpoint.sphc); the case''s', &
-      '                   settings must be the checkpoint''s but for t_end, the', &
-      '                   output settings, checkpoint_interval, steady_tol and the', &
-      '                   blow-up settings', &
+      '                   output/<case name>; with --restart alone, the', &
+      '                   checkpoint''s folder)', &
+      '  --restart FILE   continue from a checkpoint (checkpoint.sphc): the case', &
+      '                   file may be left out (the checkpoint holds its settings);', &
+      '                   a restart may change only t_end, the output settings,', &
+      '                   checkpoint_interval, steady_tol and the blow-up settings', &
+      '                   (`sphchannel settings` marks them). Every file of the', &
+      '                   folder then covers the run from t = 0, as if it had not', &
+      '                   stopped; into another folder, the earlier part is copied', &
+      '                   from the checkpoint''s', &
       '  --version        print the version and exit', &
       '  -h, --help       print this help and exit', &
       '', &
@@ -123,10 +153,21 @@ contains
       'particle and output time), particles_NNNN.vtu and particles.pvd (ParaView),', &
       'checkpoint.sphc (every checkpoint_interval and at the end); on a blow-up', &
       'also diagnosis.json and last_good_state.csv. Every setting, its default', &
-      'and its meaning: `sphchannel settings`, or the README.', &
+      'and its meaning: `sphchannel settings`.', &
       '', &
-      'exit status: 0 success, 2 bad input, 3 the run went unstable.', &
-      'threads: OMP_NUM_THREADS (default: all cores).'
+      'Stopping: Ctrl-C (SIGINT), SIGTERM or SIGHUP stop the run within a', &
+      'fraction of a second with checkpoint.sphc at the current step, the', &
+      'snapshots so far and summary.json (outcome "interrupted", the signal);', &
+      '--restart continues it bit for bit. A file that cannot be written (a full', &
+      'disk, a file-size limit) stops the run with a message; no half-written', &
+      'file is left under its name (.part files of a killed run are removed by', &
+      'the next run in the folder).', &
+      '', &
+      'exit status: 0 success, 2 bad input or a file that cannot be written,', &
+      '3 the run went unstable, 130 SIGINT, 143 SIGTERM, 129 SIGHUP.', &
+      'threads: the run measures which thread count steps fastest on the cores', &
+      'free now (up to SPHCHANNEL_THREADS, else all cores); OMP_NUM_THREADS', &
+      'fixes the count.'
   end subroutine print_help
 
   subroutine say(text, advance, to_error)
@@ -152,8 +193,7 @@ contains
     character(len=*), intent(in) :: text
     integer, intent(in) :: code
     write (error_unit, '(a)') 'sphchannel-fortran: ' // text
-    if (code == 2) stop 2, quiet=.true.
-    stop 3, quiet=.true.
+    stop code, quiet=.true.
   end subroutine fail
 
 end program sphchannel_fortran

@@ -1,7 +1,10 @@
 """One point of a sweep, in a process of its own (``python -m
-sphchannel._point``): reads {"text", "source", "out"} as JSON on stdin, runs
-the case into ``out`` and prints {"outcome", "message", "summary"} as JSON
-on stdout. The thread count comes from OMP_NUM_THREADS, set by the caller.
+sphchannel._point``): reads {"text", "source", "out", "restart"} as JSON on
+stdin, runs the case into ``out`` (from the checkpoint ``restart``, if not
+None) and prints {"outcome", "message", "summary"} as JSON on stdout; SIGINT,
+SIGTERM and SIGHUP stop the run with its checkpoint (outcome
+'interrupted'). The thread count comes from SPHCHANNEL_THREADS or
+OMP_NUM_THREADS, set by the caller.
 A process per point keeps a crash of one point from stopping the sweep, and
 makes a point's numbers the same whichever engine started it."""
 
@@ -15,15 +18,20 @@ from pathlib import Path
 def main() -> int:
     spec = json.loads(sys.stdin.read())
     from .case import CaseError, case_from_text
-    from .runner import OutputError, UnstableRun, run
+    from .cli import stop_signals_stop_runs
+    from .runner import OutputError, RunInterrupted, UnstableRun, run
 
     out = Path(spec["out"])
     outcome, message = "failed", ""
     try:
-        result = run(case_from_text(spec["text"], spec["source"]), out=out, front_end="sweep")
+        with stop_signals_stop_runs():
+            result = run(case_from_text(spec["text"], spec["source"]), out=out,
+                         restart=spec.get("restart"), front_end="sweep")
         outcome = result.outcome
     except UnstableRun as unstable:
         outcome, message = "unstable", unstable.diagnosis["message"]
+    except RunInterrupted as interrupted:
+        outcome, message = "interrupted", interrupted.message
     except (CaseError, OutputError) as error:
         message = str(error)
     summary_path = out / "summary.json"

@@ -10,6 +10,7 @@ moving or deleting the file after :func:`load_case` changes nothing.
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -68,6 +69,9 @@ class Case:
     ----------
     path : str
         The case file ('' for the built-in defaults); it names the case.
+    overrides : tuple of str
+        The ``key=value`` overrides applied to the file, in order (what
+        makes this case differ from the file).
     settings : dict
         Every setting (namelist names) with its value.
     derived : dict
@@ -85,15 +89,24 @@ class Case:
     derived: dict[str, Any] = field(repr=False)
     report: str = field(repr=False)
     text: str = field(repr=False)
+    overrides: tuple[str, ...] = ()
 
     @property
     def name(self) -> str:
         return Path(self.path).stem if self.path else "case"
 
+    def __repr__(self) -> str:
+        changed = ", ".join(self.overrides)
+        return (f"Case({self.path or 'defaults'!r}, {self.derived['n_fluid']} fluid particles "
+                f"({self.settings['nx']} x {self.settings['ny']}), t_end = "
+                f"{self.settings['t_end']:g} s" + (f", overrides: {changed}" if changed else "")
+                + ")")
+
     def replace(self, **overrides: Any) -> Case:
         """A copy with some settings changed (validated again by the core)."""
-        return _load("", self.text + "".join(format_override(k, v) + "\n"
-                                             for k, v in overrides.items()), self.path)
+        lines = tuple(format_override(k, v) for k, v in overrides.items())
+        case = _load("", self.text + "".join(line + "\n" for line in lines), self.path)
+        return dataclasses.replace(case, overrides=self.overrides + lines)
 
     def __getattr__(self, name: str) -> Any:
         # Settings read as attributes: case.nx, case.body_force, ...
@@ -111,7 +124,9 @@ def load_case(path: str | Path | None = None, **overrides: Any) -> Case:
     path : str or Path, optional
         The case file, or the name of a case shipped with the package
         (``"poiseuille_re0.1"``; a file of that name wins); None for the
-        built-in defaults.
+        built-in defaults (``sphchannel settings`` lists them). The defaults
+        drive no flow (body_force, u_bottom and u_top are 0), so without a
+        file give a drive: ``load_case(body_force=1e-4)``.
     **overrides
         Settings by their namelist names, e.g. ``nx=20, t_end=0.1``; numbers
         (NumPy's too), booleans, strings and lists of numbers.
@@ -121,23 +136,54 @@ def load_case(path: str | Path | None = None, **overrides: Any) -> Case:
     CaseError
         For a missing file, an unknown setting or a bad value.
     """
-    lines = "".join(format_override(k, v) + "\n" for k, v in overrides.items())
-    return load_case_with_entries(path, [], lines)
+    return load_case_with_entries(path, [format_override(k, v) for k, v in overrides.items()])
 
 
-def load_case_with_entries(path: str | Path | None, entries: Iterable[str],
-                           extra: str = "") -> Case:
+def load_case_with_entries(path: str | Path | None, entries: Iterable[str]) -> Case:
     """Like :func:`load_case`, with overrides as ``key=value`` text (the
     command line's ``--set``)."""
     from .cases import resolve_case
 
-    text = ""
-    for entry in entries:
+    lines = _override_lines(entries)
+    path_text = str(resolve_case(path)) if path is not None else ""
+    case = _load(path_text, "".join(line + "\n" for line in lines), path_text)
+    return dataclasses.replace(case, overrides=lines)
+
+
+def load_restart(checkpoint: str | Path, **overrides: Any) -> Case:
+    """The case of a checkpoint: the settings it was run with (it carries
+    them), with overrides of the settings a restart may change (t_end, the
+    output settings, checkpoint_interval, steady_tol, the blow-up settings).
+    Run it with ``sphchannel.run(case, out=..., restart=checkpoint)``; its
+    ``derived["output_dir"]`` is the checkpoint's folder unless output_dir
+    is set.
+
+    Raises
+    ------
+    CaseError
+        For a checkpoint that cannot be read, or an override a restart may
+        not make.
+    """
+    return load_restart_with_entries(checkpoint, [format_override(k, v)
+                                                  for k, v in overrides.items()])
+
+
+def load_restart_with_entries(checkpoint: str | Path, entries: Iterable[str]) -> Case:
+    """Like :func:`load_restart`, with overrides as ``key=value`` text."""
+    lines = _override_lines(entries)
+    status, n_reply = _native.api.case_load_restart(
+        _native.encode(str(checkpoint)), _native.encode("".join(line + "\n" for line in lines)))
+    if status != _native.STATUS_OK:
+        raise CaseError(_native.reply(n_reply))
+    return dataclasses.replace(_case_of_reply(n_reply), overrides=lines)
+
+
+def _override_lines(entries: Iterable[str]) -> tuple[str, ...]:
+    lines = tuple(entries)
+    for entry in lines:
         if "\n" in entry or "\r" in entry:
             raise CaseError(f"override {entry!r} is not accepted: one key=value a line")
-        text += entry + "\n"
-    path_text = str(resolve_case(path)) if path is not None else ""
-    return _load(path_text, text + extra, path_text)
+    return lines
 
 
 def _load(path: str, overrides: str, source: str) -> Case:
@@ -145,8 +191,12 @@ def _load(path: str, overrides: str, source: str) -> Case:
                                             _native.encode(source))
     if status != _native.STATUS_OK:
         raise CaseError(_native.reply(n_reply))
+    return _case_of_reply(n_reply)
+
+
+def _case_of_reply(n_reply: int) -> Case:
     data = _native.reply_json(n_reply)
-    return Case(path=source, settings=data["settings"], derived=data["derived"],
+    return Case(path=data["source"], settings=data["settings"], derived=data["derived"],
                 report=data["report"], text=data["text"])
 
 

@@ -4,19 +4,49 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
+import signal
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 from . import __version__
-from .case import CaseError, load_case_with_entries
+from .case import CaseError, load_case_with_entries, load_restart_with_entries
 from .cases import copy_cases, describe, shipped_cases
-from .output import load_output
+from .output import OutputFolderError, load_output
 from .plots import plot_all
-from .runner import OutputError, Result, RunInterrupted, UnstableRun, run
+from .runner import OutputError, Result, RunInterrupted, StopSignal, UnstableRun, run
 from .settings import settings_listing, settings_markdown
 
 EXIT_OK, EXIT_FAILED_POINTS, EXIT_BAD_INPUT, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+#: The signals that stop a run as Ctrl-C does (with a checkpoint and the
+#: summary); the exit status is then 128 + the signal's number, as a shell
+#: reports a process the signal killed.
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+def exit_status(name: str) -> int:
+    """128 + the number of the signal of that name (130 for Ctrl-C)."""
+    return 128 + int(getattr(signal, name or "SIGINT"))
+
+
+@contextlib.contextmanager
+def stop_signals_stop_runs() -> Iterator[None]:
+    """SIGTERM and SIGHUP raise :class:`StopSignal` (a KeyboardInterrupt,
+    as Ctrl-C raises), so that a run stops with its files; the handlers
+    before are restored on leaving."""
+    def handler(number: int, frame: object) -> None:
+        raise StopSignal(signal.Signals(number).name)
+
+    previous = {number: signal.signal(number, handler)
+                for number in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        yield
+    finally:
+        for number, old in previous.items():
+            signal.signal(number, old)
 
 DESCRIPTION = """\
 SPH simulation of viscous flow between parallel plates (Poiseuille, Couette,
@@ -30,9 +60,11 @@ setting with its default). Any setting can be overridden, e.g. --set nx=20
 --set ny=40 --set t_end=0.1 --set kernel=cubic --set dt=0 (0 = the largest
 stable step).
 
-writes to DIR (default: output_dir of the case, else output/<case name>):
+writes to DIR (default: output_dir of the case, else output/<case name>; with
+--restart and no case, the checkpoint's folder):
   summary.json         settings, derived numbers, outcome, timing, and per output
-                       time the errors, wall shear stresses and flow rate
+                       time the errors (fractions of V_ref: 0.001 = 0.1 %), wall
+                       shear stresses and flow rate
   profiles.csv         t,x,y,u,v,rho,p,u_exact for every fluid particle and time
   particles_NNNN.vtu   every particle at t = 0 and each output time (ParaView),
   particles.pvd        listed with their times: open particles.pvd in ParaView
@@ -41,13 +73,20 @@ writes to DIR (default: output_dir of the case, else output/<case name>):
                        the figures (sphchannel plot DIR redraws them)
   on a blow-up also diagnosis.json and last_good_state.csv.
 
-Ctrl-C stops the run with a checkpoint at the current step, the snapshots so
-far and summary.json (outcome "interrupted"); --restart continues it, bit for
-bit. On a terminal a progress bar shows on stderr.
+stopping: Ctrl-C, SIGTERM (a batch scheduler, `timeout`) or SIGHUP stop the
+run within a fraction of a second, with checkpoint.sphc at the current step,
+the snapshots so far, the figures and summary.json (outcome "interrupted" and
+the signal); `sphchannel run --restart DIR/checkpoint.sphc` continues it bit
+for bit, and every file of DIR then covers the run from t = 0 as if it had not
+stopped. A restart may change only t_end, the output settings,
+checkpoint_interval, steady_tol and the blow-up settings (--set them). No
+half-written file is left under its name; the next run in a folder removes
+the .part files of a killed one. On a terminal a progress bar shows on stderr.
 
 exit status: 0 success, 2 bad input (or a file that cannot be written),
-3 the run went unstable, 130 interrupted. threads: OMP_NUM_THREADS (default:
-all cores)."""
+3 the run went unstable, 130 Ctrl-C, 143 SIGTERM, 129 SIGHUP.
+threads: the run measures which thread count steps fastest on the cores free
+now (up to SPHCHANNEL_THREADS, else all cores); OMP_NUM_THREADS fixes it."""
 
 
 def fail(message: str, code: int) -> int:
@@ -107,7 +146,13 @@ class _Progress:
 
 def command_run(args: argparse.Namespace) -> int:
     try:
-        case = load_case_with_entries(args.case, args.set)
+        if args.case is not None:
+            case = load_case_with_entries(args.case, args.set)
+        elif args.restart is not None:
+            case = load_restart_with_entries(args.restart, args.set)
+        else:
+            return fail("no case file given: sphchannel run CASE [--set KEY=VALUE ...], or "
+                        "sphchannel run --restart DIR/checkpoint.sphc", EXIT_BAD_INPUT)
     except CaseError as error:
         return fail(str(error), EXIT_BAD_INPUT)
     out = Path(args.out or case.derived["output_dir"])
@@ -123,32 +168,43 @@ def command_run(args: argparse.Namespace) -> int:
         return fail(str(error), EXIT_BAD_INPUT)
     except UnstableRun as unstable:
         progress.close()
+        _draw(out)
         if not args.quiet:
             print(f"wrote {out}/ (diagnosis.json, last_good_state.csv)", file=sys.stderr)
         return fail(unstable.diagnosis["message"], EXIT_UNSTABLE)
     except RunInterrupted as interrupted:
         progress.close()
-        return fail(interrupted.message, EXIT_INTERRUPTED)
+        _draw(out)
+        return fail(interrupted.message, exit_status(interrupted.signal))
     finally:
         progress.close()
     try:
-        plot_all(result, out)
-    except OutputError as error:
+        plot_all(load_output(out), out)
+    except (OutputError, OutputFolderError) as error:
         return fail(str(error), EXIT_BAD_INPUT)
     progress.say(result.final_line)
     progress.say(f"wrote {out}/")
     return EXIT_OK
 
 
+def _draw(out: Path) -> None:
+    """The figures of a run that stopped early, from what it wrote (a
+    failure to draw them does not hide why it stopped)."""
+    with contextlib.suppress(OutputError, OutputFolderError):
+        plot_all(load_output(out), out)
+
+
 def command_plot(args: argparse.Namespace) -> int:
     folder = Path(args.folder)
-    if not (folder / "summary.json").exists():
-        return fail(f"{folder} holds no summary.json: not the output folder of a run",
-                    EXIT_BAD_INPUT)
     try:
         written = plot_all(load_output(folder), folder)
+    except (OutputFolderError, OutputError) as error:
+        return fail(str(error), EXIT_BAD_INPUT)
     except (OSError, ValueError, KeyError) as error:
-        return fail(f"{folder}: {error}", EXIT_BAD_INPUT)
+        return fail(f"{folder}: the run's files cannot be read ({error})", EXIT_BAD_INPUT)
+    if not written:
+        return fail(f"{folder}: nothing to draw (no output time in its summary.json)",
+                    EXIT_BAD_INPUT)
     print("wrote " + ", ".join(str(folder / name) for name in written))
     return EXIT_OK
 
@@ -174,7 +230,7 @@ def command_cases(args: argparse.Namespace) -> int:
 
 
 def command_sweep(args: argparse.Namespace) -> int:
-    from .sweep import SweepError, sweep
+    from .sweep import SweepError, SweepInterrupted, sweep
 
     try:
         result = sweep(args.file, out=args.out, workers=args.workers, scheduler=args.scheduler,
@@ -182,6 +238,13 @@ def command_sweep(args: argparse.Namespace) -> int:
                        quick=args.quick, quiet=args.quiet)
     except SweepError as error:
         return fail(str(error), EXIT_BAD_INPUT)
+    except SweepInterrupted as stopped:
+        done = stopped.result
+        interrupted = sum(row["outcome"] == "interrupted" for row in done.rows)
+        return fail(f"interrupted by {stopped.signal}: {len(done.rows) - interrupted} points "
+                    f"done, {interrupted} interrupted (with checkpoints), {done.not_started} "
+                    f"not started; wrote {done.out}/sweep.csv; run the sweep again to "
+                    "continue", exit_status(stopped.signal))
     for swept, message in result.invalid:
         print(f"skipped invalid point {swept}: {message}", file=sys.stderr)
     outcomes = [row["outcome"] for row in result.rows]
@@ -266,15 +329,18 @@ def build_parser() -> argparse.ArgumentParser:
         "run", help="run a case file and compare with the exact solution",
         description="Run a case file and compare with the exact solution.",
         epilog=RUN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    run_parser.add_argument("case", help="namelist case file, or the name of a shipped case "
-                                         "(sphchannel cases), e.g. poiseuille_re0.1")
+    run_parser.add_argument("case", nargs="?",
+                            help="namelist case file, or the name of a shipped case "
+                                 "(sphchannel cases), e.g. poiseuille_re0.1; may be left out "
+                                 "with --restart")
     run_parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                             help="override a setting (repeatable)")
     run_parser.add_argument("--out", metavar="DIR", help="output folder")
     run_parser.add_argument("--restart", metavar="FILE",
-                            help="continue from a checkpoint (checkpoint.sphc); the settings "
-                                 "must be its own but for t_end, the output settings, "
-                                 "checkpoint_interval, steady_tol and the blow-up settings")
+                            help="continue from a checkpoint (checkpoint.sphc), which holds "
+                                 "the settings: a case given must match them but for t_end, "
+                                 "the output settings, checkpoint_interval, steady_tol and the "
+                                 "blow-up settings, which --set may change")
     run_parser.add_argument("--quiet", action="store_true", help="print only errors")
     run_parser.set_defaults(handler=command_run)
     plot_parser = commands.add_parser(
@@ -334,9 +400,11 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return EXIT_BAD_INPUT
     try:
-        return args.handler(args)
-    except KeyboardInterrupt:  # outside a run (a run handles its own)
-        return fail("interrupted", EXIT_INTERRUPTED)
+        with stop_signals_stop_runs():
+            return args.handler(args)
+    except KeyboardInterrupt as error:  # outside a run (a run handles its own)
+        name = error.name if isinstance(error, StopSignal) else "SIGINT"
+        return fail(f"interrupted by {name}", exit_status(name))
 
 
 if __name__ == "__main__":

@@ -17,6 +17,11 @@ import numpy as np
 from .case import Case, settings_as_text
 from .runner import Result, Snapshot
 
+class OutputFolderError(ValueError):
+    """A folder that does not hold a run's files, or holds damaged ones; the
+    message names the file and says what is wrong."""
+
+
 PROFILE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p", "u_exact")
 STATE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p")
 
@@ -70,8 +75,9 @@ def read_pvd(path: Path) -> list[tuple[float, Path]]:
 def read_checkpoint(path: Path) -> dict[str, Any]:
     """checkpoint.sphc as {"version", "text", "step", "x", "y", "u", "v",
     "rho", "p", "mass", "drho", "ax", "ay", "kind", "wraps", "u_last",
-    "v_last", "series_times"} (of the particles stepped), after checking its CRC-32 (layout:
-    ``fortran/sph_checkpoint.f90``)."""
+    "v_last", "series_times", "source", "records", "warnings", "watch"} (of
+    the particles stepped; records: one row of numbers a snapshot), after
+    checking its CRC-32 (layout: ``fortran/sph_checkpoint.f90``)."""
     raw = Path(path).read_bytes()
     if raw[:8] != b"SPHCHKPT":
         raise ValueError(f"{path} is not a sphchannel checkpoint")
@@ -104,7 +110,44 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
     out["u_last"] = np.frombuffer(take("d", n_fluid), dtype="<f8")
     out["v_last"] = np.frombuffer(take("d", n_fluid), dtype="<f8")
     out["series_times"] = np.frombuffer(take("d", n_series), dtype="<f8")
+    (length,) = struct.unpack("<q", take("q"))
+    out["source"] = take("c", length).decode()
+    n_records, n_fields = struct.unpack("<2i", take("2i"))
+    out["records"] = np.frombuffer(take("d", n_records * n_fields), dtype="<f8").reshape(
+        n_records, n_fields)
+    (length,) = struct.unpack("<q", take("q"))
+    out["warnings"] = take("c", length).decode()
+    decades, warned = struct.unpack("<2i", take("2i"))
+    crossed = np.frombuffer(take("d", 3), dtype="<f8")
+    (rate,) = struct.unpack("<d", take("d"))
+    (length,) = struct.unpack("<q", take("q"))
+    out["watch"] = {"decades": decades, "warned": bool(warned), "crossed": crossed,
+                    "rate": rate, "message": take("c", length).decode()}
+    if at != len(payload):
+        raise ValueError(f"{path}: {len(payload) - at} bytes left over after its last part")
     return out
+
+
+def read_summary(folder: Path) -> dict[str, Any]:
+    """A run's summary.json, or OutputFolderError saying what is wrong."""
+    path = Path(folder) / "summary.json"
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise OutputFolderError(f"{folder} holds no summary.json: not the output folder of "
+                                "a run") from None
+    except OSError as error:
+        raise OutputFolderError(f"{path} cannot be read ({error.strerror or error})") from None
+    try:
+        summary = json.loads(text)
+    except ValueError as error:
+        raise OutputFolderError(f"{path} is not a complete summary (not valid JSON: {error}); "
+                                "was the run killed while writing it?") from None
+    missing = [k for k in ("settings", "derived", "snapshots", "outcome") if k not in summary]
+    if missing:
+        raise OutputFolderError(f"{path} is not a sphchannel summary (it has no "
+                                f"{', '.join(missing)})")
+    return summary
 
 
 def load_output(folder: str | Path) -> Result:
@@ -113,7 +156,7 @@ def load_output(folder: str | Path) -> Result:
     same fields as :func:`sphchannel.run`'s) from profiles.csv, or from the
     ParaView series when the run wrote no profiles."""
     folder = Path(folder)
-    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    summary = read_summary(folder)
     case = Case(path=summary["case"], settings=summary["settings"],
                 derived=summary["derived"], report="", text=settings_as_text(summary["settings"]))
     result = Result(case=case, errors=summary["snapshots"], steps=summary["steps"],
@@ -121,12 +164,16 @@ def load_output(folder: str | Path) -> Result:
                     write_seconds=summary["write_seconds"], threads=summary["threads"],
                     outcome=summary["outcome"], out=folder,
                     checkpoint=Path(summary["checkpoint"]) if summary["checkpoint"] else None,
-                    restarted_from=(Path(summary["restarted_from"])
+                    restarted_from=(Path(summary["restarted_from"]["checkpoint"])
                                     if summary["restarted_from"] else None),
+                    start_step=(summary["restarted_from"]["step"]
+                                if summary["restarted_from"] else 0),
                     warnings=list(summary["warnings"]))
     steps = {e["t"]: e["step"] for e in result.errors}
     if (folder / "profiles.csv").exists():
         for t, columns in read_profiles(folder / "profiles.csv").items():
+            if t not in steps:
+                continue  # not a snapshot of this summary's record
             result.snapshots.append(Snapshot(t=t, step=steps[t], **{
                 k: columns[k] for k in ("x", "y", "u", "v", "rho", "p")}))
     elif (folder / "particles.pvd").exists():

@@ -178,8 +178,15 @@ def plot_history(result: Result, path: Path) -> None:
     _save(fig, path)
 
 
+#: Every figure a run's folder may hold (the core removes them before a new
+#: run of the folder: ``figure_names`` in fortran/sph_run.f90).
+FIGURES = ("profiles.png", "errors.png", "history.png", "particles.png")
+
+
 def plot_all(result: Result, folder: Path) -> list[str]:
-    """Every figure the run's files allow; returns the names written."""
+    """Every figure the run's files allow; returns the names written. A
+    figure this record cannot give (history.png with fewer than two output
+    times, say) is removed if an earlier run left one."""
     from .output import read_pvd, read_vtu
 
     written = []
@@ -197,4 +204,7 @@ def plot_all(result: Result, folder: Path) -> list[str]:
         plot_particles(read_vtu(folder / "particles_0000.vtu"), read_vtu(series[-1][1]),
                        result, folder / "particles.png")
         written.append("particles.png")
+    for name in FIGURES:
+        if name not in written:
+            (folder / name).unlink(missing_ok=True)
     return written

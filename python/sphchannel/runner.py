@@ -39,7 +39,7 @@ class Snapshot:
     p: np.ndarray
 
 
-@dataclass
+@dataclass(repr=False)
 class Result:
     """What a run produced.
 
@@ -75,7 +75,19 @@ class Result:
 
     @property
     def particle_steps_per_second(self) -> float:
-        return self.steps * self.case.derived["n_total"] / max(self.wall_seconds, 1e-9)
+        """Of this run only: the steps after its start (a restart's after its
+        checkpoint), times the particles stepped, over the stepping's wall time."""
+        steps = self.steps - self.start_step
+        if steps <= 0:
+            return 0.0
+        return steps * self.case.derived["n_stepped"] / max(self.wall_seconds, 1e-9)
+
+    def __repr__(self) -> str:
+        times = [e["t"] for e in self.errors]
+        shown = (f"{len(times)} output times {times[0]:g}..{times[-1]:g} s" if times
+                 else "no output times")
+        return (f"Result({self.case.name!r}, {self.case.derived['n_fluid']} fluid particles, "
+                f"outcome={self.outcome!r}, {shown}, steps={self.steps})")
 
 
 class UnstableRun(RuntimeError):
@@ -93,16 +105,28 @@ class UnstableRun(RuntimeError):
 
 
 class RunInterrupted(KeyboardInterrupt):
-    """The run was interrupted (Ctrl-C). With an output folder, the core
-    wrote a checkpoint at the current step (``checkpoint``), the snapshots so
-    far and summary.json (outcome 'interrupted'); ``run(case,
+    """The run was interrupted (Ctrl-C, or a signal the command line turns
+    into a :class:`StopSignal`). With an output folder, the core wrote a
+    checkpoint at the current step (``checkpoint``), the snapshots so far and
+    summary.json (outcome 'interrupted', and ``signal``); ``run(case,
     restart=checkpoint)`` continues it, bit for bit."""
 
-    def __init__(self, message: str, result: Result):
+    def __init__(self, message: str, result: Result, signal: str = ""):
         super().__init__(message)
         self.message = message
         self.result = result
         self.checkpoint = result.checkpoint
+        self.signal = signal
+
+
+class StopSignal(KeyboardInterrupt):
+    """Raised by a signal handler (the command line's, for SIGTERM and
+    SIGHUP) to stop a run as Ctrl-C does; ``name`` is the signal's name,
+    which the summary records."""
+
+    def __init__(self, name: str):
+        super().__init__(name)
+        self.name = name
 
 
 class OutputError(OSError):
@@ -135,8 +159,8 @@ class _Run:
         _, _, n_reply = _native.api.run_step(self.handle, max_seconds)
         return json.loads(_native.reply(n_reply))
 
-    def interrupt(self) -> dict:
-        _, n_reply = _native.api.run_interrupt(self.handle)
+    def interrupt(self, signal: str = "") -> dict:
+        _, n_reply = _native.api.run_interrupt(self.handle, _native.encode(signal))
         return json.loads(_native.reply(n_reply))
 
     def fluid(self, step: int) -> Snapshot:
@@ -149,7 +173,8 @@ class _Run:
         _native.api.run_free(self.handle)
 
 
-def run(case: Case, out: str | Path | None = None, restart: str | Path | None = None,
+def run(case: Case | str | Path, out: str | Path | None = None,
+        restart: str | Path | None = None,
         snapshot_done: SnapshotCallback | None = None,
         progress: ProgressCallback | None = None,
         warning: Callable[[str], None] | None = None,
@@ -159,16 +184,20 @@ def run(case: Case, out: str | Path | None = None, restart: str | Path | None = 
 
     Parameters
     ----------
-    case : Case
-        From :func:`sphchannel.load_case`.
+    case : Case, or a case file's path
+        From :func:`sphchannel.load_case` (a path is loaded with it, without
+        overrides).
     out : str or Path, optional
         Write the run's files there (summary.json, profiles.csv, the
         ParaView series, checkpoint.sphc, ...), as the command line does.
         Without it no file is written.
     restart : str or Path, optional
         A checkpoint to continue from; the case's settings must be the
-        checkpoint's but for t_end, the output settings,
-        checkpoint_interval, steady_tol and the blow-up settings.
+        checkpoint's but for those a restart may change (t_end, the output
+        settings, checkpoint_interval, steady_tol and the blow-up
+        settings; :func:`sphchannel.load_restart` makes the case of a
+        checkpoint). With ``out``, the files continue the record of the
+        checkpoint's run, from t = 0.
     snapshot_done : callable, optional
         Called as ``snapshot_done(snapshot, errors, line)`` after each output
         time; ``line`` is what the command line prints for it.
@@ -184,40 +213,49 @@ def run(case: Case, out: str | Path | None = None, restart: str | Path | None = 
     UnstableRun
         When a blow-up check fails (see ``fortran/sph_stability.f90``).
     RunInterrupted
-        On Ctrl-C (a KeyboardInterrupt), after the core has written a
-        checkpoint and the summary (with ``out``).
+        On Ctrl-C (a KeyboardInterrupt, or a :class:`StopSignal`), after the
+        core has written a checkpoint and the summary (with ``out``).
     OutputError
         When a file cannot be written (a full disk, say).
     CaseError
         When the output folder cannot be made or written, or the checkpoint
         cannot be read or does not match the case.
     """
+    if isinstance(case, (str, Path)):
+        from .case import load_case
+
+        case = load_case(case)
+    elif not isinstance(case, Case):
+        raise TypeError(f"run() takes a Case (sphchannel.load_case) or a case file's path, "
+                        f"not {type(case).__name__}")
     out_path = Path(out) if out is not None else None
     restart_path = Path(restart) if restart is not None else None
     result = Result(case=case, out=out_path, restarted_from=restart_path)
     core = _Run(case, out_path, restart_path, front_end)
     result.start_step = result.steps = core.start_step
     n_steps = case.derived["n_steps"]
-    interrupted = False
+    stop: str | None = None      # set on Ctrl-C or a stop signal: its name ('' for Ctrl-C)
     try:
         while True:
             try:
-                # After Ctrl-C (wherever it struck), the core stops the run
-                # where it is; a second Ctrl-C only asks again.
-                reply = core.interrupt() if interrupted else core.step(chunk_seconds)
-                if _take(reply, core, result, n_steps, snapshot_done, progress, warning):
+                # After Ctrl-C or a signal (wherever it struck), the core
+                # stops the run where it is; a second one only asks again.
+                reply = core.step(chunk_seconds) if stop is None else core.interrupt(stop)
+                if _take(reply, core, result, n_steps, snapshot_done, progress, warning,
+                         stop or ""):
                     return result
             except KeyboardInterrupt as error:
                 if isinstance(error, RunInterrupted):
                     raise
-                interrupted = True
+                if stop is None or isinstance(error, StopSignal):
+                    stop = error.name if isinstance(error, StopSignal) else "SIGINT"
     finally:
         core.close()
 
 
 def _take(reply: dict, core: _Run, result: Result, n_steps: int,
           snapshot_done: SnapshotCallback | None, progress: ProgressCallback | None,
-          warning: Callable[[str], None] | None) -> bool:
+          warning: Callable[[str], None] | None, signal: str) -> bool:
     """Records what the core replied; True when the run is over."""
     result.steps = reply["steps"]
     result.wall_seconds = reply["wall_seconds"]
@@ -225,10 +263,10 @@ def _take(reply: dict, core: _Run, result: Result, n_steps: int,
     result.threads = reply["threads"]
     result.checkpoint = Path(reply["checkpoint"]) if reply["checkpoint"] else None
     event = reply["event"]
-    if reply["warning"]:
-        result.warnings.append(reply["warning"])
+    for text in filter(None, reply["warning"].split("\n")):
+        result.warnings.append(text)
         if warning is not None:
-            warning(reply["warning"])
+            warning(text)
     if event == "chunk":
         if progress is not None:
             progress(result.steps, n_steps, result)
@@ -251,7 +289,7 @@ def _take(reply: dict, core: _Run, result: Result, n_steps: int,
         raise UnstableRun(reply["diagnosis"], core.fluid(reply["steps"]), result)
     elif event == "interrupted":
         result.outcome = "interrupted"
-        raise RunInterrupted(reply["line"], result)
+        raise RunInterrupted(reply["line"], result, signal)
     else:
         raise OutputError(reply["line"])
     return False

@@ -26,10 +26,12 @@ left out), so a sweep started again skips what it has done.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -59,7 +61,8 @@ RESULT_COLUMNS = ["outcome", "message", "steps", "wall_seconds", "particle_steps
 
 
 class SweepError(ValueError):
-    """A sweep file or one of its points was rejected; the message says what."""
+    """A sweep file or one of its points was rejected, or its results folder
+    cannot be written; the message says what."""
 
 
 @dataclass(frozen=True)
@@ -87,11 +90,27 @@ class Sweep:
 @dataclass
 class SweepResult:
     """The rows of sweep.csv (one a point, in the file's order), and the
-    points refused by the core (with --skip-invalid)."""
+    points refused by the core (with --skip-invalid). After an interrupt,
+    the rows are those of the points done and of those interrupted (outcome
+    'interrupted'); ``not_started`` counts the points that never ran."""
 
     rows: list[dict[str, Any]]
     invalid: list[tuple[dict[str, Any], str]] = field(default_factory=list)
     out: Path | None = None
+    not_started: int = 0
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """The sweep was stopped (Ctrl-C, SIGTERM or SIGHUP): the points that
+    were running stopped with their checkpoints, the queued ones did not
+    start, and sweep.csv lists the points done and the interrupted ones
+    (``result``). Running the sweep again continues the interrupted points
+    from their checkpoints and runs the rest."""
+
+    def __init__(self, result: SweepResult, signal_name: str):
+        super().__init__(signal_name)
+        self.result = result
+        self.signal = signal_name
 
 
 def point_id(case: Case) -> str:
@@ -193,27 +212,55 @@ def _threads_each(workers: int) -> int:
     return max(1, (os.cpu_count() or 1) // workers)
 
 
+#: The point processes running on this machine's pool, so that an interrupt
+#: of the sweep can stop them (each is in a session of its own, away from
+#: the terminal's Ctrl-C, so that it gets one SIGINT, from the sweep).
+_RUNNING: set[subprocess.Popen] = set()
+_RUNNING_LOCK = threading.Lock()
+
+
 def run_point(spec: dict) -> dict:
     """Run one point in a process of its own; the task of both engines.
 
-    ``spec``: text, source, out (the point's folder), threads. Returns
-    {"outcome", "message", "summary"} (summary.json's content, or None).
+    ``spec``: text, source, out (the point's folder), threads (the most a
+    point may use: SPHCHANNEL_THREADS; the core picks within it), optional
+    restart (a checkpoint to continue from). Returns {"outcome", "message",
+    "summary"} (summary.json's content, or None).
     """
-    env = dict(os.environ, OMP_NUM_THREADS=str(spec["threads"]))
+    env = dict(os.environ, SPHCHANNEL_THREADS=str(spec["threads"]))
+    if spec.get("fixed_threads"):
+        env["OMP_NUM_THREADS"] = str(spec["threads"])
     try:
-        done = subprocess.run([sys.executable, "-m", "sphchannel._point"],
-                              input=json.dumps(spec), capture_output=True, text=True, env=env,
-                              check=False)
+        process = subprocess.Popen([sys.executable, "-m", "sphchannel._point"],
+                                   stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True, env=env,
+                                   start_new_session=True)
     except OSError as error:
         return {"outcome": "failed", "message": f"the point's process did not start ({error})",
                 "summary": None}
-    if done.returncode != 0:
-        why = (f"signal {-done.returncode}" if done.returncode < 0
-               else f"exit status {done.returncode}")
-        last = (done.stderr.strip().splitlines() or [""])[-1]
+    with _RUNNING_LOCK:
+        _RUNNING.add(process)
+    try:
+        stdout, stderr = process.communicate(json.dumps(spec))
+    finally:
+        with _RUNNING_LOCK:
+            _RUNNING.discard(process)
+    if process.returncode != 0:
+        why = (f"signal {-process.returncode}" if process.returncode < 0
+               else f"exit status {process.returncode}")
+        last = (stderr.strip().splitlines() or [""])[-1]
         return {"outcome": "failed", "message": f"the point's process died ({why}) {last}"
                 .strip(), "summary": None}
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    return json.loads(stdout.strip().splitlines()[-1])
+
+
+def _interrupt_running() -> None:
+    """SIGINT to every point process of this machine's pool: each stops its
+    run with a checkpoint and its summary, and replies 'interrupted'."""
+    with _RUNNING_LOCK:
+        for process in _RUNNING:
+            with contextlib.suppress(ProcessLookupError):
+                process.send_signal(signal.SIGINT)
 
 
 def _finished(folder: Path) -> dict | None:
@@ -231,6 +278,18 @@ def _finished(folder: Path) -> dict | None:
         except (OSError, ValueError, KeyError):
             message = "unstable"
     return {"outcome": summary["outcome"], "message": message, "summary": summary}
+
+
+def _checkpoint_of_interrupted(folder: Path) -> str | None:
+    """The checkpoint of a point interrupted in folder (to continue it), else None."""
+    try:
+        summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    checkpoint = folder / "checkpoint.sphc"
+    if summary.get("outcome") != "interrupted" or not checkpoint.exists():
+        return None
+    return str(checkpoint)
 
 
 def _row(point: Point, reply: dict) -> dict[str, Any]:
@@ -332,9 +391,14 @@ def sweep(path: str | Path, out: str | Path | None = None, workers: int | None =
                             else "") + "; fix them or pass --skip-invalid")
     out = Path(out) if out is not None else Path("output") / plan.path.stem
     points_folder = out / "points"
-    points_folder.mkdir(parents=True, exist_ok=True)
+    try:
+        points_folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise SweepError(f"results folder {out} cannot be made ({error.strerror or error})") \
+            from None
     if workers is None:
         workers = plan.workers or os.cpu_count() or 1
+    fixed_threads = threads is not None
     if threads is None:
         threads = 1 if scheduler else _threads_each(workers)
     unique = list({p.id: p for p in plan.points}.values())
@@ -356,32 +420,82 @@ def sweep(path: str | Path, out: str | Path | None = None, workers: int | None =
         if on_point is not None:
             on_point(row)
 
+    stopped = None
     try:
         for point in unique:
             if point.id in replies:
                 record(point, replies[point.id], reused=True)
-        specs = {p.id: {"text": p.case.text, "source": p.case.path,
-                        "out": str((points_folder / p.id).resolve()), "threads": threads}
-                 for p in todo}
+        specs = {}
+        for p in todo:
+            folder = points_folder / p.id
+            specs[p.id] = {"text": p.case.text, "source": p.case.path,
+                           "out": str(folder.resolve()), "threads": threads,
+                           "fixed_threads": fixed_threads,
+                           "restart": None if force else _checkpoint_of_interrupted(folder)}
         by_id = {p.id: p for p in todo}
         if scheduler:
             _run_on_dask(scheduler, specs, by_id, record, progress)
         else:
             _run_locally(workers, specs, by_id, record, progress)
+    except _Stopped as stop:
+        stopped = stop.signal
     finally:
         progress.close()
     rows = [rows_by_id[p.id] for p in unique if p.id in rows_by_id]
-    _write_results(out, plan, rows)
-    return SweepResult(rows=rows, invalid=plan.invalid, out=out)
+    try:
+        _write_results(out, plan, rows)
+    except OSError as error:
+        raise SweepError(f"results folder {out} cannot be written ({error.strerror or error})") \
+            from None
+    result = SweepResult(rows=rows, invalid=plan.invalid, out=out,
+                         not_started=len(unique) - len(rows))
+    if stopped is not None:
+        raise SweepInterrupted(result, stopped)
+    return result
+
+
+class _Stopped(Exception):
+    """An engine was interrupted, after it stopped its points."""
+
+    def __init__(self, signal_name: str):
+        super().__init__(signal_name)
+        self.signal = signal_name
+
+
+def _stop_name(error: KeyboardInterrupt) -> str:
+    return getattr(error, "name", "") or "SIGINT"
 
 
 def _run_locally(workers, specs, by_id, record, progress) -> None:
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        futures = {}
-        for point_id, spec in specs.items():
-            futures[pool.submit(_started_then_run, spec, progress)] = point_id
+    pool = ThreadPoolExecutor(max_workers=workers)
+    futures = {pool.submit(_started_then_run, spec, progress): point_id
+               for point_id, spec in specs.items()}
+    recorded: set = set()
+
+    def take(future) -> None:
+        recorded.add(future)
+        record(by_id[futures[future]], future.result(), reused=False)
+
+    try:
         for future in as_completed(futures):
-            record(by_id[futures[future]], future.result(), reused=False)
+            take(future)
+    except KeyboardInterrupt as error:
+        # Queued points do not start; running ones stop with a checkpoint
+        # and reply 'interrupted' (their summaries are written).
+        for future in futures:
+            future.cancel()
+        _interrupt_running()
+        left = [f for f in futures if not f.cancelled() and f not in recorded]
+        while left:
+            try:
+                for future in as_completed(left):
+                    take(future)
+            except KeyboardInterrupt:       # a further Ctrl-C asks them again
+                _interrupt_running()
+            left = [f for f in left if f not in recorded]
+        raise _Stopped(_stop_name(error)) from None
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _started_then_run(spec: dict, progress: _Progress) -> dict:
@@ -410,13 +524,19 @@ def _run_on_dask(scheduler, specs, by_id, record, progress) -> None:
         ids = {future.key: point_id for future, point_id in zip(futures, keys)}
         for _ in futures:
             progress.started()
-        for future in dask_completed(futures):
-            try:
-                reply = future.result()
-            except Exception as error:  # noqa: BLE001 - a worker lost, or any error a task raised
-                reply = {"outcome": "failed", "message": f"on Dask: {error!r}",
-                         "summary": None}
-            record(by_id[ids[future.key]], reply, reused=False)
+        try:
+            for future in dask_completed(futures):
+                try:
+                    reply = future.result()
+                except Exception as error:  # noqa: BLE001 - a worker lost, or any task error
+                    reply = {"outcome": "failed", "message": f"on Dask: {error!r}",
+                             "summary": None}
+                record(by_id[ids[future.key]], reply, reused=False)
+        except KeyboardInterrupt as error:
+            # The queued tasks are cancelled; a point already running on a
+            # worker runs on to its end there (Dask cannot stop it).
+            client.cancel(futures)
+            raise _Stopped(_stop_name(error)) from None
     finally:
         client.close()
 
