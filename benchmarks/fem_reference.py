@@ -11,6 +11,9 @@ summary; --quick uses two coarse meshes and writes to results/quick/)::
 
     OMP_NUM_THREADS=1 /work/fem-venv/bin/python benchmarks/fem_reference.py [--quick] [--out DIR]
 
+The full run takes about 15 minutes on one core (about 2 minutes with --quick);
+the run time is recorded in the results (meta.run_seconds).
+
 Equations
 ---------
 Incompressible fluid (rho = 1000 kg/m^3, nu = 1e-6 m^2/s, mu = rho nu) in a
@@ -22,7 +25,7 @@ periodic cell, driven by a uniform body force F (m/s^2, per unit mass) along x:
 u = 0 on the cylinder (and on the walls y = 0, y = H in the channel case);
 u and p periodic in x with period L (and in y with period L for the square
 array).  The body force replaces a mean pressure gradient, so p is periodic and
-fixed only up to a constant (mean p = 0, imposed with a Lagrange multiplier).
+fixed only up to a constant (reported with mean p = 0 over the fluid).
 
 Everything is solved in dimensionless form with a length scale l (l = L for the
 array, l = H for the channel), velocity scale V = F l^2 / nu, stress scale
@@ -285,11 +288,6 @@ class CellFlow:
                                                 order=2 * ORDER + 4)
         return out
 
-    def max_residual_check(self):
-        r = self.residual()
-        fd = self.freedofs
-        return max(abs(r[i]) for i in range(len(r)) if fd[i])
-
     def u_at(self, pts):
         u = self.gf.components[0]
         out = []
@@ -455,21 +453,21 @@ def find_re(s, g, Re_target, G_guess, tol=1e-11, maxit=30):
     """Secant iteration on G (i.e. on F) for Re = U 2a/nu = Re_target."""
     def re_of(G):
         s.solve(G)
-        return G * s.flux() / (CH_L / CH_H) * 2 * g["a"] / CH_H, None
+        return G * s.flux() / (CH_L / CH_H) * 2 * g["a"] / CH_H
 
     G0 = G_guess
-    R0, _ = re_of(G0)
+    R0 = re_of(G0)
     if abs(R0 - Re_target) <= tol * Re_target:
         return G0, 1
     G1 = G0 * Re_target / R0
-    R1, _ = re_of(G1)
+    R1 = re_of(G1)
     for it in range(maxit):
         if abs(R1 - Re_target) <= tol * Re_target:
             return G1, it + 2
         G2 = G1 + (Re_target - R1) * (G1 - G0) / (R1 - R0)
         G0, R0 = G1, R1
         G1 = G2
-        R1, _ = re_of(G1)
+        R1 = re_of(G1)
     raise RuntimeError("secant on F did not converge")
 
 
@@ -497,7 +495,8 @@ def part2(levels, with_profiles=True):
                           "Q = (1/L) int_fluid u dA. drag/lift = force of the fluid on the "
                           "cylinder, wall_*_x = x-force of the fluid on that wall, per unit "
                           "depth and per period (N/m). Reaction-force values; *_traction = "
-                          "direct traction integral.",
+                          "direct traction integral. wall_*_y (normal force on a wall) "
+                          "depends on the pressure level: mean pressure over the fluid = 0.",
            "H": CH_H, "L": CH_L, "rho": RHO, "nu": NU,
            "mesh_parameters": dict(CHANNEL_MESH, rule="h_bulk = min(H/n_bulk, gap/n_gap)/2^level,"
                                    " h_cyl = min(h_bulk, 2 pi a/n_circ/2^level), "
@@ -526,7 +525,7 @@ def part2(levels, with_profiles=True):
             at1e3.update(F=1e-3, Re=st["Re"] * 1e-3)
             res["stokes"]["levels"].append(dict(level=lev, ndof=s.ndof, nel=s.nel, **sizes,
                                                 balance_relerr=st["balance_relerr"],
-                                                **per_unit, at_F_1em3=at1e3))
+                                                **per_unit, **{"at_F=1e-3": at1e3}))
             if with_profiles and name == "B" and lev >= levels[-2]:
                 ys, prof = eval_profiles(s, g, 1.0)
                 res.setdefault("profiles_stokes_per_F", {})[lev] = prof
@@ -569,7 +568,7 @@ def part2(levels, with_profiles=True):
         st_keys = [k for k in res["stokes"]["levels"][-1] if k.endswith("_per_F")]
         lv = res["stokes"]["levels"]
         res["stokes"]["reference"] = {k: lv[-1][k] for k in st_keys}
-        res["stokes"]["reference"]["at_F_1em3"] = lv[-1]["at_F_1em3"]
+        res["stokes"]["reference"]["at_F=1e-3"] = lv[-1]["at_F=1e-3"]
         res["stokes"]["relerr_two_finest"] = {k: rel(lv[-2][k], lv[-1][k]) for k in st_keys}
         for k in ("lift_per_F", "lift_traction_per_F"):      # lift ~ 0: relative to drag
             res["stokes"]["relerr_two_finest"][k] = abs(lv[-2][k] - lv[-1][k]) / abs(lv[-1]["drag_per_F"])
@@ -721,7 +720,7 @@ def write_md(res, path):
     L.append("| geometry | U (m/s) | Re = U 2a/nu | drag (N/m) | lift (N/m) | wall bottom x (N/m) | wall top x (N/m) |")
     L.append("|---|---|---|---|---|---|---|")
     for n, g in c["geometries"].items():
-        r = g["stokes"]["reference"]["at_F_1em3"]
+        r = g["stokes"]["reference"]["at_F=1e-3"]
         L.append(f"| {n} | {fmt(r['U'])} | {fmt(r['Re'])} | {fmt(r['drag'])} | {fmt(r['lift'])} | "
                  f"{fmt(r['wall_bottom_x'])} | {fmt(r['wall_top_x'])} |")
     for key, title in (("re10", "Navier-Stokes at Re = U 2a/nu = 10"),
@@ -794,7 +793,8 @@ def main(argv=None):
     levels = [0, 1] if args.quick else [0, 1, 2]
     dense_step = 0.06 if args.quick else 0.005
     t0 = time.perf_counter()
-    res = {"meta": dict(script="benchmarks/fem_reference.py", quick=args.quick, levels=levels,
+    res = {"meta": dict(script="benchmarks/fem_reference.py", command=" ".join(sys.argv),
+                        quick=args.quick, levels=levels,
                         order=ORDER, convection="divergence", rho=RHO, nu=NU, mu=MU,
                         ngsolve_version=ngs.__version__, python=platform.python_version(),
                         threads=1, machine=platform.machine())}
