@@ -103,8 +103,8 @@ from pathlib import Path
 for _v in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
-import ngsolve as ngs  # noqa: E402
-from netgen.geom2d import SplineGeometry  # noqa: E402
+import ngsolve as ngs
+from netgen.geom2d import SplineGeometry
 
 ngs.SetNumThreads(1)
 
@@ -123,11 +123,11 @@ SANGANI_ACRIVOS = {0.05: 15.56, 0.1: 24.83, 0.2: 51.53, 0.3: 102.9,
 CH_H = 1.0e-3
 CH_L = 1.5e-3
 CHANNEL_GEOMS = {
-    "A": dict(a=0.25e-3, yc=0.5e-3, note="blockage 0.5, centred; = Ellero & Adams"
-              " (2011) / PySPH periodic_cylinders shape (H = 4a, L = 6a)"),
-    "B": dict(a=0.25e-3, yc=0.4e-3, note="blockage 0.5, off-centre"),
-    "C": dict(a=0.125e-3, yc=0.5e-3, note="blockage 0.25, centred"),
-    "D": dict(a=0.125e-3, yc=0.3e-3, note="blockage 0.25, off-centre"),
+    "A": {"a": 0.25e-3, "yc": 0.5e-3, "note": "blockage 0.5, centred; = Ellero & Adams"
+              " (2011) / PySPH periodic_cylinders shape (H = 4a, L = 6a)"},
+    "B": {"a": 0.25e-3, "yc": 0.4e-3, "note": "blockage 0.5, off-centre"},
+    "C": {"a": 0.125e-3, "yc": 0.5e-3, "note": "blockage 0.25, centred"},
+    "D": {"a": 0.125e-3, "yc": 0.3e-3, "note": "blockage 0.25, off-centre"},
 }
 
 ORDER = 3             # Taylor-Hood P3/P2, boundary curved with order 3
@@ -294,7 +294,7 @@ class CellFlow:
         for (px, py) in pts:
             try:
                 val = u(self.mesh(px, py))
-            except Exception:
+            except Exception:  # noqa: BLE001 - NGSolve raises a bare Exception off the mesh
                 val = None
             if val is None or not all(map(math.isfinite, val)):
                 raise RuntimeError(f"point ({px},{py}) not in mesh")
@@ -311,14 +311,14 @@ def rel(a, b):
 # Part 1: periodic square array
 # --------------------------------------------------------------------------
 
-ARRAY_MESH = dict(n_bulk=10, n_circ=32, n_gap=3)
+ARRAY_MESH = {"n_bulk": 10, "n_circ": 32, "n_gap": 3}
 
 
 def array_solver(phi, level):
     r = math.sqrt(phi / math.pi)       # a / L
     hb, hc = mesh_sizes(level, r, 1.0 - 2 * r, **ARRAY_MESH)
     mesh = periodic_cell_mesh(1.0, 1.0, 0.5, 0.5, r, hb, hc, walls=False, order=ORDER)
-    return CellFlow(mesh, ["cyl"], (0.5, 0.5)), dict(h_bulk_over_L=hb, h_cyl_over_L=hc)
+    return CellFlow(mesh, ["cyl"], (0.5, 0.5)), {"h_bulk_over_L": hb, "h_cyl_over_L": hc}
 
 
 def array_quantities(s, r):
@@ -326,12 +326,12 @@ def array_quantities(s, r):
     U = s.flux()                         # cell area 1
     rf, tf = s.reaction_forces(), s.traction_forces()
     drag = rf[("cyl", "x")]
-    return dict(K=1.0 / U, U_dimless=U,
-                drag_reaction_dimless=drag, drag_traction_dimless=tf[("cyl", "x")],
-                lift_reaction_dimless=rf[("cyl", "y")], lift_traction_dimless=tf[("cyl", "y")],
-                fluid_area_mesh=s.fluid_area, fluid_area_exact=1.0 - math.pi * r * r,
-                balance_relerr=rel(drag, s.fluid_area),
-                traction_vs_reaction_relerr=rel(tf[("cyl", "x")], drag))
+    return {"K": 1.0 / U, "U_dimless": U,
+                "drag_reaction_dimless": drag, "drag_traction_dimless": tf[("cyl", "x")],
+                "lift_reaction_dimless": rf[("cyl", "y")], "lift_traction_dimless": tf[("cyl", "y")],
+                "fluid_area_mesh": s.fluid_area, "fluid_area_exact": 1.0 - math.pi * r * r,
+                "balance_relerr": rel(drag, s.fluid_area),
+                "traction_vs_reaction_relerr": rel(tf[("cyl", "x")], drag)}
 
 
 def array_stokes(phi, level):
@@ -353,11 +353,11 @@ def part1(levels, dense_step, log_every=10):
     for phi, Ksa in SANGANI_ACRIVOS.items():
         rows = [array_stokes(phi, lev)[0] for lev in levels]
         ref = rows[-1]
-        out["sangani_acrivos"].append(dict(
-            phi=phi, a_over_L=math.sqrt(phi / math.pi), K_sangani_acrivos=Ksa,
-            levels=rows, K_reference=ref["K"],
-            K_relerr_two_finest=rel(rows[-2]["K"], ref["K"]),
-            K_relerr_vs_sangani_acrivos=rel(ref["K"], Ksa)))
+        out["sangani_acrivos"].append({
+            "phi": phi, "a_over_L": math.sqrt(phi / math.pi), "K_sangani_acrivos": Ksa,
+            "levels": rows, "K_reference": ref["K"],
+            "K_relerr_two_finest": rel(rows[-2]["K"], ref["K"]),
+            "K_relerr_vs_sangani_acrivos": rel(ref["K"], Ksa)})
         log(f"  array phi={phi:.2f}: K = " + ", ".join(f"{r['K']:.6f}" for r in rows)
             + f"  (S&A {Ksa})")
     # dense grid on the finest mesh, spot checks on the two finest
@@ -373,10 +373,10 @@ def part1(levels, dense_step, log_every=10):
     spots = []
     for phi in (0.02, 0.125, 0.275, 0.455, 0.56):
         rows = [array_stokes(phi, lev)[0] for lev in levels[-2:]]
-        spots.append(dict(phi=phi, levels=[dict(level=r["level"], ndof=r["ndof"], K=r["K"]) for r in rows],
-                          K_relerr_two_finest=rel(rows[0]["K"], rows[1]["K"])))
-    out["dense_grid"] = dict(level=finest, phi=phis, K=Ks, max_traction_vs_reaction_relerr=max(drag_tr),
-                             spot_checks=spots, seconds=time.perf_counter() - t0)
+        spots.append({"phi": phi, "levels": [{"level": r["level"], "ndof": r["ndof"], "K": r["K"]} for r in rows],
+                          "K_relerr_two_finest": rel(rows[0]["K"], rows[1]["K"])})
+    out["dense_grid"] = {"level": finest, "phi": phis, "K": Ks, "max_traction_vs_reaction_relerr": max(drag_tr),
+                             "spot_checks": spots, "seconds": time.perf_counter() - t0}
     # PySPH lattice_cylinders
     Lc, ac, Fc = 0.1, 0.02, 1.5e-7
     phi = math.pi * ac * ac / Lc ** 2
@@ -385,7 +385,7 @@ def part1(levels, dense_step, log_every=10):
     for lev in levels:
         q, s = array_stokes(phi, lev)
         V = Fc * Lc ** 2 / NU
-        row = dict(level=lev, ndof=s.ndof, K_stokes=q["K"], U_stokes=V * q["U_dimless"])
+        row = {"level": lev, "ndof": s.ndof, "K_stokes": q["K"], "U_stokes": V * q["U_dimless"]}
         row["Re_stokes"] = row["U_stokes"] * 2 * ac / NU
         nit = s.solve(G)
         qn = array_quantities(s, ac / Lc)
@@ -399,12 +399,12 @@ def part1(levels, dense_step, log_every=10):
         log(f"  lattice_cylinders level {lev}: K_stokes={row['K_stokes']:.6f} "
             f"K_NS={row['K_navier_stokes']:.6f} Re={row['Re_navier_stokes']:.5f}")
     ref = rows[-1]
-    out["lattice_cylinders"] = dict(
-        description="PySPH lattice_cylinders: L = 0.1 m, a = 0.02 m, nu = 1e-6 m^2/s, F = 1.5e-7 m/s^2",
-        L=Lc, a=ac, F=Fc, phi=phi, G=G, levels=rows,
-        reference={k: v for k, v in ref.items() if k not in ("level", "ndof")},
-        relerr_two_finest={k: rel(rows[-2][k], ref[k]) for k in
-                           ("K_stokes", "K_navier_stokes", "Re_navier_stokes")})
+    out["lattice_cylinders"] = {
+        "description": "PySPH lattice_cylinders: L = 0.1 m, a = 0.02 m, nu = 1e-6 m^2/s, F = 1.5e-7 m/s^2",
+        "L": Lc, "a": ac, "F": Fc, "phi": phi, "G": G, "levels": rows,
+        "reference": {k: v for k, v in ref.items() if k not in ("level", "ndof")},
+        "relerr_two_finest": {k: rel(rows[-2][k], ref[k]) for k in
+                           ("K_stokes", "K_navier_stokes", "Re_navier_stokes")}}
     return out
 
 
@@ -412,7 +412,7 @@ def part1(levels, dense_step, log_every=10):
 # Part 2: cylinder in a periodic channel
 # --------------------------------------------------------------------------
 
-CHANNEL_MESH = dict(n_bulk=8, n_circ=24, n_gap=2)
+CHANNEL_MESH = {"n_bulk": 8, "n_circ": 24, "n_gap": 2}
 
 
 def channel_solver(g, level, convection="divergence"):
@@ -421,7 +421,7 @@ def channel_solver(g, level, convection="divergence"):
     hb, hc = mesh_sizes(level, r, gap, **CHANNEL_MESH)
     mesh = periodic_cell_mesh(lx, 1.0, 0.5 * lx, yc, r, hb, hc, walls=True, order=ORDER)
     s = CellFlow(mesh, ["cyl", "bottom", "top"], (0.5 * lx, yc), convection=convection)
-    return s, dict(h_bulk_over_H=hb, h_cyl_over_H=hc)
+    return s, {"h_bulk_over_H": hb, "h_cyl_over_H": hc}
 
 
 def channel_quantities(s, g, F):
@@ -433,16 +433,16 @@ def channel_quantities(s, g, F):
     U = V * s.flux() / lx                     # U = Q/H, cell area lx * 1
     rf, tf = s.reaction_forces(), s.traction_forces()
     tot = rf[("cyl", "x")] + rf[("bottom", "x")] + rf[("top", "x")]
-    out = dict(F=F, G=F * CH_H ** 3 / NU ** 2, U=U, Q=U * CH_H, Re=U * 2 * g["a"] / NU,
-               drag=Fs * rf[("cyl", "x")], lift=Fs * rf[("cyl", "y")],
-               wall_bottom_x=Fs * rf[("bottom", "x")], wall_top_x=Fs * rf[("top", "x")],
-               wall_bottom_y=Fs * rf[("bottom", "y")], wall_top_y=Fs * rf[("top", "y")],
-               drag_traction=Fs * tf[("cyl", "x")], lift_traction=Fs * tf[("cyl", "y")],
-               wall_bottom_x_traction=Fs * tf[("bottom", "x")],
-               wall_top_x_traction=Fs * tf[("top", "x")],
-               body_force_total=Fs * s.fluid_area,
-               body_force_total_exact_area=RHO * F * (CH_L * CH_H - math.pi * g["a"] ** 2),
-               balance_relerr=rel(tot, s.fluid_area))
+    out = {"F": F, "G": F * CH_H ** 3 / NU ** 2, "U": U, "Q": U * CH_H, "Re": U * 2 * g["a"] / NU,
+               "drag": Fs * rf[("cyl", "x")], "lift": Fs * rf[("cyl", "y")],
+               "wall_bottom_x": Fs * rf[("bottom", "x")], "wall_top_x": Fs * rf[("top", "x")],
+               "wall_bottom_y": Fs * rf[("bottom", "y")], "wall_top_y": Fs * rf[("top", "y")],
+               "drag_traction": Fs * tf[("cyl", "x")], "lift_traction": Fs * tf[("cyl", "y")],
+               "wall_bottom_x_traction": Fs * tf[("bottom", "x")],
+               "wall_top_x_traction": Fs * tf[("top", "x")],
+               "body_force_total": Fs * s.fluid_area,
+               "body_force_total_exact_area": RHO * F * (CH_L * CH_H - math.pi * g["a"] ** 2),
+               "balance_relerr": rel(tot, s.fluid_area)}
     return out
 
 
@@ -485,7 +485,7 @@ def eval_profiles(s, g, F):
     for name, xl in lines.items():
         pts = [(xl / CH_H, min(max(y / CH_H, 0.0), 1.0)) for y in ys]
         vals = s.u_at(pts)
-        out[name] = dict(x=xl, u=[V * v[0] for v in vals], v=[V * v[1] for v in vals])
+        out[name] = {"x": xl, "u": [V * v[0] for v in vals], "v": [V * v[1] for v in vals]}
     return ys, out
 
 
@@ -504,11 +504,11 @@ def part2(levels, with_profiles=True):
            "geometries": {}}
     finest = levels[-1]
     for name, g in CHANNEL_GEOMS.items():
-        res = dict(a=g["a"], y_c=g["yc"], blockage=2 * g["a"] / CH_H, note=g["note"],
-                   stokes=dict(levels=[]), re10=dict(levels=[]))
+        res = {"a": g["a"], "y_c": g["yc"], "blockage": 2 * g["a"] / CH_H, "note": g["note"],
+                   "stokes": {"levels": []}, "re10": {"levels": []}}
         re_targets = {"re10": 10.0}
         if name == "B":
-            res["re1"] = dict(levels=[])
+            res["re1"] = {"levels": []}
             re_targets["re1"] = 1.0
         for lev in levels:
             t0 = time.perf_counter()
@@ -590,8 +590,8 @@ def part2(levels, with_profiles=True):
                 for line in pl[l2]:
                     a1, a2 = pl[l1][line]["u"], pl[l2][line]["u"]
                     diffs[line] = max(abs(x - y) for x, y in zip(a1, a2)) / max(abs(y) for y in a2)
-                res[pk] = dict(reference=pl[l2], max_diff_two_finest_over_max_u=diffs,
-                               levels_compared=[l1, l2])
+                res[pk] = {"reference": pl[l2], "max_diff_two_finest_over_max_u": diffs,
+                               "levels_compared": [l1, l2]}
         out["geometries"][name] = res
     # PySPH periodic_cylinders (Ellero & Adams 2011 setup): geometry A scaled
     out["pysph_periodic_cylinders"] = pysph_periodic_cylinders(levels)
@@ -614,16 +614,16 @@ def pysph_periodic_cylinders(levels):
         rf = s.reaction_forces()
         U = V * s.flux() / lx
         umax = max(V * v[0] for v in s.u_at([(0.0, i / 200) for i in range(201)]))
-        rows.append(dict(level=lev, ndof=s.ndof, G=G, U=U, u_max_at_x0=umax, Re_a_umax=a * umax / nu,
-                         Re_2a_U=U * 2 * a / nu, drag=Fs * rf[("cyl", "x")],
-                         wall_bottom_x=Fs * rf[("bottom", "x")], wall_top_x=Fs * rf[("top", "x")]))
+        rows.append({"level": lev, "ndof": s.ndof, "G": G, "U": U, "u_max_at_x0": umax, "Re_a_umax": a * umax / nu,
+                         "Re_2a_U": U * 2 * a / nu, "drag": Fs * rf[("cyl", "x")],
+                         "wall_bottom_x": Fs * rf[("bottom", "x")], "wall_top_x": Fs * rf[("top", "x")]})
     keys = ("U", "u_max_at_x0", "drag", "wall_bottom_x")
-    return dict(description="PySPH periodic_cylinders / Ellero & Adams (2011): a = 0.02 m, "
+    return {"description": "PySPH periodic_cylinders / Ellero & Adams (2011): a = 0.02 m, "
                             "H = 4a, L = 6a, rho = 1000, nu = 1e-4 m^2/s, F = 2.5e-4 m/s^2, "
                             "cylinder centred (geometry A scaled by 80). u_max_at_x0 = max of "
                             "u on x = 0 (sampled at 201 points).",
-                a=a, H=H, L=L, nu=nu, F=F, levels=rows, reference=rows[-1],
-                relerr_two_finest={k: rel(rows[-2][k], rows[-1][k]) for k in keys})
+                "a": a, "H": H, "L": L, "nu": nu, "F": F, "levels": rows, "reference": rows[-1],
+                "relerr_two_finest": {k: rel(rows[-2][k], rows[-1][k]) for k in keys}}
 
 
 # --------------------------------------------------------------------------
@@ -793,11 +793,11 @@ def main(argv=None):
     levels = [0, 1] if args.quick else [0, 1, 2]
     dense_step = 0.06 if args.quick else 0.005
     t0 = time.perf_counter()
-    res = {"meta": dict(script="benchmarks/fem_reference.py", command=" ".join(sys.argv),
-                        quick=args.quick, levels=levels,
-                        order=ORDER, convection="divergence", rho=RHO, nu=NU, mu=MU,
-                        ngsolve_version=ngs.__version__, python=platform.python_version(),
-                        threads=1, machine=platform.machine())}
+    res = {"meta": {"script": "benchmarks/fem_reference.py", "command": " ".join(sys.argv),
+                        "quick": args.quick, "levels": levels,
+                        "order": ORDER, "convection": "divergence", "rho": RHO, "nu": NU, "mu": MU,
+                        "ngsolve_version": ngs.__version__, "python": platform.python_version(),
+                        "threads": 1, "machine": platform.machine()}}
     log("Part 1: square array")
     t1 = time.perf_counter()
     res["array"] = part1(levels, dense_step)

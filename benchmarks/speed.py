@@ -14,8 +14,10 @@ the ratio. Part 1b: the scene skip, the paper case on one column
 (reduction = 'auto') against the full lattice to t = 1 s, interleaved,
 median of 3. Part 2: cost per particle-step from 20 x 40 to 320 x 640
 (200 steps, median of 3). Part 3: 1 against 2 threads on the paper case
-(median of 3), in separate processes. Part 4: dt = 0 and steady_tol to
-steady state.
+(median of 3), in separate processes. Shared cores: the default thread
+count against one thread, idle and with a busy neighbour (--only
+shared-cores runs just this part). Part 4: dt = 0 and steady_tol to steady
+state.
 Writes speed.csv, speed.md and speed.png to benchmarks/results. --quick
 shortens every part to a few steps (it checks that the script runs).
 Run it alone on the machine: two OpenMP processes on 2 cores slow each
@@ -47,9 +49,10 @@ SCENES = {"poiseuille": "poiseuille_re0.1.nml", "couette": "couette_re0.1.nml",
           "shear": "shear_re0.1.nml"}
 
 
-def timed_run(case_name: str, threads: int = 2, **overrides) -> dict:
-    """One run in a fresh process (so OMP_NUM_THREADS takes effect), on the
-    full lattice unless the overrides say otherwise."""
+def timed_run(case_name: str, threads: int | None = 2, **overrides) -> dict:
+    """One run in a fresh process (so OMP_NUM_THREADS takes effect; None:
+    unset, the core picks the count), on the full lattice unless the
+    overrides say otherwise."""
     overrides = {"reduction": "none", "write_vtk": False} | overrides
     code = (
         "import json, sys, sphchannel\n"
@@ -57,8 +60,11 @@ def timed_run(case_name: str, threads: int = 2, **overrides) -> dict:
         "r = sphchannel.run(case)\n"
         "print(json.dumps(dict(steps=r.steps, seconds=r.wall_seconds,"
         " n=case.derived['n_total'], n_stepped=case.derived['n_stepped'],"
-        " dt=case.derived['dt'], errors=r.errors)))\n")
-    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+        " dt=case.derived['dt'], errors=r.errors, threads=r.threads)))\n")
+    env = dict(os.environ)
+    env.pop("OMP_NUM_THREADS", None)
+    if threads is not None:
+        env["OMP_NUM_THREADS"] = str(threads)
     finished = subprocess.run([sys.executable, "-c", code, str(CASES / case_name),
                                json.dumps(overrides)], capture_output=True, text=True, env=env,
                               check=True)
@@ -149,6 +155,39 @@ def part_three(quick: bool) -> list[dict]:
     return rows
 
 
+def part_shared_cores(quick: bool) -> list[dict]:
+    """The paper case on the full lattice (500 steps), on an idle machine and
+    with a busy neighbour (a process spinning on one of the cores), each
+    with OMP_NUM_THREADS=1 and with the default (the core measures which
+    count is faster: sph_threads), interleaved, median of 3."""
+    steps = 50 if quick else 500
+    rows = []
+    for load in ("idle", "busy neighbour"):
+        neighbour = (subprocess.Popen([sys.executable, "-c", "while True: pass"])
+                     if load != "idle" else None)
+        try:
+            times: dict[str, list[float]] = {"1": [], "default": []}
+            used = []
+            for _ in range(1 if quick else 3):
+                for threads in (1, None):
+                    run = timed_run(SCENES["poiseuille"], threads=threads, dt=1e-5,
+                                    t_end=steps * 1e-5, output_times=[steps * 1e-5])
+                    times["1" if threads == 1 else "default"].append(run["seconds"])
+                    if threads is None:
+                        used.append(run["threads"])
+        finally:
+            if neighbour is not None:
+                neighbour.kill()
+                neighbour.wait()
+        one, default = statistics.median(times["1"]), statistics.median(times["default"])
+        rows.append({"part": "shared-cores", "load": load, "steps": steps,
+                     "one_thread_seconds": one, "default_seconds": default,
+                     "default_over_one": default / one, "default_threads": used,
+                     "runs": len(times["1"])})
+        print(rows[-1], flush=True)
+    return rows
+
+
 def part_four(quick: bool) -> list[dict]:
     rows = []
     for nx in ((20,) if quick else (20, 40)):
@@ -161,6 +200,21 @@ def part_four(quick: bool) -> list[dict]:
                          "linf": last["linf"]})
         print(rows[-1], flush=True)
     return rows
+
+
+def shared_cores_lines(rows: list[dict]) -> str:
+    """The shared-cores part as Markdown."""
+    lines = ["## Shared cores: the default thread count against one thread", "",
+             (f"Paper case, full lattice, {rows[0]['steps']} steps, median of "
+              f"{rows[0]['runs']} interleaved runs; busy neighbour: another process "
+              "spinning on one of the 2 cores."), "",
+             ("| machine | 1 thread s | default s | default / 1 thread | threads the default "
+              "took |"), "|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['load']} | {r['one_thread_seconds']:.2f} "
+                     f"| {r['default_seconds']:.2f} | {r['default_over_one']:.2f} "
+                     f"| {', '.join(map(str, r['default_threads']))} |")
+    return "\n".join(lines)
 
 
 def plot(rows: list[dict], path: Path, info: dict) -> None:
@@ -208,10 +262,15 @@ def main(argv: list[str] | None = None) -> int:
     cli.add_argument("--workers", type=int, default=None,
                      help="points of part 1 at once (default: the sweep file's 1; more "
                           "spoils the timing)")
+    cli.add_argument("--only", choices=["shared-cores"], default=None,
+                     help="run only this part and print it (results files untouched)")
     args = cli.parse_args(argv)
     folder = results_folder(args)
+    if args.only == "shared-cores":
+        print(shared_cores_lines(part_shared_cores(args.quick)))
+        return 0
     rows = (part_one(folder, args) + part_one_column(args.quick) + part_two(args.quick)
-            + part_three(args.quick) + part_four(args.quick))
+            + part_three(args.quick) + part_shared_cores(args.quick) + part_four(args.quick))
     info = provenance(threads=2)
     write_csv(folder / "speed.csv", rows, info)
     plot(rows, folder / "speed.png", info)
@@ -256,6 +315,7 @@ def main(argv: list[str] | None = None) -> int:
     lines += ["", (f"Threads, paper case, {threads[1]['steps']} steps: 1 thread "
               f"{threads[1]['seconds']:.2f} s, 2 threads {threads[2]['seconds']:.2f} s, "
               f"speed-up {threads[1]['seconds'] / threads[2]['seconds']:.2f}x."), "",
+              shared_cores_lines([r for r in rows if r["part"] == "shared-cores"]), "",
               "## Steady state with dt = 0 and steady_tol = 1e-3", "",
               "| resolution | stopped at t | steps | wall s | L2 % | Linf % |",
               "|---|---|---|---|---|---|"]

@@ -109,9 +109,13 @@ contains
     character(len=*), intent(in) :: bytes
     integer :: ios
     character(len=512) :: iomsg
-    if (.not. file%ok) return
+    if (.not. file%ok .or. len(bytes) == 0) return
     if (file%binary) then
       write (file%unit, iostat=ios, iomsg=iomsg) bytes
+    else if (bytes(len(bytes):) == achar(10)) then
+      ! Its last newline as the end of a record: a text file whose last
+      ! write did not advance gets one more at its close.
+      write (file%unit, '(a)', iostat=ios, iomsg=iomsg) bytes(:len(bytes) - 1)
     else
       write (file%unit, '(a)', advance='no', iostat=ios, iomsg=iomsg) bytes
     end if

@@ -76,7 +76,8 @@ module sph_run
     character(len=:), allocatable :: line        !< what the front end prints
     character(len=:), allocatable :: warning     !< warnings to print now, a line each
                                                  !< ('' for none)
-    logical :: warning_shown = .false.           !< the front end has had run%warning
+    logical :: warning_shown = .false.           !< a step_run has returned run%warning
+                                                 !< (those of start_run wait for the first)
     logical :: watch_reported = .false.          !< the early warning is in warnings
     character(len=:), allocatable :: warnings    !< every warning of the run, as JSON strings
     logical :: files = .false.
@@ -119,32 +120,30 @@ contains
     run%restarted_from = restart
     run%checkpoint = ''
     run%signal = ''
-    allocate (run%series_times(0), run%series_listed(0))
     nf = case%n_fluid
+    call output_schedule(case, run%out_steps, run%out_times)
+    allocate (run%records(size(run%out_steps)))
     if (len(restart) > 0) then
       call read_checkpoint(restart, checkpoint, status, message)
       if (status == 0) call check_restart(case, restart, checkpoint, status, message)
       if (status /= 0) return
+      run%warnings = checkpoint%warnings
+      call keep_scheduled(run, checkpoint)
     end if
     if (files) then
       kept_series = 0
-      if (len(restart) > 0) kept_series = size(checkpoint%series_times)
+      if (len(restart) > 0) kept_series = size(run%series_times)
       call prepare_folder(run, len(restart) > 0, kept_series, status, message)
       if (status /= 0) return
     end if
-    call output_schedule(case, run%out_steps, run%out_times)
-    allocate (run%records(size(run%out_steps)))
     t0 = clock()
     if (len(restart) > 0) then
       run%state = checkpoint%state
       run%u_last = checkpoint%u_last
       run%v_last = checkpoint%v_last
-      run%series_times = checkpoint%series_times
-      run%n_done = size(checkpoint%records)
-      run%records(:run%n_done) = checkpoint%records
-      run%warnings = checkpoint%warnings
       run%watch_reported = checkpoint%watch%warned
     else
+      allocate (run%series_times(0), run%series_listed(0))
       call initial_state(case, run%state)
       run%u_last = run%state%u(:nf)
       run%v_last = run%state%v(:nf)
@@ -166,6 +165,29 @@ contains
       call write_series_file(run, status, message)
     if (status /= 0) call discard_output(run%profiles)
   end subroutine start_run
+
+  !> The checkpoint's record as far as it follows this run's output times:
+  !> a run extended past its t_end took a snapshot (and a VTK file) there
+  !> that the longer run's schedule does not have, and continues without it.
+  subroutine keep_scheduled(run, checkpoint)
+    type(run_t), intent(inout) :: run
+    type(checkpoint_t), intent(in) :: checkpoint
+    integer :: k, kept
+    kept = 0
+    do k = 1, min(size(checkpoint%records), size(run%out_steps))
+      if (checkpoint%records(k)%step /= run%out_steps(k)) exit
+      kept = k
+    end do
+    run%n_done = kept
+    run%records(:kept) = checkpoint%records(:kept)
+    ! The series: t = 0, then a file at each snapshot kept.
+    run%series_times = checkpoint%series_times(:min(size(checkpoint%series_times), kept + 1))
+    allocate (run%series_listed(size(run%series_times)))
+    run%series_listed = .true.
+    if (kept < count(run%out_steps <= checkpoint%state%step)) call add_warning(run, &
+      'warning: the run before the restart took other output times than this one' &
+      // ' asks for; the record keeps the ' // int_text(kept) // ' they share')
+  end subroutine keep_scheduled
 
   !> A restart's files begin with the record of the run before it, from
   !> the checkpoint's folder: the first rows of its profiles.csv (one a
@@ -224,9 +246,9 @@ contains
   end subroutine continue_record
 
   !> The case of a checkpoint (its settings and source) with `overrides`
-  !> (key=value lines), for a restart without the case file; written into
-  !> the checkpoint's folder unless output_dir says otherwise. status 0, or
-  !> 2 with a one-line message.
+  !> (key=value lines), for a restart without the case file (the front ends
+  !> then write into the checkpoint's folder unless told otherwise). status
+  !> 0, or 2 with a one-line message.
   subroutine restart_case(path, overrides, case, status, message)
     character(len=*), intent(in) :: path, overrides
     type(case_t), intent(out) :: case
@@ -240,9 +262,7 @@ contains
       checkpoint%source)
     if (status /= 0) then
       message = 'checkpoint ' // path // ' with these overrides: ' // message
-      return
     end if
-    if (len(case%output_dir) == 0) case%out_dir = folder_of(path)
   end subroutine restart_case
 
   !> A restart continues the checkpoint's run: its settings must be the
@@ -624,12 +644,11 @@ contains
   subroutine add_warning(run, text)
     type(run_t), intent(inout) :: run
     character(len=*), intent(in) :: text
-    if (run%warning_shown .or. len(run%warning) == 0) then
+    if (len(run%warning) == 0) then
       run%warning = text
     else
       run%warning = run%warning // achar(10) // text
     end if
-    run%warning_shown = .false.
     if (len(run%warnings) > 0) run%warnings = run%warnings // ', '
     run%warnings = run%warnings // json_string(text)
   end subroutine add_warning

@@ -15,6 +15,7 @@ program sphchannel_fortran
   use sph_run, only: run_t, start_run, step_run, interrupt_run, restart_case, &
     event_snapshot, event_finished, event_unstable, event_failed, event_interrupted
   use sph_signals, only: catch_stop_signals, caught_signal, signal_name
+  use sph_files, only: folder_of
   use sph_build_info, only: build_version
   use, intrinsic :: iso_fortran_env, only: output_unit, error_unit
   implicit none
@@ -36,6 +37,8 @@ program sphchannel_fortran
     call restart_case(restart, overrides, case, status, message)
   end if
   if (status /= 0) call fail(message, 2)
+  ! A restart without the case file continues in the checkpoint's folder.
+  if (len(out_dir) == 0 .and. len(path) == 0) out_dir = folder_of(restart)
   if (len(out_dir) == 0) out_dir = case%out_dir
 
   allocate (run)

@@ -126,12 +126,18 @@ def test_too_many_output_times_are_refused_with_the_bound():
         sphchannel.load_case(CASE, t_end=1.0, output_interval=1e-6, output_times=[])
 
 
-def test_the_summary_reports_the_threads_openmp_used(tmp_path):
-    for threads in (1, 2):
-        out = tmp_path / str(threads)
+def test_the_summary_reports_the_threads_the_run_used(tmp_path):
+    # OMP_NUM_THREADS fixes the count of a run large enough for threads
+    # (960 particles stepped); a small one (one column of 24) steps on one.
+    for threads, settings, used in ((1, "reduction=none", 1), (2, "reduction=none", 2),
+                                    (2, "reduction=auto", 1)):
+        out = tmp_path / f"{threads}-{settings}"
         done = run_command([sys.executable, "-m", "sphchannel", "run", str(CASE), "--set",
-                            "nx=12", "--set", "ny=24", "--set", "t_end=0.001", "--out",
-                            str(out)], threads=threads)
+                            "nx=20", "--set", "ny=40", "--set", "t_end=0.001", "--set",
+                            settings, "--out", str(out)], threads=threads)
         assert done.returncode == 0, done.stderr
         summary = json.loads((out / "summary.json").read_text())
-        assert summary["threads"] == summary["build"]["threads"] == threads
+        assert summary["build"]["threads"] == threads
+        assert summary["threads"] == used
+        word = "thread" if used == 1 else "threads"
+        assert f"particle-steps/s on {used} {word}\n" in done.stdout

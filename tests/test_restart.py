@@ -1,23 +1,21 @@
 """Checkpoint and restart: a run from rest to t2 and a run to t1 continued
 to t2 give bit-identical particle data (every particle's x, y, u, v, rho, p,
 compared as arrays), for both integrators, both wall rules, 1 and 2
-threads, and across front ends. Ctrl-C stops a run with a checkpoint from
-which it resumes bit for bit. Settings that may not change, and bad
-checkpoints, are refused with one line."""
+threads, and across front ends (signals and the byte-for-byte record:
+test_stops.py). Settings that may not change, and bad checkpoints, are
+refused with one line."""
 
 import json
 import os
-import signal
 import struct
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 import sphchannel
 from conftest import CASES, ROOT, fortran_executable, run_command
-from sphchannel.output import read_checkpoint, read_profiles
+from sphchannel.output import read_checkpoint
 
 CASE = ROOT / "tests" / "reference" / "small_mixed.nml"   # t_end 0.012 s, 300 steps
 PARTICLES = ("x", "y", "u", "v", "rho", "p")
@@ -61,14 +59,14 @@ def test_restart_continues_bit_for_bit(tmp_path, integrator, wall_rule, threads,
     assert done.returncode == 0, done.stderr
     assert_same_particles(read_checkpoint(tmp_path / "whole" / "checkpoint.sphc"),
                           read_checkpoint(tmp_path / "second" / "checkpoint.sphc"))
-    # The restarted run's profiles hold the snapshots after the restart point.
-    whole = read_profiles(tmp_path / "whole" / "profiles.csv")
-    second = read_profiles(tmp_path / "second" / "profiles.csv")
-    assert sorted(second) == [t for t in sorted(whole) if t > 0.0100001]
-    for t in second:
-        np.testing.assert_array_equal(second[t]["u"], whole[t]["u"])
+    # The restarted run's profiles continue the record of the first: the
+    # file of the run from rest, byte for byte.
+    assert (tmp_path / "second" / "profiles.csv").read_bytes() == \
+        (tmp_path / "whole" / "profiles.csv").read_bytes()
     summary = json.loads((tmp_path / "second" / "summary.json").read_text())
-    assert summary["restarted_from"] == str(tmp_path / "first" / "checkpoint.sphc")
+    first = tmp_path / "first" / "checkpoint.sphc"
+    assert summary["restarted_from"] == {"checkpoint": str(first),
+                                         "step": read_checkpoint(first)["step"]}
 
 
 @pytest.mark.parametrize(("writer", "reader"), [("python", "fortran"), ("fortran", "python")])
@@ -133,37 +131,6 @@ def test_chunking_changes_no_number():
         for name in PARTICLES:
             np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     assert whole.errors == chunked.errors
-
-
-def test_ctrl_c_writes_a_checkpoint_and_resumes_bit_for_bit(tmp_path):
-    paper = CASES / "poiseuille_re0.1.nml"
-    # The full lattice (one column would be over before the signal).
-    settings = ["t_end=0.08", "output_times=0.005, 0.04", "dt=1e-5", "reduction=none"]
-    sets = [a for entry in settings for a in ("--set", entry)]
-    assert run_command(front("fortran") + [str(paper), "--out", str(tmp_path / "whole")]
-                       + sets).returncode == 0
-    out = tmp_path / "interrupted"
-    env = dict(os.environ, OMP_NUM_THREADS="2")
-    child = subprocess.Popen(front("python") + [str(paper), "--out", str(out)] + sets,
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    for line in child.stdout:           # wait for the first snapshot, then Ctrl-C
-        if line.startswith("t = "):
-            break
-    time.sleep(0.3)
-    child.send_signal(signal.SIGINT)
-    _stdout, stderr = child.communicate(timeout=120)
-    assert child.returncode == 130, stderr
-    assert len(stderr.strip().splitlines()) == 1 and "interrupted at t = " in stderr, stderr
-    assert "--restart" in stderr and "Traceback" not in stderr
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["outcome"] == "interrupted"
-    checkpoint = read_checkpoint(out / "checkpoint.sphc")
-    assert 500 <= checkpoint["step"] < 8000 and summary["steps"] == checkpoint["step"]
-    done = run_command(front("python") + [str(paper), "--out", str(tmp_path / "resumed"),
-                                          "--restart", str(out / "checkpoint.sphc")] + sets)
-    assert done.returncode == 0, done.stderr
-    assert_same_particles(read_checkpoint(tmp_path / "whole" / "checkpoint.sphc"),
-                          read_checkpoint(tmp_path / "resumed" / "checkpoint.sphc"))
 
 
 @pytest.fixture(scope="module")

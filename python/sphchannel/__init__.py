@@ -11,18 +11,20 @@ f2py; this package loads cases through it, runs them, and plots.
 >>> result.errors[-1]["l2"]          # relative L2 error against the exact solution
 """
 
-from .case import Case, CaseError, load_case
+from .case import Case, CaseError, load_case, load_restart
 from .exact import exact_velocity, exact_wall_measures, velocity_errors
-from .output import load_output
-from .runner import OutputError, Result, RunInterrupted, Snapshot, UnstableRun, run
+from .output import OutputFolderError, load_output
+from .plots import plot
+from .runner import OutputError, Result, RunInterrupted, Snapshot, StopSignal, UnstableRun, run
 from .settings import provenance
-from .sweep import SweepError, SweepResult, load_sweep, sweep
+from .sweep import SweepError, SweepInterrupted, SweepResult, load_sweep, sweep
 
 #: The version meson's project() declares, as the core was built with it.
 __version__: str = provenance()["version"]
 
 __all__ = [
-    "Case", "CaseError", "OutputError", "Result", "RunInterrupted", "Snapshot", "SweepError",
-    "SweepResult", "UnstableRun", "exact_velocity", "exact_wall_measures", "load_case",
-    "load_output", "load_sweep", "run", "sweep", "velocity_errors",
+    "Case", "CaseError", "OutputError", "OutputFolderError", "Result", "RunInterrupted",
+    "Snapshot", "StopSignal", "SweepError", "SweepInterrupted", "SweepResult", "UnstableRun",
+    "exact_velocity", "exact_wall_measures", "load_case", "load_output", "load_restart",
+    "load_sweep", "plot", "run", "sweep", "velocity_errors",
 ]

@@ -16,7 +16,20 @@ from pathlib import Path
 
 
 def main() -> int:
-    spec = json.loads(sys.stdin.read())
+    try:
+        return run_spec(json.loads(sys.stdin.read()))
+    except KeyboardInterrupt:
+        # Stopped before its run began (the sweep's interrupt came first).
+        print(json.dumps({"outcome": NOT_STARTED, "message": "", "summary": None}))
+        return 0
+
+
+#: The reply of a point stopped before its run began: the sweep lists it
+#: with the points that never started.
+NOT_STARTED = "not started"
+
+
+def run_spec(spec: dict) -> int:
     from .case import CaseError, case_from_text
     from .cli import stop_signals_stop_runs
     from .runner import OutputError, RunInterrupted, UnstableRun, run

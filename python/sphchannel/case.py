@@ -154,9 +154,9 @@ def load_restart(checkpoint: str | Path, **overrides: Any) -> Case:
     """The case of a checkpoint: the settings it was run with (it carries
     them), with overrides of the settings a restart may change (t_end, the
     output settings, checkpoint_interval, steady_tol, the blow-up settings).
-    Run it with ``sphchannel.run(case, out=..., restart=checkpoint)``; its
-    ``derived["output_dir"]`` is the checkpoint's folder unless output_dir
-    is set.
+    Run it with ``sphchannel.run(case, out=..., restart=checkpoint)`` (the
+    command line writes into the checkpoint's folder unless --out says
+    otherwise).
 
     Raises
     ------

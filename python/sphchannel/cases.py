@@ -46,7 +46,14 @@ def resolve_case(name: str | Path) -> Path:
 def copy_cases(folder: Path) -> list[Path]:
     """Copies every shipped case into folder (made if missing); refuses to
     overwrite a file."""
-    folder.mkdir(parents=True, exist_ok=True)
+    if folder.exists() and not folder.is_dir():
+        raise CaseError(f"{folder} is a file, not a folder: nothing copied (give a folder "
+                        "to copy the cases into)")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise CaseError(f"folder {folder} cannot be made ({error.strerror or error})") \
+            from None
     targets = [(path, folder / path.name) for path in shipped_cases().values()]
     existing = [str(target) for _, target in targets if target.exists()]
     if existing:

@@ -155,7 +155,12 @@ def command_run(args: argparse.Namespace) -> int:
                         "sphchannel run --restart DIR/checkpoint.sphc", EXIT_BAD_INPUT)
     except CaseError as error:
         return fail(str(error), EXIT_BAD_INPUT)
-    out = Path(args.out or case.derived["output_dir"])
+    if args.out:
+        out = Path(args.out)
+    elif args.case is None:      # a restart without the case file: the checkpoint's folder
+        out = Path(args.restart).parent
+    else:
+        out = Path(case.derived["output_dir"])
     if not args.quiet:
         print(f"case         {case.path}")
         print(case.report, end="", flush=True)
@@ -260,14 +265,17 @@ SWEEP_EPILOG = """the sweep file (TOML):
   workers = 2                     # optional; --workers wins
   [set]                           # overrides for every point
   t_end = 0.1
-  [grid]                          # the Cartesian product of these lists
+  [grid]                          # the Cartesian product of these lists (6 points)
   kernel = ["quintic", "wendland"]
   resolution = [0.5, 1, 2]        # a factor on nx and ny (square particles)
-  [[points]]                      # and/or explicit points (each a table)
-  label = "wide kernel"           # optional: the point's name in sweep.csv
-  h_factor = 1.3
+  [[points]]                      # and/or explicit points (each a table); with a
+  label = "wide kernel"           # [grid], every point is combined with each grid
+  h_factor = 1.3                  # point: 2 tables here make 12 points in all
   [quick]                         # overrides with --quick
   t_end = 0.01
+Settings go by their namelist names; two keys are not settings: resolution
+(above) and label (a name for the point, a column of sweep.csv). case may be
+a grid axis too (case = ["a.nml", "b.nml"]), or a key of a point.
 
 Every point is validated by the core before any runs; a point the core
 refuses stops the sweep (exit 2) unless --skip-invalid. Each point runs in a
@@ -276,14 +284,27 @@ DIR/points/<id>/ (id: a hash of its settings). A point whose folder holds a
 finished run (completed, steady or unstable) is not run again: a sweep
 stopped and started again runs only what is missing; --force reruns all.
 
+stopping: one Ctrl-C (or SIGTERM, SIGHUP) stops the sweep within 2 s: queued
+points do not start, running ones stop with their checkpoints, sweep.csv
+lists the points done and the interrupted ones; exit 130 (143, 129). The
+same command again continues the interrupted points from their checkpoints
+(each point's files then as if never stopped) and runs the rest. On Dask,
+Ctrl-C cancels the queued points; a point running on a worker runs on to its
+end there: let the workers go idle before running the sweep again.
+
 writes to DIR (default output/<sweep file name>):
   sweep.csv     a row a point: id, the swept settings, outcome (completed,
-                steady, unstable, failed), message, steps, wall seconds,
-                particle-steps/s, L2 and Linf (max, final, at each output time
-                every point has), largest wall-shear and flow-rate errors
+                steady, unstable, interrupted, failed), message, steps, wall
+                seconds, particle-steps/s, L2 and Linf (max, final, at each
+                output time every point has; fractions of V_ref, 0.001 =
+                0.1 %), largest wall-shear and flow-rate errors
   sweep.json    the same, with the sweep file and the machine
   pareto.png    wall time against L2, the Pareto front marked
   points/<id>/  each point's run
+
+threads: a point may use cores / workers threads (SPHCHANNEL_THREADS; the
+core measures how many are faster on a busy machine); --threads T fixes
+the count (OMP_NUM_THREADS).
 
 on a Dask cluster: --scheduler tcp://HOST:8786 sends the points as tasks to
 its workers (pip install 'sphchannel[dask]' on the client and the workers,
@@ -294,7 +315,7 @@ bit-identical alone, on the local pool or on Dask with the same build on the
 same kind of CPU (a native build on another CPU may differ in the last bits).
 
 exit status: 0 every point ran (unstable ones included), 1 some failed (the
-message says why), 2 bad sweep file or points, 130 interrupted."""
+message says why), 2 bad sweep file or points, 130 / 143 / 129 interrupted."""
 
 
 def command_settings(args: argparse.Namespace) -> int:
@@ -370,8 +391,8 @@ def build_parser() -> argparse.ArgumentParser:
                               help="points at once on this machine (default: the file's "
                                    "workers, else the number of cores)")
     sweep_parser.add_argument("--threads", type=_positive, metavar="T",
-                              help="OpenMP threads a point (default: cores / workers; 1 on "
-                                   "Dask)")
+                              help="OpenMP threads a point, fixed (default: at most cores / "
+                                   "workers, as many as step fastest; 1 on Dask)")
     sweep_parser.add_argument("--scheduler", metavar="ADDRESS",
                               help="a Dask scheduler, e.g. tcp://10.0.0.5:8786: run the "
                                    "points on its workers")

@@ -17,6 +17,7 @@ import numpy as np
 from .case import Case, settings_as_text
 from .runner import Result, Snapshot
 
+
 class OutputFolderError(ValueError):
     """A folder that does not hold a run's files, or holds damaged ones; the
     message names the file and says what is wrong."""

@@ -67,7 +67,10 @@ def plot_profiles(result: Result, path: Path) -> None:
     ax_u.set_xlabel("u [m/s]  (dots: SPH particles, lines: exact)")
     ax_u.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
     ax_u.set_ylabel("y / height")
-    ax_u.legend(fontsize=8, loc="best")
+    # Below the axes: inside, the legend of many output times (an
+    # oscillating drive's phases) covers the curves.
+    ax_u.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13),
+                ncol=min(4, max(1, len(snaps))), frameon=False)
     ax_e.set_xlabel("(u - u_exact) / V_ref [%]")
     ax_e.axvline(0.0, color="0.6", lw=0.8)
     title = (f"{case.name}: {case.derived['n_fluid']} particles, "
@@ -81,30 +84,50 @@ def plot_profiles(result: Result, path: Path) -> None:
     _save(fig, path)
 
 
+#: Colours of the particle kinds in particles.png (sph_particles: fluid 0,
+#: bottom wall 1, top wall 2).
+KIND_COLOURS = {0: "0.55", 1: "C0", 2: "C3"}
+KIND_NAMES = {0: "fluid", 1: "bottom wall (virtual)", 2: "top wall (virtual)"}
+
+
 def plot_particles(first: dict, last: dict, result: Result, path: Path) -> None:
-    """The initial and final particle distributions, virtual layers
-    included, coloured by u (the paper's Fig. 1). first and last are
-    particles_NNNN.vtu files as :func:`sphchannel.output.read_vtu` reads them."""
+    """The particle distributions (the paper's Fig. 1): left, the initial
+    lattice by kind (fluid and each wall's virtual layers); right, the last
+    output time coloured by u, the virtual particles as squares. first and
+    last are particles_NNNN.vtu files as :func:`sphchannel.output.read_vtu`
+    reads them."""
     plt = _pyplot()
     case = result.case
     height = case.settings["height"]
-    u_all = np.concatenate([first["velocity"][:, 0], last["velocity"][:, 0]])
-    scale = max(np.max(np.abs(u_all)), 1e-300)
-    fig, axes = plt.subplots(1, 2, figsize=(9, 7), sharey=True)
-    for ax, data, label in ((axes[0], first, "initial"), (axes[1], last, "final")):
-        fluid = data["kind"] == 0
-        for mask, marker in ((fluid, "o"), (~fluid, "s")):
-            shown = ax.scatter(1e3 * data["x"][mask], 1e3 * data["y"][mask],
-                               c=data["velocity"][mask, 0], cmap="coolwarm", vmin=-scale,
-                               vmax=scale, marker=marker, linewidths=0,
-                               s=float(np.clip(8000 / data["x"].size, 0.5, 12)))
+    size = float(np.clip(8000 / first["x"].size, 0.5, 12))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 7), sharey=True)
+    for kind, colour in KIND_COLOURS.items():
+        mask = first["kind"] == kind
+        if np.any(mask):
+            axes[0].scatter(1e3 * first["x"][mask], 1e3 * first["y"][mask], s=size,
+                            color=colour, marker="o" if kind == 0 else "s", linewidths=0,
+                            label=KIND_NAMES[kind])
+    axes[0].legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3,
+                   frameon=False, markerscale=max(1.0, 4 / size))
+    axes[0].set_title(f"initial lattice, t = {first['t']:g} s", fontsize=9)
+    u = last["velocity"][:, 0]
+    fluid = last["kind"] == 0
+    low, high = float(np.min(u)), float(np.max(u))
+    if high <= low:
+        high = low + max(abs(low), 1e-300)
+    for mask, marker in ((fluid, "o"), (~fluid, "s")):
+        shown = axes[1].scatter(1e3 * last["x"][mask], 1e3 * last["y"][mask], c=u[mask],
+                                cmap="viridis", vmin=low, vmax=high, marker=marker,
+                                linewidths=0, s=size)
+    axes[1].set_title(f"t = {last['t']:g} s, coloured by u (squares: virtual particles)",
+                      fontsize=9)
+    for ax in axes:
         for wall in (0.0, 1e3 * height):
             ax.axhline(wall, color="k", lw=0.8)
-        ax.set_title(f"{label}, t = {data['t']:g} s (squares: virtual particles)", fontsize=9)
         ax.set_xlabel("x [mm]")
         ax.set_aspect("equal")
     axes[0].set_ylabel("y [mm]")
-    fig.colorbar(shown, ax=axes, label="u [m/s]", shrink=0.8)
+    fig.colorbar(shown, ax=axes[1], label="u [m/s]", shrink=0.8)
     fig.suptitle(f"{case.name}: particle distributions", fontsize=10)
     _save(fig, path)
 
@@ -135,7 +158,9 @@ HISTORY_HEIGHTS = (0.1, 0.5, 0.9)
 def plot_history(result: Result, path: Path) -> None:
     """Against time, SPH (markers) and exact (lines): u at three heights
     (the particles of the row nearest each), the wall shear stress at both
-    walls and the flow rate per unit depth."""
+    walls and the flow rate per unit depth. Heights or walls whose curves
+    coincide (a symmetric flow) keep their own marker and line style, so
+    that each stays visible."""
     plt = _pyplot()
     case = result.case
     height = case.settings["height"]
@@ -144,24 +169,27 @@ def plot_history(result: Result, path: Path) -> None:
     exact = exact_wall_measures(case, t_line[1:])
     fig, (ax_u, ax_tau, ax_q) = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
     colours = plt.cm.viridis(np.linspace(0, 0.85, len(HISTORY_HEIGHTS)))
-    for share, colour in zip(HISTORY_HEIGHTS, colours):
+    styles = (("o", "-", 5), ("x", "--", 7), ("^", ":", 4))
+    for share, colour, (marker, line, size) in zip(HISTORY_HEIGHTS, colours, styles):
         y0 = share * height
+        label = f"y = {share:g} height"
         if result.snapshots:
             # The row of particles nearest the height, and the exact u there.
             first = result.snapshots[0]
             y0 = first.y[np.argmin(np.abs(first.y - y0))]
             u_snap = [np.mean(snap.u[np.abs(snap.y - y0) < 0.25 * height / case.settings["ny"]])
                       for snap in result.snapshots]
-            ax_u.plot([snap.t for snap in result.snapshots], u_snap, "o", color=colour, ms=4,
-                      label=f"y = {y0 / height:.4g} height")
-        ax_u.plot(t_line, [exact_velocity(case, y0, tk) for tk in t_line], "-", color=colour,
-                  lw=1.2)
+            label = f"y = {y0 / height:.4g} height"
+            ax_u.plot([snap.t for snap in result.snapshots], u_snap, marker, color=colour,
+                      ms=size, mfc="none" if marker == "^" else colour)
+        ax_u.plot(t_line, [exact_velocity(case, y0, tk) for tk in t_line], line, color=colour,
+                  lw=1.2, label=label)
     ax_u.set_ylabel("u [m/s]")
     ax_u.legend(fontsize=8)
-    for wall, marker, colour in (("bottom", "o", "C0"), ("top", "s", "C3")):
-        ax_tau.plot(t_line[1:], exact[f"tau_{wall}"], "-", color=colour, lw=1.2)
-        ax_tau.plot(t, [e[f"tau_{wall}"] for e in result.errors], marker, color=colour, ms=4,
+    for wall, marker, line, colour in (("bottom", "o", "-", "C0"), ("top", "x", "--", "C3")):
+        ax_tau.plot(t_line[1:], exact[f"tau_{wall}"], line, color=colour, lw=1.2,
                     label=f"{wall} wall")
+        ax_tau.plot(t, [e[f"tau_{wall}"] for e in result.errors], marker, color=colour, ms=5)
     ax_tau.set_ylabel("wall shear stress [Pa]")
     ax_tau.legend(fontsize=8)
     ax_q.plot(t_line[1:], exact["flow_rate"], "-", color="C2", lw=1.2)
@@ -183,12 +211,50 @@ def plot_history(result: Result, path: Path) -> None:
 FIGURES = ("profiles.png", "errors.png", "history.png", "particles.png")
 
 
-def plot_all(result: Result, folder: Path) -> list[str]:
-    """Every figure the run's files allow; returns the names written. A
-    figure this record cannot give (history.png with fewer than two output
-    times, say) is removed if an earlier run left one."""
+def plot(source: Result | str | Path, out: str | Path | None = None) -> list[Path]:
+    """Draw the figures the command line writes for a run: profiles.png,
+    errors.png, history.png and particles.png, as far as the record allows.
+
+    Parameters
+    ----------
+    source : Result or str or Path
+        A run's output folder, or a :class:`Result`. A result that wrote a
+        folder (``run(case, out=...)``) is drawn from that folder's files,
+        which hold the whole record (a restart's too); one without files is
+        drawn from its snapshots (no particles.png: it needs the VTK files).
+    out : str or Path, optional
+        The folder for the figures; default the run's folder.
+
+    Returns
+    -------
+    list of Path
+        The figures written. A figure the record cannot give (history.png
+        with fewer than two output times) is removed from ``out`` if an
+        earlier run left one there.
+    """
+    from .output import load_output
+
+    if isinstance(source, Result):
+        folder = source.out
+        result = load_output(folder) if folder is not None else source
+    else:
+        folder = Path(source)
+        result = load_output(folder)
+    target = Path(out) if out is not None else folder
+    if target is None:
+        raise ValueError("plot() of a result without files needs out=FOLDER")
+    target.mkdir(parents=True, exist_ok=True)
+    return [target / name for name in plot_all(result, target, series_folder=folder)]
+
+
+def plot_all(result: Result, folder: Path, series_folder: Path | None = None) -> list[str]:
+    """Every figure the record allows, into folder; returns the names
+    written. A figure this record cannot give (history.png with fewer than
+    two output times, say) is removed if an earlier run left one. The VTK
+    series is read from series_folder (default folder)."""
     from .output import read_pvd, read_vtu
 
+    series_folder = folder if series_folder is None else series_folder
     written = []
     if result.snapshots and result.case.settings["write_profiles"]:
         plot_profiles(result, folder / "profiles.png")
@@ -199,10 +265,11 @@ def plot_all(result: Result, folder: Path) -> list[str]:
     if len(result.errors) >= 2:
         plot_history(result, folder / "history.png")
         written.append("history.png")
-    series = read_pvd(folder / "particles.pvd") if (folder / "particles.pvd").exists() else []
-    if series and (folder / "particles_0000.vtu").exists():
-        plot_particles(read_vtu(folder / "particles_0000.vtu"), read_vtu(series[-1][1]),
-                       result, folder / "particles.png")
+    pvd = series_folder / "particles.pvd"
+    series = read_pvd(pvd) if pvd.exists() else []
+    if series and (series_folder / "particles_0000.vtu").exists():
+        plot_particles(read_vtu(series_folder / "particles_0000.vtu"),
+                       read_vtu(series[-1][1]), result, folder / "particles.png")
         written.append("particles.png")
     for name in FIGURES:
         if name not in written:

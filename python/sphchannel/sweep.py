@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ._point import NOT_STARTED
 from .case import Case, CaseError, load_case
 
 if sys.version_info >= (3, 11):
@@ -245,6 +246,10 @@ def run_point(spec: dict) -> dict:
     finally:
         with _RUNNING_LOCK:
             _RUNNING.discard(process)
+    if process.returncode == -signal.SIGINT:
+        # The sweep's interrupt reached the process before Python could
+        # catch it: the point never began.
+        return {"outcome": NOT_STARTED, "message": "", "summary": None}
     if process.returncode != 0:
         why = (f"signal {-process.returncode}" if process.returncode < 0
                else f"exit status {process.returncode}")
@@ -414,6 +419,8 @@ def sweep(path: str | Path, out: str | Path | None = None, workers: int | None =
     rows_by_id: dict[str, dict] = {}
 
     def record(point: Point, reply: dict, reused: bool) -> None:
+        if reply["outcome"] == NOT_STARTED:
+            return
         row = _row(point, reply)
         rows_by_id[point.id] = row
         progress.finished(row, reused)
@@ -443,7 +450,9 @@ def sweep(path: str | Path, out: str | Path | None = None, workers: int | None =
         progress.close()
     rows = [rows_by_id[p.id] for p in unique if p.id in rows_by_id]
     try:
-        _write_results(out, plan, rows)
+        # After an interrupt the figure waits for the rerun (drawing it
+        # would delay the stop by the time matplotlib takes to load).
+        _write_results(out, plan, rows, figure=stopped is None)
     except OSError as error:
         raise SweepError(f"results folder {out} cannot be written ({error.strerror or error})") \
             from None
@@ -541,9 +550,9 @@ def _run_on_dask(scheduler, specs, by_id, record, progress) -> None:
         client.close()
 
 
-def _write_results(out: Path, plan: Sweep, rows: list[dict]) -> None:
-    """sweep.csv, sweep.json and pareto.png, each under a temporary name
-    renamed when complete."""
+def _write_results(out: Path, plan: Sweep, rows: list[dict], figure: bool = True) -> None:
+    """sweep.csv, sweep.json and pareto.png (without figure: an old one
+    removed), each under a temporary name renamed when complete."""
     import csv
 
     from .settings import provenance
@@ -568,7 +577,10 @@ def _write_results(out: Path, plan: Sweep, rows: list[dict]) -> None:
     part = out / "sweep.json.part"
     part.write_text(json.dumps(document, indent=1, default=str) + "\n", encoding="utf-8")
     part.replace(out / "sweep.json")
-    plot_pareto(rows, plan.columns, out / "pareto.png")
+    if figure:
+        plot_pareto(rows, plan.columns, out / "pareto.png", title=plan.path.name)
+    else:
+        (out / "pareto.png").unlink(missing_ok=True)
 
 
 def _csv_value(value: Any) -> Any:
@@ -601,22 +613,24 @@ def _point_text(row: dict, columns: list[str]) -> str:
 
 
 def plot_pareto(rows: list[dict], columns: list[str], path: Path,
-                error: str = "l2_max") -> None:
+                error: str = "l2_max", title: str = "") -> None:
     """Wall time against error, every finished point, the front joined and
     numbered, its points' settings listed below the axes."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import LogLocator, NullFormatter
 
     done = [r for r in rows if r["outcome"] in ("completed", "steady") and error in r]
     front = pareto_front(rows, error) if done else []
     # Only the settings that vary between the points name them.
     varying = [k for k in columns if len({json.dumps(r.get(k), default=str) for r in rows}) > 1]
     legend_lines = [f"{n}: {_point_text(r, varying)}" for n, r in enumerate(front, 1)]
-    fig = plt.figure(figsize=(7.5, 5 + 0.16 * len(legend_lines)))
-    bottom = (0.16 * len(legend_lines) + 0.5) / (5 + 0.16 * len(legend_lines))
-    ax = fig.add_axes((0.11, bottom + 0.04, 0.85, 0.88 - bottom - 0.04))
+    height = 5 + 0.16 * len(legend_lines)
+    fig = plt.figure(figsize=(7.5, height))
+    bottom = (0.16 * len(legend_lines) + 0.7) / height
+    ax = fig.add_axes((0.14, bottom + 0.04, 0.82, 0.86 - bottom - 0.04))
     if done:
         ax.scatter([r["wall_seconds"] for r in done], [100 * r[error] for r in done], s=18,
                    color="0.55", label="points")
@@ -627,11 +641,16 @@ def plot_pareto(rows: list[dict], columns: list[str], path: Path,
                         xytext=(4, 3), textcoords="offset points", color="C3")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        # Labels on the decades only: a narrow range would print its minor
+        # ticks over each other.
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_minor_formatter(NullFormatter())
+            axis.set_major_locator(LogLocator(base=10, numticks=8))
+        ax.legend(fontsize=8)
     ax.set_xlabel("wall time of the stepping [s]")
     ax.set_ylabel(f"{error.replace('_', ' ')} [% of V_ref]")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(f"{path.parent.name}: {len(done)} points", fontsize=10)
+    ax.set_title(f"{title or 'sweep'}: {len(done)} points finished", fontsize=10)
     fig.text(0.02, 0.01, "\n".join(legend_lines), fontsize=6.5, va="bottom", ha="left",
              family="monospace")
     part = path.with_name(path.stem + ".part.png")
