@@ -45,6 +45,11 @@ build_info_source = vcs_tag(
             '--dirty', '--abbrev=12'],
   fallback: 'unknown')
 
+# -fno-semantic-interposition: in the extension (a shared object) gcc would
+# otherwise assume that any of the core's procedures may be replaced at load
+# time and inline none of them across modules; the Python API stepped 1.6x
+# slower than the executable (the paper case's full lattice, one thread,
+# 6.4 s against 4.0 s for 2000 steps), with the same numbers.
 # Order matters only for readers: meson resolves the module dependencies.
 core_sources = files(
   'fortran/sph_kinds.f90',
@@ -84,7 +89,7 @@ core_sources = files(
 )
 core = static_library('sphcore', [core_sources, settings_source, build_info_source],
   pic: true,
-  fortran_args: fortran_args,
+  fortran_args: fortran_args + ['-fno-semantic-interposition'],
   dependencies: openmp)
 
 # -fno-backtrace: gfortran's runtime would otherwise install its own handlers

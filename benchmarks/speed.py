@@ -156,11 +156,11 @@ def part_three(quick: bool) -> list[dict]:
 
 
 def part_shared_cores(quick: bool) -> list[dict]:
-    """The paper case on the full lattice (500 steps), on an idle machine and
+    """The paper case on the full lattice (2000 steps), on an idle machine and
     with a busy neighbour (a process spinning on one of the cores), each
     with OMP_NUM_THREADS=1 and with the default (the core measures which
     count is faster: sph_threads), interleaved, median of 3."""
-    steps = 50 if quick else 500
+    steps = 50 if quick else 2000
     rows = []
     for load in ("idle", "busy neighbour"):
         neighbour = (subprocess.Popen([sys.executable, "-c", "while True: pass"])
@@ -200,6 +200,16 @@ def part_four(quick: bool) -> list[dict]:
                          "linf": last["linf"]})
         print(rows[-1], flush=True)
     return rows
+
+
+def write_shared_cores(folder: Path, rows: list[dict]) -> None:
+    """shared_cores.csv and shared_cores.md: the part of its own, so that it
+    can be rerun alone (--only shared-cores)."""
+    info = provenance(threads=2)
+    write_csv(folder / "shared_cores.csv", rows, info)
+    text = shared_cores_lines(rows) + "\n\n" + provenance_line(info) + "\n"
+    (folder / "shared_cores.md").write_text(text)
+    print(text)
 
 
 def shared_cores_lines(rows: list[dict]) -> str:
@@ -267,10 +277,13 @@ def main(argv: list[str] | None = None) -> int:
     args = cli.parse_args(argv)
     folder = results_folder(args)
     if args.only == "shared-cores":
-        print(shared_cores_lines(part_shared_cores(args.quick)))
-        return 0
+        rows = part_shared_cores(args.quick)
+        write_shared_cores(folder, rows)
+        return done(folder, ["shared_cores.csv", "shared_cores.md"])
+    shared = part_shared_cores(args.quick)
+    write_shared_cores(folder, shared)
     rows = (part_one(folder, args) + part_one_column(args.quick) + part_two(args.quick)
-            + part_three(args.quick) + part_shared_cores(args.quick) + part_four(args.quick))
+            + part_three(args.quick) + shared + part_four(args.quick))
     info = provenance(threads=2)
     write_csv(folder / "speed.csv", rows, info)
     plot(rows, folder / "speed.png", info)
@@ -327,7 +340,8 @@ def main(argv: list[str] | None = None) -> int:
     text = "\n".join(lines) + "\n\n" + provenance_line(info) + "\n"
     (folder / "speed.md").write_text(text)
     print(text)
-    return done(folder, ["speed.csv", "speed.md", "speed.png"])
+    return done(folder, ["speed.csv", "speed.md", "speed.png", "shared_cores.csv",
+                         "shared_cores.md"])
 
 
 if __name__ == "__main__":

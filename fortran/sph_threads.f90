@@ -36,7 +36,7 @@ module sph_threads
   !> The tuner's windows [s]: the first stretch at a count, the longest
   !> (stretches double while the count stays the best), and a probe.
   real(dp), parameter :: first_stretch = 0.05_dp, longest_stretch = 3.2_dp
-  real(dp), parameter :: probe_seconds = 0.03_dp
+  real(dp), parameter :: probe_seconds = 0.02_dp
   !> The fewest steps a stretch counts (large runs take long steps); a
   !> probe may end after one, since one slow step already tells.
   integer, parameter :: min_stretch_steps = 3
@@ -118,8 +118,8 @@ contains
         tuner%current = tuner%probing
         tuner%stretch = first_stretch
       else
-        ! Probes cost what they lose: far slower ones come far less often.
-        tuner%stretch = min(merge(4, 2, rate < 0.5_dp * tuner%current_rate) &
+        ! Probes cost what they lose: clearly slower ones come far less often.
+        tuner%stretch = min(merge(4, 2, rate < 0.8_dp * tuner%current_rate) &
           * tuner%stretch, longest_stretch)
       end if
       tuner%probing = 0
