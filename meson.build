@@ -21,14 +21,20 @@ endif
 
 # Generated sources: the settings (from the table; its JSON form goes into
 # the Python package) and what the build is.
-settings_generated = custom_target('sph_settings',
-  input: ['fortran/generate_settings.py', 'fortran/settings.toml'],
-  output: ['sph_settings.f90', 'settings.json'],
-  command: [py, '@INPUT0@', '@INPUT1@', '@OUTPUT0@', '@OUTPUT1@'],
-  install: true,
-  install_dir: [false, py.get_install_dir() / 'sphchannel'],
-  install_tag: [false, 'python-runtime'])
-settings_source = settings_generated[0]
+# Generated sources: the declaration tables (settings, derived numbers,
+# measures) as Fortran, and their JSON forms for the Python package.
+generated = []
+foreach table : [['settings', 'sph_settings'], ['derived', 'sph_case_type'],
+                 ['measures', 'sph_record']]
+  generated += custom_target(table[1],
+    input: ['fortran/generate_tables.py', 'fortran' / table[0] + '.toml'],
+    output: [table[1] + '.f90', table[0] + '.json'],
+    command: [py, '@INPUT0@', table[0], '@INPUT1@', '@OUTPUT0@', '@OUTPUT1@'],
+    install: true,
+    install_dir: [false, py.get_install_dir() / 'sphchannel'],
+    install_tag: [false, 'python-runtime'])
+endforeach
+generated_sources = [generated[0][0], generated[1][0], generated[2][0]]
 build_info_template = configure_file(
   input: 'fortran/sph_build_info.f90.in',
   output: 'sph_build_info.f90.in',
@@ -57,7 +63,7 @@ core_sources = files(
   'fortran/sph_text.f90',
   'fortran/sph_values.f90',
   'fortran/sph_namelist.f90',
-  'fortran/sph_case_type.f90',
+  'fortran/sph_json.f90',
   'fortran/sph_case_input.f90',
   'fortran/sph_case_derive.f90',
   'fortran/sph_case_checks.f90',
@@ -83,11 +89,15 @@ core_sources = files(
   'fortran/sph_checkpoint.f90',
   'fortran/sph_provenance.f90',
   'fortran/sph_signals.f90',
+  'fortran/sph_measures.f90',
+  'fortran/sph_run_state.f90',
+  'fortran/sph_restart.f90',
+  'fortran/sph_run_files.f90',
   'fortran/sph_run.f90',
   'fortran/sph_registry.f90',
   'fortran/sph_api.f90',
 )
-core = static_library('sphcore', [core_sources, settings_source, build_info_source],
+core = static_library('sphcore', [core_sources, generated_sources, build_info_source],
   pic: true,
   fortran_args: fortran_args + ['-fno-semantic-interposition'],
   dependencies: openmp)

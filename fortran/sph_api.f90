@@ -9,18 +9,21 @@ module sph_api
   use sph_case, only: case_t, load_case, case_text
   use sph_report, only: case_json, case_report
   use sph_provenance, only: provenance_json
-  use sph_output, only: snapshot_json
+  use sph_output, only: diagnosis_json
+  use sph_record, only: record_json
+  use sph_json, only: json_object_t
   use sph_exact, only: exact_u => exact_velocity, errors_u => velocity_errors, &
     exact_wall_shear, exact_flow_rate
   use sph_drive, only: drive_of
-  use sph_kernels, only: kernel_id, kernel_values, kernel_gradient_factors, &
+  use sph_settings, only: choice_index
+  use sph_kernels, only: kernel_values, kernel_gradient_factors, &
     kernel_table_t, build_kernel_table, table_value, table_force
   use sph_neighbours, only: neighbour_list_t, build_neighbour_list
   use sph_run, only: run_t, start_run, step_run, interrupt_run, fluid_state, restart_case, &
     event_chunk, &
     event_snapshot, event_finished, event_unstable, event_interrupted
   use sph_registry, only: slots, new_slot, free_slot, valid_handle, reply, set_reply
-  use sph_text, only: json_string, number_json, int_text
+  use sph_text, only: int_text
   implicit none
   private
   public :: case_load, case_load_restart, build_provenance, fetch_reply
@@ -37,7 +40,7 @@ contains
     character(len=*), intent(in) :: path, overrides, source
     integer, intent(out) :: status, n_reply
     type(case_t) :: case
-    character(len=:), allocatable :: message, json
+    character(len=:), allocatable :: message
 
     call load_case(path, overrides, case, status, message, source)
     n_reply = case_reply(case, status, message)
@@ -60,15 +63,16 @@ contains
     type(case_t), intent(in) :: case
     integer, intent(in) :: status
     character(len=*), intent(in) :: message
-    character(len=:), allocatable :: json
+    type(json_object_t) :: j
     if (status /= 0) then
       n_reply = set_reply(message)
       return
     end if
-    json = case_json(case)
-    n_reply = set_reply(json(:len(json) - 1) // ', "report": ' &
-      // json_string(case_report(case)) // ', "text": ' // json_string(case_text(case)) &
-      // ', "source": ' // json_string(case%source) // '}')
+    call j%add_members(case_json(case))
+    call j%add('report', case_report(case))
+    call j%add('text', case_text(case))
+    call j%add('source', case%source)
+    n_reply = set_reply(j%text())
   end function case_reply
 
   !> Reply: the build and machine as JSON (sph_provenance).
@@ -223,37 +227,40 @@ contains
     n_reply = set_reply(event_json(slots(handle)%run, event))
   end subroutine run_interrupt
 
-  !> A run's event as JSON: its name, the line to print and its numbers.
+  !> A run's event as JSON: its name, the snapshot's measures or the
+  !> diagnosis, and what the front ends show (outcome, steps, timing,
+  !> threads, the checkpoint, warnings, the line to print).
   function event_json(run, event) result(json)
     type(run_t), intent(in) :: run
     integer, intent(in) :: event
-    character(len=:), allocatable :: json, record
+    character(len=:), allocatable :: json
+    type(json_object_t) :: j
 
-    associate (run => run)
-      select case (event)
-      case (event_chunk)
-        json = '{"event": "chunk"'
-      case (event_snapshot)
-        record = snapshot_json(run%records(run%n_done))
-        ! The record's fields, after the event's name.
-        json = '{"event": "snapshot", ' // record(2:len(record) - 1)
-      case (event_unstable)
-        json = '{"event": "unstable", "diagnosis": ' // trim(run%diagnosis)
-      case (event_finished)
-        json = '{"event": "finished"'
-      case (event_interrupted)
-        json = '{"event": "interrupted"'
-      case default
-        json = '{"event": "failed"'
-      end select
-      json = json // ', "outcome": ' // json_string(run%outcome) // ', "steps": ' &
-        // int_text(run%state%step) // ', "wall_seconds": ' &
-        // number_json(run%wall_seconds) // ', "write_seconds": ' &
-        // number_json(run%write_seconds) // ', "threads": ' // int_text(run%threads) &
-        // ', "checkpoint": ' // json_string(run%checkpoint) &
-        // ', "warning": ' // json_string(run%warning) &
-        // ', "line": ' // json_string(run%line) // '}'
-    end associate
+    select case (event)
+    case (event_chunk)
+      call j%add('event', 'chunk')
+    case (event_snapshot)
+      call j%add('event', 'snapshot')
+      call j%add_members(record_json(run%records(run%n_done)))
+    case (event_unstable)
+      call j%add('event', 'unstable')
+      call j%add_json('diagnosis', diagnosis_json(run%diagnosis))
+    case (event_finished)
+      call j%add('event', 'finished')
+    case (event_interrupted)
+      call j%add('event', 'interrupted')
+    case default
+      call j%add('event', 'failed')
+    end select
+    call j%add('outcome', run%outcome)
+    call j%add('steps', run%state%step)
+    call j%add('wall_seconds', run%wall_seconds)
+    call j%add('write_seconds', run%write_seconds)
+    call j%add('threads', run%threads)
+    call j%add('checkpoint', run%checkpoint)
+    call j%add('warning', run%warning)
+    call j%add('line', run%line)
+    json = j%text()
   end function event_json
 
   !> The fluid of a run as it is now, in the case's nx columns (n =
@@ -289,10 +296,10 @@ contains
     w = 0
     f = 0
     status = 2
-    if (kernel_id(name) == 0) return
+    if (choice_index('kernel', name) == 0) return
     status = 0
-    call kernel_values(kernel_id(name), h, r**2, w)
-    call kernel_gradient_factors(kernel_id(name), h, m, r**2, f)
+    call kernel_values(choice_index('kernel', name), h, r**2, w)
+    call kernel_gradient_factors(choice_index('kernel', name), h, m, r**2, f)
   end subroutine kernel
 
   !> W, F and G = r^2 F / (r^2 + (eta_factor h)^2) from the kernel table the
@@ -311,9 +318,9 @@ contains
     f = 0
     g = 0
     status = 2
-    if (kernel_id(name) == 0) return
+    if (choice_index('kernel', name) == 0) return
     status = 0
-    call build_kernel_table(kernel_id(name), h, (eta_factor * h)**2, table)
+    call build_kernel_table(choice_index('kernel', name), h, (eta_factor * h)**2, table)
     do k = 1, m
       w(k) = table_value(table, r(k)**2)
       call table_force(table, r(k)**2, f(k), g(k))

@@ -33,13 +33,6 @@ contains
     message = ''
     c%warnings = ''
 
-    ! A choice the table accepts but no module acts on is a defect of the code.
-    if (c%kernel_kind == 0 .or. c%search_kind == 0 .or. c%integrator_kind == 0 &
-        .or. c%wall_rule_kind == 0 .or. c%continuity_kind == 0) then
-      message = 'internal error: a choice of the settings table has no implementation'
-      return
-    end if
-
     ! Geometry (docs/physics.md, "Geometry").
     dx_y = c%height / c%ny
     if (abs(c%dx - dx_y) > 1.0e-9_dp * c%dx) then

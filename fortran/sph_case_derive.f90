@@ -7,16 +7,16 @@
 module sph_case_derive
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
-  use sph_kernels, only: kernel_id, kernel_support
-  use sph_neighbours, only: search_id
-  use sph_time_stepping, only: integrator_id, integrator_euler, explicit_density_limit
-  use sph_walls, only: wall_rule_id
-  use sph_equations, only: continuity_id, viscous_lattice_sum, density_lattice_sum
+  use sph_kernels, only: kernel_support
+  use sph_settings, only: integrator_euler
+  use sph_time_stepping, only: explicit_density_limit
+  use sph_equations, only: viscous_lattice_sum, density_lattice_sum
   use sph_exact, only: steady_reference_speed, periodic_reference_speed, reference_scales
   use sph_drive, only: drive_of
   use sph_schedule, only: steps_to, max_steps
   use sph_reduction, only: choose_lattice
-  use sph_growth, only: choose_shifting
+  use sph_growth, only: choose_shifting, auto_reinit_interval
+  use sph_periodic, only: image_count
   implicit none
   private
   public :: derive_case, support_cells, morris_sound_speed
@@ -30,12 +30,7 @@ contains
   subroutine derive_case(c)
     type(case_t), intent(inout) :: c
     real(dp) :: limit, particles
-
-    c%kernel_kind = kernel_id(c%kernel)
-    c%search_kind = search_id(c%neighbour_search)
-    c%integrator_kind = integrator_id(c%integrator)
-    c%wall_rule_kind = wall_rule_id(c%wall_rule)
-    c%continuity_kind = continuity_id(c%continuity_form)
+    logical :: reduce
 
     ! Particles (docs/physics.md, "Geometry").
     c%dx = c%length / c%nx
@@ -56,6 +51,7 @@ contains
     else
       c%n_fluid_out = huge(1); c%n_total_out = huge(1)
     end if
+    c%n_wall_out = c%n_total_out - c%n_fluid_out
 
     ! Flow (docs/physics.md, "Reference speed and sound speed", and
     ! "Oscillating drive": V_ref is the periodic state's largest |u|).
@@ -71,6 +67,9 @@ contains
     call reference_scales(drive_of(c), c%v_ref, c%wall_shear_scale, c%flow_rate_scale)
     c%wall_shear_scale = c%rho0 * c%wall_shear_scale
     c%reynolds = c%v_ref * c%height / c%nu
+    c%v_ref_of = trim(merge('periodic state', 'steady state  ', c%oscillating))
+    c%womersley_number = 0
+    if (c%oscillating) c%womersley_number = c%height / 2 * sqrt(c%omega / c%nu)
 
     if (c%sound_speed > 0) then
       c%c = c%sound_speed
@@ -108,9 +107,27 @@ contains
     ! The x-varying instability: shifting, then the lattice stepped, nx
     ! columns or one (docs/physics.md, "The x-varying instability" and
     ! "Translation invariance").
-    call choose_shifting(c)
+    call choose_shifting(c, c%shift_particles, c%shifting_note)
+    c%shift_diffusivity = 0
+    if (c%shift_particles) c%shift_diffusivity = c%shifting_coefficient * c%h * c%v_ref
+    ! Shifted rows stop sliding evenly past each other, and the continuity
+    ! equation then drifts the density; its summation every
+    ! auto_reinit_interval steps holds it (docs/physics.md).
+    c%reinit_interval = c%density_reinit
+    if (c%density_reinit == -1) c%reinit_interval = merge(auto_reinit_interval, 0, &
+      c%shift_particles)
     if (particles < huge(1)) then
-      call choose_lattice(c, c%cutoff)
+      call choose_lattice(c, reduce, c%reduction_note)
+      c%columns = merge(1, c%nx, reduce)
+      ! The early warning watches a full lattice that starts invariant along x.
+      c%watch_rows = .not. reduce .and. c%nx > 1 .and. c%jitter == 0 &
+        .and. c%perturbation_amplitude == 0
+      c%period = c%columns * c%dx
+      if (.not. reduce) c%period = c%length
+      c%images = image_count(c%period, c%cutoff)
+      c%n_fluid = c%columns * c%ny
+      c%n_wall = 2 * c%layers * c%columns
+      c%n_total = c%n_fluid + c%n_wall
     else
       c%n_fluid = huge(1); c%n_wall = huge(1); c%n_total = huge(1)
       c%columns = c%nx; c%period = c%length; c%reduction_note = ''

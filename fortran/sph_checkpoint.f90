@@ -15,7 +15,7 @@
 !>              float64 the times of the n_series VTK files written so far,
 !>              int64 length + the case's source (its file name),
 !>              int32 n_records, record_fields, float64 the snapshot
-!>              records so far (record_fields each, sph_output), int64
+!>              records so far (record_fields each, sph_record), int64
 !>              length + the run's warnings (JSON strings), and the early
 !>              warning's state: int32 decades, warned, float64 crossed(3),
 !>              rate, int64 length + its message
@@ -27,7 +27,7 @@
 module sph_checkpoint
   use sph_kinds, only: dp
   use sph_particles, only: state_t
-  use sph_output, only: snapshot_record_t, record_fields, record_values, record_of
+  use sph_record, only: snapshot_record_t, record_fields, record_values, record_of
   use sph_stability, only: row_watch_t
   use sph_files, only: output_file_t, open_output, write_bytes, close_output
   use sph_case_input, only: read_file_text

@@ -26,35 +26,20 @@ module sph_equations
     kernel_support, kernel_gradient_factors, kernel_values
   use sph_neighbours, only: neighbour_list_t
   use sph_periodic, only: minimum_image
-  use sph_walls, only: wall_rule_mirror, mirror_factor
+  use sph_walls, only: mirror_factor
+  use sph_settings, only: wall_rule_mirror, continuity_form_volume
   implicit none
   private
   public :: fluid_rates, continuity_increment, concentration_gradient, summation_density
   public :: pressure_of_density
   public :: n_packed
   public :: viscous_lattice_sum, density_lattice_sum
-  public :: continuity_mass, continuity_volume, continuity_id
-
-  !> The setting continuity_form.
-  integer, parameter :: continuity_mass = 1, continuity_volume = 2
 
   !> Columns of the per-step particle factors: P/rho^2, 1/rho, m/rho.
   integer, parameter :: n_packed = 3
 
 contains
 
-  !> The form for a continuity_form name; 0 if unknown.
-  pure integer function continuity_id(name)
-    character(len=*), intent(in) :: name
-    select case (name)
-    case ('mass')
-      continuity_id = continuity_mass
-    case ('volume')
-      continuity_id = continuity_volume
-    case default
-      continuity_id = 0
-    end select
-  end function continuity_id
 
   !> Morris's viscous operator applied to u = y^2 on the infinite initial
   !> lattice, divided by the exact nu d2u/dy2 (docs/physics.md, "Lattice
@@ -148,7 +133,7 @@ contains
         sum_ax = sum_ax + pair_terms(list%partner(k), 2)
         sum_ay = sum_ay + pair_terms(list%partner(k), 3)
       end do
-      if (case%continuity_kind == continuity_volume) sum_div = rho(j) * sum_div
+      if (case%continuity_form_kind == continuity_form_volume) sum_div = rho(j) * sum_div
       drho(j) = sum_div
       ax(j) = sum_ax + body_force
       ay(j) = sum_ay
@@ -189,7 +174,7 @@ contains
 
     xi = x(i); yi = y(i); ui = u(i); vi = v(i)
     pi_i = p_rho2(i); inv_rho_i = inv_rho(i); mi = mass(i)
-    volume_form = case%continuity_kind == continuity_volume
+    volume_form = case%continuity_form_kind == continuity_form_volume
     wi = merge(volume(i), mass(i), volume_form)
     period = case%period
     images = case%images
@@ -371,7 +356,7 @@ contains
       do k = list%start(j), list%split(j) - 1
         sum_d = sum_d + share(list%partner(k))
       end do
-      if (case%continuity_kind == continuity_volume) sum_d = rho(j) * sum_d
+      if (case%continuity_form_kind == continuity_form_volume) sum_d = rho(j) * sum_d
       drho(j) = drho(j) + sum_d
     end do
     !$omp end parallel do

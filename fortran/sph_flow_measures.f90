@@ -12,6 +12,8 @@
 !> start-up diffusion length sqrt(nu t) and the Stokes layer sqrt(2 nu / w).
 !> Flow rate per unit depth Q = integral of u dy = sum_i m_i u_i / (rho0 P),
 !> P the periodic length stepped (the x momentum per length over rho0).
+!> Kinetic energy per unit depth E = sum_i m_i (u_i^2 + v_i^2) / 2 over the
+!> case's nx columns (the columns stepped, times nx / columns).
 module sph_flow_measures
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
@@ -19,7 +21,7 @@ module sph_flow_measures
   use sph_drive, only: wall_speed_at
   implicit none
   private
-  public :: wall_shear_estimate, flow_rate_estimate
+  public :: wall_shear_estimate, flow_rate_estimate, kinetic_energy
 
   !> The fewest rows of particles in the wall-shear fit (it has two unknowns).
   real(dp), parameter :: min_rows = 3
@@ -64,5 +66,12 @@ contains
     real(dp), intent(in) :: u(:), mass(:)  !< the fluid particles
     q = sum(mass * u) / (c%rho0 * c%period)
   end function flow_rate_estimate
+
+  !> E [J/m] from the fluid particles.
+  pure real(dp) function kinetic_energy(c, u, v, mass) result(e)
+    type(case_t), intent(in) :: c
+    real(dp), intent(in) :: u(:), v(:), mass(:)  !< the fluid particles
+    e = 0.5_dp * sum(mass * (u**2 + v**2)) * (real(c%nx, dp) / c%columns)
+  end function kinetic_energy
 
 end module sph_flow_measures

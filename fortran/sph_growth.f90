@@ -9,10 +9,11 @@
 module sph_growth
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
+  use sph_settings, only: shifting_on, shifting_off
   use sph_text, only: number_text
   implicit none
   private
-  public :: mode_growth, choose_shifting, growth_allowed
+  public :: mode_growth, choose_shifting, growth_allowed, auto_reinit_interval
 
   !> Growth rates in nu / height^2 at the Reynolds numbers measured by
   !> benchmarks/stability.py (results/stability.md): the largest over
@@ -54,40 +55,34 @@ contains
 
   !> shifting = 'on', 'off', or 'auto': on where the mode would pass
   !> 1e-10 V_ref by t_end unshifted (or where its growth is unmeasured).
-  subroutine choose_shifting(c)
-    type(case_t), intent(inout) :: c
+  subroutine choose_shifting(c, shift, note)
+    type(case_t), intent(in) :: c
+    logical, intent(out) :: shift
+    character(len=:), allocatable, intent(out) :: note
     real(dp) :: exponent
 
-    select case (c%shifting)
-    case ('on')
-      c%shift_particles = .true.
-      c%shifting_note = "shifting = 'on'"
-    case ('off')
-      c%shift_particles = .false.
-      c%shifting_note = "shifting = 'off'"
+    select case (c%shifting_kind)
+    case (shifting_on)
+      shift = .true.
+      note = "shifting = 'on'"
+    case (shifting_off)
+      shift = .false.
+      note = "shifting = 'off'"
     case default
       exponent = mode_growth(c, .false.)
-      c%shift_particles = exponent < 0 .or. exponent > growth_allowed
+      shift = exponent < 0 .or. exponent > growth_allowed
       if (exponent < 0) then
-        c%shifting_note = "shifting on: Re = " // number_text(c%reynolds) &
+        note = "shifting on: Re = " // number_text(c%reynolds) &
           // " is beyond the measured growth of x-varying modes"
-      else if (c%shift_particles) then
-        c%shifting_note = 'shifting on: unshifted, an x-varying mode would grow by e^' &
+      else if (shift) then
+        note = 'shifting on: unshifted, an x-varying mode would grow by e^' &
           // number_text(exponent) // ' by t_end (allowed e^' &
           // number_text(growth_allowed) // ')'
       else
-        c%shifting_note = 'shifting off: x-varying modes grow by at most e^' &
+        note = 'shifting off: x-varying modes grow by at most e^' &
           // number_text(exponent) // ' by t_end'
       end if
     end select
-    c%shift_diffusivity = 0
-    if (c%shift_particles) c%shift_diffusivity = c%shifting_coefficient * c%h * c%v_ref
-    ! Shifted rows stop sliding evenly past each other, and the continuity
-    ! equation then drifts the density; its summation every
-    ! auto_reinit_interval steps holds it (docs/physics.md).
-    c%reinit_interval = c%density_reinit
-    if (c%density_reinit == -1) c%reinit_interval = merge(auto_reinit_interval, 0, &
-      c%shift_particles)
   end subroutine choose_shifting
 
   pure real(dp) function interpolated(reynolds, rates) result(rate)

@@ -10,17 +10,17 @@
 !> (a test holds it to 1e-7).
 module sph_kernels
   use sph_kinds, only: dp
+  use sph_settings, only: kernel_quintic, kernel_cubic, kernel_wendland
   implicit none
   private
-  public :: kernel_quintic, kernel_cubic, kernel_wendland
-  public :: kernel_id, kernel_name, kernel_support
+  public :: kernel_name, kernel_support
   public :: kernel_values, kernel_gradient_factors
   public :: kernel_table_t, build_kernel_table, table_intervals
   public :: table_value, table_force
 
-  integer, parameter :: kernel_quintic = 1   !< Morris et al. 1997, support 3h
-  integer, parameter :: kernel_cubic = 2     !< Monaghan & Lattanzio 1985, support 2h
-  integer, parameter :: kernel_wendland = 3  !< Wendland C2, support 2h
+  ! The kernels, the choices of the setting kernel: kernel_quintic (Morris et
+  ! al. 1997, support 3h), kernel_cubic (Monaghan & Lattanzio 1985, 2h),
+  ! kernel_wendland (Wendland C2, 2h).
 
   real(dp), parameter :: pi = 3.14159265358979323846_dp
 
@@ -39,20 +39,6 @@ module sph_kernels
 
 contains
 
-  !> Kernel id for a name ('quintic', 'cubic', 'wendland'); 0 if unknown.
-  pure integer function kernel_id(name)
-    character(len=*), intent(in) :: name
-    select case (trim(name))
-    case ('quintic')
-      kernel_id = kernel_quintic
-    case ('cubic')
-      kernel_id = kernel_cubic
-    case ('wendland')
-      kernel_id = kernel_wendland
-    case default
-      kernel_id = 0
-    end select
-  end function kernel_id
 
   pure function kernel_name(kernel) result(name)
     integer, intent(in) :: kernel

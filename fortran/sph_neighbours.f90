@@ -21,10 +21,6 @@ module sph_neighbours
   implicit none
   private
   public :: neighbour_list_t, build_neighbour_list, max_displacement
-  public :: search_cell, search_all_pair, search_id
-
-  !> The setting neighbour_search.
-  integer, parameter :: search_cell = 1, search_all_pair = 2
 
   type :: neighbour_list_t
     integer, allocatable :: start(:)     !< n + 1 offsets into index
@@ -40,18 +36,6 @@ module sph_neighbours
 
 contains
 
-  !> The search for a neighbour_search name; 0 if unknown.
-  pure integer function search_id(name)
-    character(len=*), intent(in) :: name
-    select case (name)
-    case ('cell')
-      search_id = search_cell
-    case ('all-pair')
-      search_id = search_all_pair
-    case default
-      search_id = 0
-    end select
-  end function search_id
 
   !> Builds the lists for the positions x, y (x in [0, length)).
   !> all_pair selects the paper's O(N^2) search.

@@ -14,61 +14,33 @@
 !> writes, rename).
 module sph_output
   use sph_kinds, only: dp
-  use sph_case_type, only: case_t
-  use sph_report, only: case_json
+  use sph_case_type, only: case_t, derived_json
+  use sph_settings, only: settings_json
+  use sph_record, only: snapshot_record_t, record_json
+  use sph_stability, only: diagnosis_t
+  use sph_json, only: json_object_t, json_array_t
   use sph_files, only: output_file_t, open_output, write_line, close_output
-  use sph_text, only: number_json, int_text, json_string
   implicit none
   private
   public :: profile_header, write_profile_rows, write_state_file, write_text_file
-  public :: summary_json, snapshot_record_t, snapshot_json
-  public :: record_fields, record_values, record_of
+  public :: summary_json, diagnosis_json, run_summary_t
+
+  !> What summary.json says of the run besides the case and the snapshots.
+  type :: run_summary_t
+    character(len=:), allocatable :: front_end, outcome
+    character(len=:), allocatable :: signal           !< what interrupted it, '' for none
+    integer :: steps = 0, start_step = 0, threads = 1
+    real(dp) :: wall_seconds = 0, write_seconds = 0, particle_steps_per_second = 0
+    character(len=:), allocatable :: restarted_from   !< the checkpoint, '' for none
+    character(len=:), allocatable :: checkpoint       !< the last written, '' for none
+    character(len=:), allocatable :: warnings         !< JSON strings, comma-separated
+  end type run_summary_t
 
   character(len=*), parameter :: profile_header = 't,x,y,u,v,rho,p,u_exact'
   character(len=*), parameter :: state_header = 't,x,y,u,v,rho,p'
   character(len=*), parameter :: row_format = '(es0.16e3, *(:, ",", es0.16e3))'
 
-  !> One snapshot in the summary: its time, step, errors against the exact
-  !> solution, the velocity change since the previous one and the spread of
-  !> u along the rows (both over V_ref); the wall shear stresses and the flow
-  !> rate, of the particles and exact (sph_flow_measures), and their errors
-  !> over the case's scales.
-  type :: snapshot_record_t
-    real(dp) :: t = 0
-    real(dp) :: t_output = 0   !< the output time asked for (t: the step's time at or past it)
-    integer :: step = 0
-    real(dp) :: l2 = 0, linf = 0, change = 0
-    real(dp) :: spread = 0   !< the largest spread of u along a row, over V_ref
-    real(dp) :: tau_bottom = 0, tau_top = 0, tau_bottom_exact = 0, tau_top_exact = 0  !< Pa
-    real(dp) :: flow_rate = 0, flow_rate_exact = 0     !< m^2/s
-    real(dp) :: tau_error = 0, flow_rate_error = 0     !< over wall_shear_scale, flow_rate_scale
-  end type snapshot_record_t
-
-  !> The numbers of a record, as record_values lists them (checkpoints).
-  integer, parameter :: record_fields = 15
-
 contains
-
-  !> A record's numbers in a fixed order (the step exact as a double), for
-  !> the checkpoint; record_of reads them back.
-  pure function record_values(r) result(values)
-    type(snapshot_record_t), intent(in) :: r
-    real(dp) :: values(record_fields)
-    values = [r%t, r%t_output, real(r%step, dp), r%l2, r%linf, r%change, r%spread, &
-      r%tau_bottom, r%tau_top, r%tau_bottom_exact, r%tau_top_exact, r%flow_rate, &
-      r%flow_rate_exact, r%tau_error, r%flow_rate_error]
-  end function record_values
-
-  pure function record_of(values) result(r)
-    real(dp), intent(in) :: values(record_fields)
-    type(snapshot_record_t) :: r
-    r%t = values(1); r%t_output = values(2); r%step = nint(values(3))
-    r%l2 = values(4); r%linf = values(5); r%change = values(6); r%spread = values(7)
-    r%tau_bottom = values(8); r%tau_top = values(9)
-    r%tau_bottom_exact = values(10); r%tau_top_exact = values(11)
-    r%flow_rate = values(12); r%flow_rate_exact = values(13)
-    r%tau_error = values(14); r%flow_rate_error = values(15)
-  end function record_of
 
   !> The rows of one snapshot: one a fluid particle.
   subroutine write_profile_rows(file, t, x, y, u, v, rho, p, u_exact)
@@ -119,82 +91,89 @@ contains
 
   !> summary.json. Both front ends write the same fields; they differ only
   !> in front_end and in the timing fields.
-  function summary_json(case, front_end, outcome, signal, steps, start_step, threads, &
-      wall_seconds, write_seconds, particle_steps_per_second, records, provenance, &
-      restarted_from, checkpoint, warnings) result(json)
+  function summary_json(case, run, records, provenance) result(json)
     type(case_t), intent(in) :: case
-    character(len=*), intent(in) :: front_end, outcome, provenance
-    character(len=*), intent(in) :: signal       !< what interrupted the run, '' for none
-    character(len=*), intent(in) :: restarted_from, checkpoint  !< '' for none
-    character(len=*), intent(in) :: warnings   !< JSON strings, comma-separated
-    integer, intent(in) :: steps, start_step, threads
-    real(dp), intent(in) :: wall_seconds, write_seconds, particle_steps_per_second
+    type(run_summary_t), intent(in) :: run
     type(snapshot_record_t), intent(in) :: records(:)
-    character(len=:), allocatable :: json, whole
-    character(len=*), parameter :: nl = achar(10)
+    character(len=*), intent(in) :: provenance   !< the build and machine, JSON
+    character(len=:), allocatable :: json
+    type(json_object_t) :: j, restart
+    type(json_array_t) :: snapshots
     integer :: k
 
-    json = '{"front_end": ' // json_string(front_end) // ',' // nl &
-      // ' "case": ' // json_string(case%source) // ',' // nl &
-      // ' "outcome": ' // json_string(outcome) // ',' // nl &
-      // ' "signal": ' // optional_string(signal) // ',' // nl &
-      // ' "restarted_from": ' // restart_json(restarted_from, start_step) // ',' // nl &
-      // ' "checkpoint": ' // optional_string(checkpoint) // ',' // nl &
-      // ' "warnings": [' // warnings // '],' // nl &
-      // ' "steps": ' // int_text(steps) // ', "particles": ' // int_text(case%n_total_out) &
-      // ', "stepped_particles": ' // int_text(case%n_total) &
-      // ', "threads": ' // int_text(threads) // ',' // nl &
-      // ' "wall_seconds": ' // number_json(wall_seconds) // ',' // nl &
-      // ' "write_seconds": ' // number_json(write_seconds) // ',' // nl &
-      // ' "particle_steps_per_second": ' // number_json(particle_steps_per_second) &
-      // ',' // nl // ' "build": ' // provenance // ',' // nl // ' "snapshots": ['
+    call j%add('front_end', run%front_end)
+    call j%new_line()
+    call j%add('case', case%source)
+    call j%new_line()
+    call j%add('outcome', run%outcome)
+    call j%new_line()
+    call add_optional(j, 'signal', run%signal)
+    call j%new_line()
+    if (len(run%restarted_from) > 0) then
+      call restart%add('checkpoint', run%restarted_from)
+      call restart%add('step', run%start_step)
+      call j%add_json('restarted_from', restart%text())
+    else
+      call j%add_null('restarted_from')
+    end if
+    call j%new_line()
+    call add_optional(j, 'checkpoint', run%checkpoint)
+    call j%new_line()
+    call j%add_json('warnings', '[' // run%warnings // ']')
+    call j%new_line()
+    call j%add('steps', run%steps)
+    call j%add('particles', case%n_total_out)
+    call j%add('stepped_particles', case%n_total)
+    call j%add('threads', run%threads)
+    call j%new_line()
+    call j%add('wall_seconds', run%wall_seconds)
+    call j%new_line()
+    call j%add('write_seconds', run%write_seconds)
+    call j%new_line()
+    call j%add('particle_steps_per_second', run%particle_steps_per_second)
+    call j%new_line()
+    call j%add_json('build', provenance)
+    call j%new_line()
     do k = 1, size(records)
-      if (k > 1) json = json // ','
-      json = json // nl // '  ' // snapshot_json(records(k))
+      call snapshots%add_json(record_json(records(k)))
     end do
-    whole = case_json(case)
-    ! The settings and derived objects, without case_json's outer braces.
-    json = json // nl // ' ],' // nl // ' ' // whole(2:len(whole) - 1) // '}'
+    call j%add_json('snapshots', snapshots%text(by_line=.true.))
+    call j%new_line()
+    call j%add_json('settings', settings_json(case%settings_t))
+    call j%add_json('derived', derived_json(case))
+    json = j%text()
   end function summary_json
 
-  !> One snapshot's numbers as a JSON object (summary.json and the API's
-  !> snapshot events).
-  function snapshot_json(r) result(json)
-    type(snapshot_record_t), intent(in) :: r
+  !> diagnosis.json, and the diagnosis of the API's unstable event.
+  function diagnosis_json(d) result(json)
+    type(diagnosis_t), intent(in) :: d
     character(len=:), allocatable :: json
-    json = '{"t": ' // number_json(r%t) // ', "t_output": ' // number_json(r%t_output) &
-      // ', "step": ' // int_text(r%step) &
-      // ', "l2": ' // number_json(r%l2) // ', "linf": ' // number_json(r%linf) &
-      // ', "change": ' // number_json(r%change) // ', "spread": ' // number_json(r%spread) &
-      // ', "tau_bottom": ' // number_json(r%tau_bottom) &
-      // ', "tau_bottom_exact": ' // number_json(r%tau_bottom_exact) &
-      // ', "tau_top": ' // number_json(r%tau_top) &
-      // ', "tau_top_exact": ' // number_json(r%tau_top_exact) &
-      // ', "flow_rate": ' // number_json(r%flow_rate) &
-      // ', "flow_rate_exact": ' // number_json(r%flow_rate_exact) &
-      // ', "tau_error": ' // number_json(r%tau_error) &
-      // ', "flow_rate_error": ' // number_json(r%flow_rate_error) // '}'
-  end function snapshot_json
+    type(json_object_t) :: j
+    call j%add('criterion', d%criterion)
+    call j%add('step', d%step)
+    call j%add('time', d%time)
+    call j%add('particle', d%particle)
+    call j%add('x', d%x)
+    call j%add('y', d%y)
+    call j%add('u', d%u)
+    call j%add('v', d%v)
+    call j%add('rho', d%rho)
+    call j%add('p', d%p)
+    call j%add('value', d%value)
+    call j%add('threshold', d%threshold)
+    call j%add('message', d%message)
+    json = j%text()
+  end function diagnosis_json
 
-  !> {"checkpoint": path, "step": the step it continued from}, or null.
-  function restart_json(checkpoint, step) result(json)
-    character(len=*), intent(in) :: checkpoint
-    integer, intent(in) :: step
-    character(len=:), allocatable :: json
-    json = 'null'
-    if (len(checkpoint) > 0) json = '{"checkpoint": ' // json_string(checkpoint) &
-      // ', "step": ' // int_text(step) // '}'
-  end function restart_json
-
-  !> A JSON string, or null for ''.
-  function optional_string(text) result(json)
-    character(len=*), intent(in) :: text
-    character(len=:), allocatable :: json
+  !> A text member, or null for ''.
+  subroutine add_optional(j, key, text)
+    type(json_object_t), intent(inout) :: j
+    character(len=*), intent(in) :: key, text
     if (len(text) == 0) then
-      json = 'null'
+      call j%add_null(key)
     else
-      json = json_string(text)
+      call j%add(key, text)
     end if
-  end function optional_string
+  end subroutine add_optional
 
 end module sph_output

@@ -3,7 +3,7 @@
 !> summary.json carries it, and the benchmarks put it in their results.
 module sph_provenance
   use sph_build_info, only: build_version, build_commit, build_native, build_compiler
-  use sph_text, only: json_string, int_text, logical_json
+  use sph_json, only: json_object_t
   !$ use omp_lib, only: omp_get_max_threads
   implicit none
   private
@@ -19,10 +19,14 @@ contains
 
   function provenance_json() result(json)
     character(len=:), allocatable :: json
-    json = '{"version": ' // json_string(build_version) // ', "commit": ' &
-      // json_string(build_commit) // ', "native": ' // logical_json(build_native) &
-      // ', "compiler": ' // json_string(build_compiler) // ', "cpu": ' &
-      // json_string(cpu_model()) // ', "threads": ' // int_text(thread_count()) // '}'
+    type(json_object_t) :: j
+    call j%add('version', build_version)
+    call j%add('commit', build_commit)
+    call j%add('native', build_native)
+    call j%add('compiler', build_compiler)
+    call j%add('cpu', cpu_model())
+    call j%add('threads', thread_count())
+    json = j%text()
   end function provenance_json
 
   !> The "model name" line of /proc/cpuinfo ('unknown' where there is none).

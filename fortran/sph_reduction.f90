@@ -17,8 +17,8 @@
 module sph_reduction
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
+  use sph_settings, only: reduction_none
   use sph_particles, only: state_t
-  use sph_periodic, only: image_count
   use sph_growth, only: mode_growth, growth_allowed
   use sph_text, only: number_text
   implicit none
@@ -27,50 +27,40 @@ module sph_reduction
 
 contains
 
-  !> Sets columns, period, images, the stepped counts and the note that
+  !> Whether to step one column for the lattice (reduce), and the note that
   !> says which lattice and why.
-  subroutine choose_lattice(c, support)
-    type(case_t), intent(inout) :: c
-    real(dp), intent(in) :: support   !< the kernel's, [m]
+  subroutine choose_lattice(c, reduce, note)
+    type(case_t), intent(in) :: c
+    logical, intent(out) :: reduce
+    character(len=:), allocatable, intent(out) :: note
     real(dp) :: exponent
-    logical :: reduce
 
     reduce = .false.
-    if (c%reduction == 'none') then
-      c%reduction_note = "reduction = 'none'"
+    if (c%reduction_kind == reduction_none) then
+      note = "reduction = 'none'"
     else if (c%jitter > 0) then
-      c%reduction_note = "not invariant along x: jitter = " // number_text(c%jitter)
+      note = "not invariant along x: jitter = " // number_text(c%jitter)
     else if (c%perturbation_amplitude > 0) then
-      c%reduction_note = "not invariant along x: perturbation_amplitude = " &
+      note = "not invariant along x: perturbation_amplitude = " &
         // number_text(c%perturbation_amplitude)
     else if (c%nx == 1) then
-      c%reduction_note = 'nx = 1'
+      note = 'nx = 1'
     else
       exponent = mode_growth(c, c%shift_particles)
       if (exponent < 0) then
-        c%reduction_note = 'invariant along x, but Re = ' // number_text(c%reynolds) &
+        note = 'invariant along x, but Re = ' // number_text(c%reynolds) &
           // ' is beyond the measured growth of x-varying modes'
       else if (exponent > growth_allowed) then
-        c%reduction_note = 'invariant along x, but at Re = ' // number_text(c%reynolds) &
+        note = 'invariant along x, but at Re = ' // number_text(c%reynolds) &
           // ' an x-varying mode would grow by e^' // number_text(exponent) &
           // ' by t_end (allowed e^' // number_text(growth_allowed) // ')'
       else
         reduce = .true.
-        c%reduction_note = 'invariant along x; at Re = ' // number_text(c%reynolds) &
+        note = 'invariant along x; at Re = ' // number_text(c%reynolds) &
           // ' x-varying modes grow by at most e^' // number_text(exponent) &
           // ' by t_end (allowed e^' // number_text(growth_allowed) // ')'
       end if
     end if
-    c%columns = merge(1, c%nx, reduce)
-    ! The early warning watches a full lattice that starts invariant along x.
-    c%watch_rows = .not. reduce .and. c%nx > 1 .and. c%jitter == 0 &
-      .and. c%perturbation_amplitude == 0
-    c%period = c%columns * c%dx
-    if (.not. reduce) c%period = c%length
-    c%images = image_count(c%period, support)
-    c%n_fluid = c%columns * c%ny
-    c%n_wall = 2 * c%layers * c%columns
-    c%n_total = c%n_fluid + c%n_wall
   end subroutine choose_lattice
 
   !> The output index (1-based, in the case's nx columns) of stepped

@@ -2,13 +2,13 @@
 !> run) and as programs read it (JSON: the settings and the derived numbers).
 module sph_report
   use sph_kinds, only: dp
-  use sph_case_type, only: case_t
+  use sph_case_type, only: case_t, derived_json
   use sph_settings, only: settings_json
-  use sph_text, only: number_text, number_json, int_text, json_string, sci, fixed, &
-    logical_json
+  use sph_json, only: json_object_t
+  use sph_text, only: number_text, int_text, sci, fixed
   implicit none
   private
-  public :: case_json, derived_json, case_report
+  public :: case_json, case_report
 
 contains
 
@@ -16,51 +16,11 @@ contains
   function case_json(case) result(json)
     type(case_t), intent(in) :: case
     character(len=:), allocatable :: json
-    json = '{"settings": ' // settings_json(case%settings_t) // ', "derived": ' &
-      // derived_json(case) // '}'
+    type(json_object_t) :: j
+    call j%add_json('settings', settings_json(case%settings_t))
+    call j%add_json('derived', derived_json(case))
+    json = j%text()
   end function case_json
-
-  function derived_json(c) result(json)
-    type(case_t), intent(in) :: c
-    character(len=:), allocatable :: json
-    json = '{' // jr('dx', c%dx) // jr('h', c%h) // jr('cutoff', c%cutoff) &
-      // ji('layers', c%layers) // ji('n_fluid', c%n_fluid_out) &
-      // ji('n_wall', c%n_total_out - c%n_fluid_out) // ji('n_total', c%n_total_out) &
-      // ji('columns', c%columns) // ji('n_stepped', c%n_total) &
-      // jr('period', c%period) // ji('images', c%images) &
-      // '"reduction": ' // json_string(c%reduction_note) // ', ' &
-      // jr('v_ref', c%v_ref) // jr('reynolds', c%reynolds) &
-      // jr('c', c%c) // jr('mach', c%mach) &
-      // jr('dt_acoustic', c%dt_acoustic) // jr('dt_force', c%dt_force) &
-      // jr('dt_viscous', c%dt_viscous) // jr('dt', c%dt_used) &
-      // ji('n_steps', c%n_steps) &
-      // jr('viscous_lattice_sum', c%viscous_lattice_sum) &
-      // jr('viscous_scale', c%viscous_scale) &
-      // '"v_ref_of": ' // json_string(trim(merge('periodic state', 'steady state  ', &
-      c%oscillating))) // ', ' &
-      // jr('womersley_number', womersley_number(c)) &
-      // jr('dt_oscillation', c%dt_oscillation) &
-      // jr('wall_shear_scale', c%wall_shear_scale) &
-      // jr('flow_rate_scale', c%flow_rate_scale) &
-      // '"shifting": ' // logical_json(c%shift_particles) // ', ' &
-      // jr('shift_diffusivity', c%shift_diffusivity) &
-      // ji('density_reinit_interval', c%reinit_interval) &
-      // '"semi_implicit_density": ' // logical_json(c%semi_implicit_density) // ', ' &
-      // '"output_dir": ' // json_string(c%out_dir) // '}'
-  contains
-    function jr(name, value) result(text)
-      character(len=*), intent(in) :: name
-      real(dp), intent(in) :: value
-      character(len=:), allocatable :: text
-      text = '"' // name // '": ' // number_json(value) // ', '
-    end function jr
-    function ji(name, value) result(text)
-      character(len=*), intent(in) :: name
-      integer, intent(in) :: value
-      character(len=:), allocatable :: text
-      text = '"' // name // '": ' // int_text(value) // ', '
-    end function ji
-  end function derived_json
 
   !> The derived numbers as the lines both front ends print before a run.
   function case_report(c) result(text)
@@ -88,7 +48,7 @@ contains
     if (c%oscillating) text = text // 'oscillating  amplitudes F ' &
       // sci(c%body_force_amplitude) // ' m/s^2, walls ' // sci(c%u_bottom_amplitude) &
       // ' / ' // sci(c%u_top_amplitude) // ' m/s at ' // number_text(c%oscillation_frequency) &
-      // ' Hz, Womersley number (height/2) sqrt(w/nu) = ' // fixed(womersley_number(c)) // nl
+      // ' Hz, Womersley number (height/2) sqrt(w/nu) = ' // fixed(c%womersley_number) // nl
     text = text // 'reference    V_ref = ' // sci(c%v_ref) // ' m/s'
     if (c%oscillating) then
       text = text // ' (the periodic state''s largest |u| over a period)'
@@ -131,12 +91,5 @@ contains
       // number_text(c%eta_factor) // ' h, viscous factor ' // fixed(c%viscous_scale) &
       // nl // c%warnings
   end function case_report
-
-  !> alpha = (height / 2) sqrt(omega / nu); 0 for a steady drive.
-  pure real(dp) function womersley_number(c) result(alpha)
-    type(case_t), intent(in) :: c
-    alpha = 0
-    if (c%oscillating) alpha = c%height / 2 * sqrt(c%omega / c%nu)
-  end function womersley_number
 
 end module sph_report

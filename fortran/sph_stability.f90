@@ -9,10 +9,23 @@ module sph_stability
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_reduction, only: output_index
-  use sph_text, only: number_text, number_json, int_text, json_string
+  use sph_text, only: number_text, int_text
   implicit none
   private
-  public :: find_blow_up, diagnosis_len, row_spread, row_watch_t, watch_rows
+  public :: find_blow_up, diagnosis_t, row_spread, row_watch_t, watch_rows
+
+  !> What a failed check found: the criterion, where and when, the values
+  !> there, and a paragraph for people (message). Written as diagnosis.json
+  !> (sph_output).
+  type :: diagnosis_t
+    character(len=:), allocatable :: criterion   !< non-finite, density, outside, speed
+    integer :: step = 0
+    real(dp) :: time = 0
+    integer :: particle = 0      !< 1-based, among the fluid particles of the nx columns
+    real(dp) :: x = 0, y = 0, u = 0, v = 0, rho = 0, p = 0
+    real(dp) :: value = 0, threshold = 0
+    character(len=:), allocatable :: message
+  end type diagnosis_t
 
   !> The early warning (docs/physics.md, "The x-varying instability"): in a
   !> run that starts invariant along x on the full lattice, the checks also
@@ -30,8 +43,6 @@ module sph_stability
   end type row_watch_t
 
   real(dp), parameter :: watch_floor = 1.0e-12_dp
-
-  integer, parameter :: diagnosis_len = 2048
 
 contains
 
@@ -91,23 +102,19 @@ contains
     end do
   end subroutine watch_rows
 
-  !> status = 0 if the fluid state is sound, else 3 with `diagnosis`, a JSON
-  !> object: criterion, step, time, particle (1-based index among the fluid
-  !> particles of the case's nx columns), x, y, u,
-  !> v, rho, p, value, threshold and message (one paragraph for people).
+  !> status = 0 if the fluid state is sound, else 3 with the diagnosis.
   subroutine find_blow_up(case, step, x, y, u, v, rho, p, status, diagnosis)
     type(case_t), intent(in) :: case
     integer, intent(in) :: step
     real(dp), intent(in) :: x(:), y(:), u(:), v(:), rho(:), p(:)
     integer, intent(out) :: status
-    character(len=diagnosis_len), intent(out) :: diagnosis
+    type(diagnosis_t), intent(out) :: diagnosis
     integer :: i, worst
     real(dp) :: value, threshold, speed_limit
     character(len=16) :: criterion
     character(len=1024) :: text
 
     status = 0
-    diagnosis = ''
     worst = 0
     associate (n => case%n_fluid)
       do i = 1, n
@@ -171,14 +178,17 @@ contains
       // '. dt = ' // trim(number_text(case%dt_used)) // ' s is ' &
       // trim(number_text(case%dt_used / case%dt_viscous)) // ' of the viscous and ' &
       // trim(number_text(case%dt_used / case%dt_acoustic)) // ' of the acoustic limit.'
-    diagnosis = '{"criterion": "' // trim(criterion) // '", "step": ' &
-      // trim(int_text(step)) // ', "time": ' // trim(number_json(step * case%dt_used)) &
-      // ', "particle": ' // trim(int_text(output_index(case, worst))) &
-      // ', "x": ' // trim(number_json(x(worst))) // ', "y": ' // trim(number_json(y(worst))) &
-      // ', "u": ' // trim(number_json(u(worst))) // ', "v": ' // trim(number_json(v(worst))) &
-      // ', "rho": ' // trim(number_json(rho(worst))) // ', "p": ' // trim(number_json(p(worst))) &
-      // ', "value": ' // trim(number_json(value)) // ', "threshold": ' &
-      // trim(number_json(threshold)) // ', "message": "' // trim(text) // '"}'
+    ! Member by member: gfortran garbles deferred-length texts in a
+    ! structure constructor.
+    diagnosis%criterion = trim(criterion)
+    diagnosis%step = step
+    diagnosis%time = step * case%dt_used
+    diagnosis%particle = output_index(case, worst)
+    diagnosis%x = x(worst); diagnosis%y = y(worst)
+    diagnosis%u = u(worst); diagnosis%v = v(worst)
+    diagnosis%rho = rho(worst); diagnosis%p = p(worst)
+    diagnosis%value = value; diagnosis%threshold = threshold
+    diagnosis%message = trim(text)
 
   end subroutine find_blow_up
 

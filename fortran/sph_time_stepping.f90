@@ -24,22 +24,19 @@ module sph_time_stepping
     tuner_after_step, tuner_leave
   use sph_case_type, only: case_t
   use sph_particles, only: state_t, copy_state
-  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, max_displacement, &
-    search_all_pair
+  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, max_displacement
+  use sph_settings, only: integrator_kdk, neighbour_search_all_pair, continuity_form_volume
   use sph_walls, only: update_virtual_particles, move_walls
   use sph_drive, only: body_force_at
   use sph_equations, only: fluid_rates, continuity_increment, concentration_gradient, &
-    summation_density, pressure_of_density, n_packed, continuity_volume
+    summation_density, pressure_of_density, n_packed
   use sph_kernels, only: kernel_table_t, build_kernel_table
   use sph_periodic, only: wrap_periodic
-  use sph_stability, only: find_blow_up, diagnosis_len, row_watch_t, watch_rows
+  use sph_stability, only: find_blow_up, diagnosis_t, row_watch_t, watch_rows
   implicit none
   private
-  public :: stepper_t, start_stepper, advance, diagnosis_len
-  public :: integrator_euler, integrator_kdk, integrator_id, explicit_density_limit
-
-  !> The setting integrator.
-  integer, parameter :: integrator_euler = 1, integrator_kdk = 2
+  public :: stepper_t, start_stepper, advance
+  public :: explicit_density_limit
 
   !> euler updates the density from the velocities before the kick while
   !> c^2 dt / nu stays below this, and from those after it beyond
@@ -68,18 +65,6 @@ module sph_time_stepping
 
 contains
 
-  !> The integrator for an integrator name; 0 if unknown.
-  pure integer function integrator_id(name)
-    character(len=*), intent(in) :: name
-    select case (name)
-    case ('euler')
-      integrator_id = integrator_euler
-    case ('kdk')
-      integrator_id = integrator_kdk
-    case default
-      integrator_id = 0
-    end select
-  end function integrator_id
 
   !> Prepares the stepping of `state`. With rates_known (a restart of kdk),
   !> the state's rates are those of its last step and are kept.
@@ -90,7 +75,7 @@ contains
     logical, intent(in) :: rates_known
 
     call start_tuner(work%tuner, case%n_total)
-    work%all_pair = case%search_kind == search_all_pair
+    work%all_pair = case%neighbour_search_kind == neighbour_search_all_pair
     work%reach = case%cutoff
     if (.not. work%all_pair) work%reach = case%cutoff + case%skin
     call build_neighbour_list(work%all_pair, case%period, work%reach, state%x, state%y, &
@@ -119,11 +104,10 @@ contains
     integer, intent(in) :: target_step
     integer(8), intent(in) :: deadline
     integer, intent(out) :: status
-    character(len=diagnosis_len), intent(out) :: diagnosis
+    type(diagnosis_t), intent(out) :: diagnosis
     integer(8) :: now
 
     status = 0
-    diagnosis = ''
     call tuner_enter(work%tuner)
     do while (state%step < target_step)
       if (case%integrator_kind == integrator_kdk) then
@@ -205,7 +189,7 @@ contains
       work%v_kick(:) = dt * state%ay(:case%n_fluid)
       call continuity_increment(case, work%list, work%u_kick, work%v_kick, state%y, &
         state%kind, state%rho, &
-        merge(work%packed(:, 3), state%mass, case%continuity_kind == continuity_volume), &
+        merge(work%packed(:, 3), state%mass, case%continuity_form_kind == continuity_form_volume), &
         work%pair_terms, work%share, work%rho_kick, state%drho)
     end if
     associate (x => state%x, y => state%y, u => state%u, v => state%v, &

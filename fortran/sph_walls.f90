@@ -17,6 +17,7 @@ module sph_walls
   use sph_kinds, only: dp
   use sph_threads, only: parallel_min_particles
   use sph_case_type, only: case_t
+  use sph_settings, only: wall_rule_shepard
   use sph_kernels, only: kernel_table_t, table_value
   use sph_neighbours, only: neighbour_list_t
   use sph_particles, only: bottom_wall, top_wall
@@ -26,25 +27,9 @@ module sph_walls
   implicit none
   private
   public :: update_virtual_particles, move_walls, mirror_factor
-  public :: wall_rule_shepard, wall_rule_mirror, wall_rule_id
-
-  !> The setting wall_rule.
-  integer, parameter :: wall_rule_shepard = 1, wall_rule_mirror = 2
 
 contains
 
-  !> The rule for a wall_rule name; 0 if unknown.
-  pure integer function wall_rule_id(name)
-    character(len=*), intent(in) :: name
-    select case (name)
-    case ('shepard')
-      wall_rule_id = wall_rule_shepard
-    case ('mirror')
-      wall_rule_id = wall_rule_mirror
-    case default
-      wall_rule_id = 0
-    end select
-  end function wall_rule_id
 
   !> Sets velocity, pressure and density of every virtual particle from the
   !> fluid, at time t.

@@ -47,7 +47,7 @@ def plot_profiles(result: Result, path: Path) -> None:
     height, v_ref = case.settings["height"], case.derived["v_ref"]
     snaps = result.snapshots
     frequency = case.settings["oscillation_frequency"]
-    if case.derived["v_ref_of"] == "periodic state" and snaps:
+    if case.derived["womersley_number"] > 0 and snaps:
         # An oscillating drive: the phases of the last period.
         snaps = [snap for snap in snaps if snap.t > snaps[-1].t - 1 / frequency * (1 - 1e-9)]
     if len(snaps) > MAX_CURVES:

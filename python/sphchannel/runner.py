@@ -16,13 +16,11 @@ import numpy as np
 
 from . import _native
 from .case import Case, CaseError
+from .settings import measure_names
 
 #: Wall time of one chunk of stepping [s].
 CHUNK_SECONDS = 0.25
 
-#: The fields of a run event that are not the snapshot's own numbers.
-_EVENT_FIELDS = frozenset({"event", "outcome", "steps", "wall_seconds", "write_seconds",
-                           "threads", "checkpoint", "warning", "line"})
 
 
 @dataclass(frozen=True)
@@ -43,14 +41,12 @@ class Snapshot:
 class Result:
     """What a run produced.
 
-    ``errors`` holds one dict per snapshot, as in summary.json: t, step,
-    l2, linf (relative to V_ref, docs/physics.md), change (max velocity
-    change over the interval before it) and spread (the largest spread of u
-    along a row, how far the flow has left translation invariance), both
-    over V_ref; the wall shear stresses tau_bottom, tau_top [Pa] and the
-    flow rate flow_rate [m^2/s], each with its ``_exact`` value, and
-    tau_error, flow_rate_error over the case's scales (docs/physics.md,
-    "Wall shear stress and flow rate"). ``outcome`` is 'completed' or 'steady'
+    ``errors`` holds one dict per snapshot, as in summary.json, with the
+    measures of ``fortran/measures.toml`` (``sphchannel.settings.
+    measures_schema()`` lists them with units and meanings): t, t_output,
+    step, l2, linf (relative to V_ref, docs/physics.md), change, spread,
+    the wall shear stresses and the flow rate with their exact values and
+    errors, the kinetic energy. ``outcome`` is 'completed' or 'steady'
     ('unstable' on the result an :class:`UnstableRun` carries).
     ``wall_seconds`` counts the stepping, ``write_seconds`` the files;
     ``final_line`` is the timing line the command line prints;
@@ -272,7 +268,7 @@ def _take(reply: dict, core: _Run, result: Result, n_steps: int,
             progress(result.steps, n_steps, result)
     elif event == "snapshot":
         snap = core.fluid(reply["step"])
-        errors = {k: v for k, v in reply.items() if k not in _EVENT_FIELDS}
+        errors = {k: reply[k] for k in measure_names()}
         result.snapshots.append(snap)
         result.errors.append(errors)
         if progress is not None:

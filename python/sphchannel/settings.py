@@ -1,6 +1,8 @@
-"""The settings table (``fortran/settings.toml``, the one place each setting
-is declared), as the build installs it beside the core (``settings.json``):
-for ``sphchannel settings`` and the README's table."""
+"""The declaration tables as the build installs them beside the core: the
+settings (``fortran/settings.toml`` -> ``settings.json``), for ``sphchannel
+settings`` and the documentation; the derived numbers (``derived.json``);
+the measures of a snapshot (``measures.json``), whose names are the fields
+of a result's errors and whose sweep columns are sweep.csv's."""
 
 from __future__ import annotations
 
@@ -12,11 +14,36 @@ from typing import Any
 from . import _native
 
 
+def _table(name: str) -> Any:
+    return json.loads(resources.files("sphchannel").joinpath(name).read_text())
+
+
 @cache
 def settings_schema() -> list[dict[str, Any]]:
     """One dict a setting: name, group, type, default, range or choices,
-    unit, meaning, accepted (the text of refusals)."""
-    return json.loads(resources.files("sphchannel").joinpath("settings.json").read_text())
+    unit, meaning, restart (whether a restart may change it), accepted (the
+    text of refusals)."""
+    return _table("settings.json")
+
+
+@cache
+def derived_schema() -> list[dict[str, Any]]:
+    """One dict a derived number: name (its key in ``case.derived``), group,
+    type, unit, meaning."""
+    return _table("derived.json")
+
+
+@cache
+def measures_schema() -> dict[str, Any]:
+    """{"measures": one dict a measure (name, type, unit, meaning, nullable),
+    "sweep_columns": sweep.csv's columns of aggregates, "sweep_at": the
+    measures sweep.csv has at every output time}."""
+    return _table("measures.json")
+
+
+def measure_names() -> list[str]:
+    """The measures of a snapshot, in order (the keys of a result's errors)."""
+    return [m["name"] for m in measures_schema()["measures"]]
 
 
 def default_text(entry: dict[str, Any]) -> str:

@@ -44,6 +44,7 @@ from typing import Any
 
 from ._point import NOT_STARTED
 from .case import Case, CaseError, load_case
+from .settings import measures_schema
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -54,11 +55,20 @@ else:  # pragma: no cover - Python 3.10
 SWEEP_KEYS = {"case", "workers", "set", "grid", "points", "quick"}
 #: Outcomes after which a point is not run again.
 FINISHED = {"completed", "steady", "unstable"}
-#: The columns of sweep.csv before the swept settings' and the errors'.
+#: The columns of sweep.csv before the swept settings', and after them the
+#: run's; then the measures' (measures.toml: sweep_columns, sweep_at).
 LEADING_COLUMNS = ["id"]
-RESULT_COLUMNS = ["outcome", "message", "steps", "wall_seconds", "particle_steps_per_second",
-                  "l2_max", "linf_max", "l2_final", "linf_final", "tau_error_max",
-                  "flow_rate_error_max"]
+RUN_COLUMNS = ["outcome", "message", "steps", "wall_seconds", "particle_steps_per_second"]
+
+
+def result_columns() -> list[str]:
+    """The columns of a row after the swept settings, but for those at each time."""
+    return RUN_COLUMNS + measures_schema()["sweep_columns"]
+
+
+def is_at_column(key: str) -> bool:
+    """A column of a measure at one output time (<measure>_at_<t>)."""
+    return key.startswith(tuple(f"{m}_at_" for m in measures_schema()["sweep_at"]))
 
 
 class SweepError(ValueError):
@@ -307,13 +317,15 @@ def _row(point: Point, reply: dict) -> dict[str, Any]:
             "particle_steps_per_second": summary["particle_steps_per_second"] if summary
             else 0.0}
     if snaps:
-        row |= {"l2_max": max(s["l2"] for s in snaps), "linf_max": max(s["linf"] for s in snaps),
-                "l2_final": snaps[-1]["l2"], "linf_final": snaps[-1]["linf"],
-                "tau_error_max": max(s["tau_error"] for s in snaps),
-                "flow_rate_error_max": max(s["flow_rate_error"] for s in snaps)}
+        for column in measures_schema()["sweep_columns"]:
+            measure, _, aggregate = column.rpartition("_")
+            values = [s[measure] for s in snaps if s.get(measure) is not None]
+            if not values:
+                continue                 # null in every snapshot: an empty cell
+            row[column] = max(values) if aggregate == "max" else snaps[-1][measure]
         for s in snaps:   # by the output time asked for (t is the step's)
-            row[f"l2_at_{s.get('t_output', s['t']):g}"] = s["l2"]
-            row[f"linf_at_{s.get('t_output', s['t']):g}"] = s["linf"]
+            for measure in measures_schema()["sweep_at"]:
+                row[f"{measure}_at_{s['t_output']:g}"] = s[measure]
     return row
 
 
@@ -345,8 +357,7 @@ class _Progress:
                 self._show()
             elif not self.quiet:
                 swept = " ".join(f"{k}={v}" for k, v in row.items()
-                                 if k not in ("id", *RESULT_COLUMNS) and not k.startswith(
-                                     ("l2_at_", "linf_at_")))
+                                 if k not in ("id", *result_columns()) and not is_at_column(k))
                 error = f"  L2 max {100 * row['l2_max']:.4f} %" if "l2_max" in row else ""
                 note = " (done before)" if reused else ""
                 print(f"[{self.done}/{self.total}] {row['id']} {swept}: {row['outcome']}"
@@ -559,10 +570,10 @@ def _write_results(out: Path, plan: Sweep, rows: list[dict], figure: bool = True
 
     shared_times = None
     for row in rows:
-        times = {k for k in row if k.startswith(("l2_at_", "linf_at_"))}
+        times = {k for k in row if is_at_column(k)}
         shared_times = times if shared_times is None else shared_times & times
     at_columns = sorted(shared_times or set(), key=lambda k: (float(k.split("_at_")[1]), k))
-    columns = LEADING_COLUMNS + plan.columns + RESULT_COLUMNS + at_columns
+    columns = LEADING_COLUMNS + plan.columns + result_columns() + at_columns
     part = out / "sweep.csv.part"
     with open(part, "w", newline="", encoding="utf-8") as stream:
         writer = csv.DictWriter(stream, fieldnames=columns, extrasaction="ignore")

@@ -1,21 +1,36 @@
-"""Write sph_settings.f90 and settings.json from settings.toml (run by meson
-at build time).
+"""Write Fortran and JSON from the project's declaration tables (run by meson
+at build time): each name, unit and meaning is declared once, in a table,
+and everything that lists them is written from it.
 
-    python generate_settings.py settings.toml sph_settings.f90 settings.json
+    python generate_tables.py settings settings.toml sph_settings.f90 settings.json
+    python generate_tables.py derived derived.toml sph_case_type.f90 derived.json
+    python generate_tables.py measures measures.toml sph_record.f90 measures.json
 
-The table (settings.toml) declares every setting once: name, group, type,
-default, accepted range or choices, unit and meaning. This script writes the
-Fortran that follows from it, so that none of it is kept by hand:
+**Settings** (settings.toml) declares every setting once: name, group, type,
+default, accepted range or choices, unit, meaning, and whether a restart may
+change it. This script writes the Fortran that follows from it:
 
 - ``settings_t``, one component per setting, and ``default_settings``;
 - the tables of names, groups and types that the case reader looks up;
 - ``assign_setting``, which reads one value into its component;
 - ``check_settings``, the range and choice checks, with messages that name
   the setting, the value and what is accepted;
+- for every choice, integer constants (``kernel_quintic``, ...) and the
+  component ``<setting>_kind`` that holds the chosen one, so that the code
+  compares constants, never texts;
 - ``settings_json`` (the settings as a JSON object) and ``settings_text`` (the
   canonical key=value lines, which read back to the same values bit for bit);
 - settings.json, the table itself, installed with the Python package for
-  ``sphchannel settings`` and the README's table.
+  ``sphchannel settings`` and the settings page of the documentation.
+
+**Derived numbers** (derived.toml): the numbers computed from the settings
+(sph_case_derive.f90 computes them). Written: ``case_t`` (the settings and
+these), ``derived_json`` (summary.json's "derived" object) and derived.json.
+
+**Measures** (measures.toml): the numbers of a snapshot (sph_measures.f90
+computes them). Written: ``snapshot_record_t``, its JSON, its numbers in a
+fixed order for checkpoints, and measures.json, from which the Python layer
+takes the fields of a result and the columns of sweep.csv.
 """
 
 from __future__ import annotations
@@ -91,6 +106,11 @@ def packed(words: list[str]) -> list[str]:
         line += item
     lines.append(line[:-1] + "]")
     return lines
+
+
+def constant_name(setting: str, choice: str) -> str:
+    """The Fortran constant of a choice: kernel + 'all-pair' -> kernel_all_pair."""
+    return f"{setting}_{''.join(c if c.isalnum() else '_' for c in choice)}"
 
 
 def load_table(path: Path) -> list[dict]:
@@ -190,15 +210,11 @@ def check_block(s: dict) -> list[str]:
 
 
 def json_entry(s: dict) -> str:
+    """The call that adds setting s to a json_object_t."""
     name = s["name"]
-    value = {
-        "real": f"number_json(s%{name})",
-        "integer": f"int_text(s%{name})",
-        "logical": f"logical_json(s%{name})",
-        "text": f"json_string(s%{name})",
-        "reals": f"reals_json(s%{name})",
-    }[s["type"]]
-    return f"'\"{name}\": ' // trim({value})"
+    if s["type"] == "reals":
+        return f"add_json('{name}', reals_json(s%{name}))"
+    return f"add('{name}', s%{name})"
 
 
 def value_entry(s: dict) -> str:
@@ -234,12 +250,12 @@ def generate(settings: list[dict], source: str) -> str:
     groups = list(dict.fromkeys(s["group"] for s in settings))
     width = max(len(s["name"]) for s in settings)
     out = [
-        f"!> GENERATED from {source} by generate_settings.py at build time: do not edit.",
+        f"!> GENERATED from {source} by generate_tables.py at build time: do not edit.",
         "!> Every setting of a case (see settings.toml for the table and how to add one).",
         "module sph_settings",
         "  use sph_kinds, only: dp",
-        "  use sph_text, only: number_text, number_json, int_text, json_string, &",
-        "    logical_json, logical_text, quoted, real_text",
+        "  use sph_text, only: number_text, int_text, logical_text, quoted, real_text",
+        "  use sph_json, only: json_object_t",
         "  use sph_values, only: value_t, read_real, read_integer, read_logical, &",
         "    read_text, read_reals, reals_json, reals_text",
         "  implicit none",
@@ -247,7 +263,7 @@ def generate(settings: list[dict], source: str) -> str:
         "  public :: settings_t, default_settings, assign_setting, check_settings",
         "  public :: settings_json, settings_text, setting_value",
         "  public :: setting_count, setting_names, setting_groups, setting_types, group_names",
-        "  public :: setting_restart",
+        "  public :: setting_restart, choice_index",
         "",
         f"  integer, parameter :: setting_count = {n}",
         (f"  character(len=*), parameter :: setting_names(setting_count) = "
@@ -268,11 +284,19 @@ def generate(settings: list[dict], source: str) -> str:
     out.append(f"  character(len=*), parameter :: group_names({len(groups)}) = "
                f"[character(len={max(map(len, groups))}) :: &")
     out += packed(groups)
+    choices = [s for s in settings if "choices" in s]
+    for s in choices:
+        names = [constant_name(s["name"], c) for c in s["choices"]]
+        out.append(f"  !> The choices of {s['name']} (its component {s['name']}_kind).")
+        out.append("  integer, parameter, public :: " + ", ".join(
+            f"{name} = {k}" for k, name in enumerate(names, start=1)))
     out += ["", "  !> The settings, by namelist group. Defaults: default_settings.",
             "  type :: settings_t"]
     for group in groups:
         out.append(f"    ! &{group}")
         out += [component(s) for s in settings if s["group"] == group]
+    out.append("    ! The choices as their constants (set by check_settings).")
+    out += [f"    integer :: {s['name']}_kind = 0" for s in choices]
     out += ["  end type settings_t", "", "contains", "",
             "  !> Every setting at its default.",
             "  subroutine default_settings(s)",
@@ -296,7 +320,7 @@ def generate(settings: list[dict], source: str) -> str:
             "  !> The range and choice checks of the table, in its order. status 0 if",
             "  !> every setting is accepted, else 2 with a one-line message.",
             "  subroutine check_settings(s, status, message)",
-            "    type(settings_t), intent(in) :: s",
+            "    type(settings_t), intent(inout) :: s",
             "    integer, intent(out) :: status",
             "    character(len=:), allocatable, intent(out) :: message",
             "    integer :: k",
@@ -305,6 +329,8 @@ def generate(settings: list[dict], source: str) -> str:
             "    k = 0"]
     for s in settings:
         out += check_block(s)
+    for s in choices:
+        out.append(f"    s%{s['name']}_kind = choice_index('{s['name']}', s%{s['name']})")
     out += ["  contains",
             "    subroutine refuse(name, value, accepted)",
             "      character(len=*), intent(in) :: name, value, accepted",
@@ -314,14 +340,26 @@ def generate(settings: list[dict], source: str) -> str:
             "        // ' is not accepted: expected ' // accepted",
             "    end subroutine refuse",
             "  end subroutine check_settings", "",
+            "  !> The constant of the choice `value` of setting `name`; 0 if it is none.",
+            "  pure integer function choice_index(name, value) result(index)",
+            "    character(len=*), intent(in) :: name, value",
+            "    index = 0",
+            "    select case (name)"]
+    for s in choices:
+        out.append(f"    case ('{s['name']}')")
+        out.append("      select case (value)")
+        for choice in s["choices"]:
+            out.append(f"      case ('{choice}'); index = {constant_name(s['name'], choice)}")
+        out.append("      end select")
+    out += ["    end select",
+            "  end function choice_index", "",
             "  !> The settings as one JSON object, in table order.",
             "  function settings_json(s) result(json)",
             "    type(settings_t), intent(in) :: s",
             "    character(len=:), allocatable :: json",
-            "    json = '{' &"]
-    out += [f"      // {json_entry(s)}" + (" // ', ' &" if k < n - 1 else " // '}'")
-            for k, s in enumerate(settings)]
-    out += ["  end function settings_json", "",
+            "    type(json_object_t) :: j"]
+    out += [f"    call j%{json_entry(s)}" for s in settings]
+    out += ["    json = j%text()", "  end function settings_json", "",
             "  !> The value of setting k as text: exact (reals to 17 digits, texts",
             "  !> quoted; it reads back bit for bit) or short (for messages).",
             "  function setting_value(s, k, exact) result(text)",
@@ -352,19 +390,199 @@ def generate(settings: list[dict], source: str) -> str:
     return text
 
 
+# Derived numbers and measures ------------------------------------------------
+
+#: Fortran declarations of the derived and measured types.
+FORTRAN_TYPES = {
+    "real": ("real(dp) :: {name} = 0", "number_json"),
+    "integer": ("integer :: {name} = 0", "int_text"),
+    "logical": ("logical :: {name} = .false.", "logical_json"),
+    "text": ("character(len=:), allocatable :: {name}", "json_string"),
+}
+
+
+def load_entries(path: Path, kinds: tuple[str, ...], fields: set[str]) -> tuple[list, dict]:
+    """The entries of a table of named numbers (derived.toml, measures.toml),
+    in file order, each with its group; and the table's top-level keys."""
+    with open(path, "rb") as stream:
+        table = tomllib.load(stream)
+    entries, seen, top = [], set(), {}
+    for group, members in table.items():
+        if not isinstance(members, dict):
+            top[group] = members
+            continue
+        for name, spec in members.items():
+            where = f"{path.name}: {name}"
+            if name in seen:
+                raise TableError(f"{where} is declared twice")
+            seen.add(name)
+            unknown = set(spec) - fields
+            if unknown:
+                raise TableError(f"{where}: unknown fields {sorted(unknown)}")
+            for key in ("type", "unit", "meaning"):
+                if key not in spec:
+                    raise TableError(f"{where} has no {key}")
+            if spec["type"] not in kinds:
+                raise TableError(f"{where}: type {spec['type']!r} is not one of {kinds}")
+            entries.append(dict(spec, name=name, group=group))
+    return entries, top
+
+
+def doc_lines(entry: dict, indent: str) -> list[str]:
+    text = entry["meaning"] + (f" [{entry['unit']}]" if entry["unit"] else "")
+    return [indent + "!> " + line for line in textwrap.wrap(text, LINE - len(indent) - 4)]
+
+
+def check_lines(text: str) -> str:
+    for number, line in enumerate(text.splitlines(), start=1):
+        if len(line) > 132:
+            raise TableError(f"generated line {number} is {len(line)} characters long")
+    return text
+
+
+def generate_derived(entries: list[dict], source: str) -> str:
+    """sph_case_type: case_t (the settings and the derived numbers) and
+    derived_json (the numbers with a json key, in table order)."""
+    out = [f"!> GENERATED from {source} by generate_tables.py at build time: do not edit.",
+           "!> A case: its settings (sph_settings) and the numbers derived from them",
+           "!> (computed by sph_case_derive; declared in derived.toml). Every module of",
+           "!> the core reads the case through this type; only sph_case makes one.",
+           "module sph_case_type",
+           "  use sph_kinds, only: dp",
+           "  use sph_settings, only: settings_t",
+           "  use sph_json, only: json_object_t",
+           "  implicit none",
+           "  private",
+           "  public :: case_t, derived_json", "",
+           "  type, extends(settings_t) :: case_t"]
+    group = None
+    for e in entries:
+        if e["group"] != group:
+            group = e["group"]
+            out.append(f"    ! {group}")
+        out += doc_lines(e, "    ")
+        out.append("    " + FORTRAN_TYPES[e["type"]][0].format(name=e["name"]))
+    out += ["  end type case_t", "", "contains", "",
+            "  !> The derived numbers as one JSON object, in the table's order.",
+            "  function derived_json(c) result(json)",
+            "    type(case_t), intent(in) :: c",
+            "    character(len=:), allocatable :: json",
+            "    type(json_object_t) :: j"]
+    for e in entries:
+        key = e.get("json", e["name"])
+        if key is False:
+            continue
+        out.append(f"    call j%add('{key}', c%{e['name']})")
+    out += ["    json = j%text()", "  end function derived_json", "",
+            "end module sph_case_type", ""]
+    return check_lines("\n".join(out))
+
+
+def derived_schema(entries: list[dict]) -> str:
+    rows = [json.dumps({"name": e.get("json", e["name"]), "group": e["group"], "type": e["type"],
+                        "unit": e["unit"], "meaning": e["meaning"]})
+            for e in entries if e.get("json", e["name"]) is not False]
+    return "[\n" + ",\n".join(rows) + "\n]\n"
+
+
+AGGREGATES = ("max", "final")
+
+
+def check_measures(entries: list[dict], top: dict, path: Path) -> None:
+    names = {e["name"] for e in entries}
+    for column in top.get("sweep_columns", []):
+        measure, _, aggregate = column.rpartition("_")
+        if measure not in names or aggregate not in AGGREGATES:
+            raise TableError(f"{path.name}: sweep column {column!r} is not <measure>_max or "
+                             "<measure>_final of a declared measure")
+    for name in top.get("sweep_at", []):
+        if name not in names:
+            raise TableError(f"{path.name}: sweep_at names {name!r}, not a measure")
+    unknown = set(top) - {"sweep_columns", "sweep_at"}
+    if unknown:
+        raise TableError(f"{path.name}: unknown keys {sorted(unknown)}")
+
+
+def generate_measures(entries: list[dict], source: str) -> str:
+    """sph_record: snapshot_record_t, record_json, and its numbers in table
+    order for checkpoints (record_values, record_of)."""
+    n = len(entries)
+    out = [f"!> GENERATED from {source} by generate_tables.py at build time: do not edit.",
+           "!> The measures of one snapshot (declared in measures.toml, computed by",
+           "!> sph_measures): the record, its JSON, and its numbers in a fixed order.",
+           "module sph_record",
+           "  use sph_kinds, only: dp",
+           "  use sph_json, only: json_object_t",
+           "  implicit none",
+           "  private",
+           "  public :: snapshot_record_t, record_json, record_values, record_of, record_fields",
+           "",
+           "  !> The numbers of a record (record_values).",
+           f"  integer, parameter :: record_fields = {n}", "",
+           "  !> One snapshot's measures; a measure without a value in a scene (no",
+           "  !> exact solution) holds NaN, written as null.",
+           "  type :: snapshot_record_t"]
+    for e in entries:
+        out += doc_lines(e, "    ")
+        out.append("    " + FORTRAN_TYPES[e["type"]][0].format(name=e["name"]))
+    out += ["  end type snapshot_record_t", "", "contains", "",
+            "  !> The record as one JSON object, in the table's order.",
+            "  function record_json(r) result(json)",
+            "    type(snapshot_record_t), intent(in) :: r",
+            "    character(len=:), allocatable :: json",
+            "    type(json_object_t) :: j"]
+    out += [f"    call j%add('{e['name']}', r%{e['name']})" for e in entries]
+    out += ["    json = j%text()", "  end function record_json", "",
+            "  !> The record's numbers in the table's order (integers exact as doubles).",
+            "  pure function record_values(r) result(values)",
+            "    type(snapshot_record_t), intent(in) :: r",
+            "    real(dp) :: values(record_fields)"]
+    for k, e in enumerate(entries, start=1):
+        value = f"real(r%{e['name']}, dp)" if e["type"] == "integer" else f"r%{e['name']}"
+        out.append(f"    values({k}) = {value}")
+    out += ["  end function record_values", "",
+            "  pure function record_of(values) result(r)",
+            "    real(dp), intent(in) :: values(record_fields)",
+            "    type(snapshot_record_t) :: r"]
+    for k, e in enumerate(entries, start=1):
+        value = f"nint(values({k}))" if e["type"] == "integer" else f"values({k})"
+        out.append(f"    r%{e['name']} = {value}")
+    out += ["  end function record_of", "", "end module sph_record", ""]
+    return check_lines("\n".join(out))
+
+
+def measures_schema(entries: list[dict], top: dict) -> str:
+    document = {"measures": [{k: e[k] for k in ("name", "type", "unit", "meaning")}
+                             | {"nullable": e.get("nullable", False)} for e in entries],
+                "sweep_columns": top.get("sweep_columns", []),
+                "sweep_at": top.get("sweep_at", [])}
+    return json.dumps(document, indent=1) + "\n"
+
+
 def main(argv: list[str]) -> int:
-    if len(argv) != 4:
+    if len(argv) != 5 or argv[1] not in ("settings", "derived", "measures"):
         print(__doc__, file=sys.stderr)
         return 2
-    table, fortran, table_json = Path(argv[1]), Path(argv[2]), Path(argv[3])
+    which, table, fortran, table_json = argv[1], Path(argv[2]), Path(argv[3]), Path(argv[4])
     try:
-        settings = load_table(table)
-        text = generate(settings, table.name)
+        if which == "settings":
+            settings = load_table(table)
+            text, schema_text = generate(settings, table.name), schema(settings)
+        elif which == "derived":
+            entries, _ = load_entries(table, ("real", "integer", "logical", "text"),
+                                      {"type", "unit", "meaning", "json"})
+            text, schema_text = generate_derived(entries, table.name), derived_schema(entries)
+        else:
+            entries, top = load_entries(table, ("real", "integer"),
+                                        {"type", "unit", "meaning", "nullable"})
+            check_measures(entries, top, table)
+            text = generate_measures(entries, table.name)
+            schema_text = measures_schema(entries, top)
     except (TableError, tomllib.TOMLDecodeError) as error:
-        print(f"generate_settings: {error}", file=sys.stderr)
+        print(f"generate_tables: {error}", file=sys.stderr)
         return 1
     fortran.write_text(text)
-    table_json.write_text(schema(settings))
+    table_json.write_text(schema_text)
     return 0
 
 
