@@ -13,7 +13,11 @@ py_dep = py.dependency()
 openmp = dependency('openmp', language: 'fortran')
 fc = meson.get_compiler('fortran')
 
-fortran_args = []
+# -ffp-contract=off: no fused multiply-adds formed by the compiler, so that
+# the numbers follow the source's operations alone: the same on a native
+# build (FMA) as on a portable one, and unchanged by a rewrite that keeps
+# the arithmetic (measured: no difference in speed on the pair loop).
+fortran_args = ['-ffp-contract=off']
 if get_option('native')
   # Not portable: only for builds that run where they are compiled.
   fortran_args += ['-march=native']

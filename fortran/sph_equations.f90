@@ -22,8 +22,9 @@ module sph_equations
   use sph_kinds, only: dp
   use sph_threads, only: parallel_min_particles
   use sph_case_type, only: case_t
-  use sph_kernels, only: kernel_table_t, table_intervals, table_force, table_value, &
+  use sph_kernels, only: kernel_table_t, table_force, table_interval, table_value, &
     kernel_support, kernel_gradient_factors, kernel_values
+  use sph_particles, only: state_t
   use sph_neighbours, only: neighbour_list_t
   use sph_periodic, only: minimum_image
   use sph_walls, only: mirror_factor
@@ -31,12 +32,21 @@ module sph_equations
   implicit none
   private
   public :: fluid_rates, continuity_increment, concentration_gradient, summation_density
-  public :: pressure_of_density
-  public :: n_packed
+  public :: pressure_of_density, size_pair_scratch, n_columns, col_volume
   public :: viscous_lattice_sum, density_lattice_sum
 
-  !> Columns of the per-step particle factors: P/rho^2, 1/rho, m/rho.
-  integer, parameter :: n_packed = 3
+  !> Columns of the particles the pair pass reads (n_total rows, set each
+  !> step by fluid_rates): position, velocity, P / rho^2, 1 / rho, m, the
+  !> continuity weight w (m, or m / rho for 'volume') and the volume m / rho.
+  integer, parameter :: col_x = 1, col_y = 2, col_u = 3, col_v = 4, col_p_rho2 = 5, &
+    col_inv_rho = 6, col_mass = 7, col_weight = 8, col_volume = 9, n_columns = 9
+
+  !> Columns of what pass 1 keeps of each pair (i, j > i), by pair number
+  !> (sph_neighbours): j's shares of the continuity rate and of the two
+  !> accelerations, and the pair geometry F x_ij summed over the images
+  !> (kept for the semi-implicit density and shifting).
+  integer, parameter :: term_div = 1, term_ax = 2, term_ay = 3, term_geo_x = 4, &
+    term_geo_y = 5, n_terms = 5
 
 contains
 
@@ -78,270 +88,242 @@ contains
   !> d rho / dt and d v / dt of the fluid particles 1..n_fluid.
   !>
   !> Each pair is evaluated once. Pass 1, for each fluid i over its
-  !> neighbours j > i: adds i's share and stores j's share in pair_terms
-  !> (the terms are symmetric or antisymmetric in i and j). Pass 2, for each
-  !> fluid j: adds the shares stored by its neighbours i < j, in list order.
-  !> Every thread writes only its own particles and pairs, so the sums do
-  !> not depend on the number of threads.
-  !> packed (n_total, n_packed) and pair_terms (list%n_pairs, 5) are
-  !> scratch; for the semi-implicit density and for shifting the pair
-  !> geometry F x_ij (summed over the images) is kept in columns 4 and 5
-  !> (continuity_increment, concentration_gradient).
-  subroutine fluid_rates(case, table, list, body_force, x, y, u, v, rho, p, mass, kind, &
-      drho, ax, ay, packed, pair_terms)
-    type(case_t), intent(in) :: case
+  !> neighbours j > i (pair_pass): adds i's share and keeps j's share in
+  !> terms (the terms are symmetric or antisymmetric in i and j). Pass 2,
+  !> for each fluid j: adds the shares kept by its neighbours i < j, in list
+  !> order. Every thread writes only its own particles and pairs, so the sums
+  !> do not depend on the number of threads. With keep_geometry (the
+  !> semi-implicit density, shifting) pass 1 also keeps each pair's F x_ij
+  !> summed over its images (columns term_geo_x, term_geo_y).
+  !> particles (n_total, n_columns) and terms (>= list%n_pairs, n_terms)
+  !> are scratch (size_pair_scratch).
+  subroutine fluid_rates(c, table, list, body_force, s, particles, terms)
+    type(case_t), intent(in) :: c
     type(kernel_table_t), intent(in) :: table
     type(neighbour_list_t), intent(in) :: list
     real(dp), intent(in) :: body_force   !< F at the time of the evaluation (sph_drive)
-    real(dp), intent(in) :: x(:), y(:), u(:), v(:), rho(:), p(:), mass(:)
-    integer, intent(in) :: kind(:)
-    real(dp), intent(inout) :: drho(:), ax(:), ay(:)
-    real(dp), intent(inout) :: packed(:, :)
-    real(dp), intent(inout) :: pair_terms(:, :)
-    integer :: i, j, k, n, n_pairs
+    type(state_t), intent(inout) :: s    !< its rates drho, ax, ay are set
+    real(dp), contiguous, intent(inout) :: particles(:, :), terms(:, :)
+    integer :: i, j, k, n
     real(dp) :: sum_div, sum_ax, sum_ay
-    logical :: geometry
+    logical :: keep_geometry, volume_form, nearest, mirror
 
-    n = case%n_total
-    n_pairs = size(pair_terms, 1)
+    n = c%n_total
+    volume_form = c%continuity_form_kind == continuity_form_volume
     !$omp parallel do schedule(static) if (n >= parallel_min_particles)
     do j = 1, n
-      packed(j, 1) = p(j) / rho(j)**2
-      packed(j, 2) = 1.0_dp / rho(j)
-      packed(j, 3) = mass(j) / rho(j)
+      particles(j, col_x) = s%x(j)
+      particles(j, col_y) = s%y(j)
+      particles(j, col_u) = s%u(j)
+      particles(j, col_v) = s%v(j)
+      particles(j, col_p_rho2) = s%p(j) / s%rho(j)**2
+      particles(j, col_inv_rho) = 1.0_dp / s%rho(j)
+      particles(j, col_mass) = s%mass(j)
+      particles(j, col_volume) = s%mass(j) / s%rho(j)
+      particles(j, col_weight) = merge(particles(j, col_volume), s%mass(j), volume_form)
     end do
     !$omp end parallel do
 
-    geometry = case%semi_implicit_density .or. case%shift_particles
-    !$omp parallel do schedule(static) if (n >= parallel_min_particles)
-    do i = 1, case%n_fluid
-      call pair_pass(case, table, table%inv_step, table%force, i, list%split(i), &
-        list%start(i + 1) - 1, list%index, n, x, y, u, v, packed(:, 1), &
-        packed(:, 2), mass, packed(:, 3), kind, n_pairs, &
-        list%upper_base(i) - list%split(i), size(list%index), pair_terms(:, 1), &
-        pair_terms(:, 2), pair_terms(:, 3), geometry, pair_terms(:, 4), pair_terms(:, 5), &
-        drho(i), ax(i), ay(i))
-    end do
-    !$omp end parallel do
+    keep_geometry = c%semi_implicit_density .or. c%shift_particles
+    nearest = c%images == 0
+    mirror = c%wall_rule_kind == wall_rule_mirror
+    if (nearest .and. .not. (keep_geometry .or. mirror)) then
+      ! The common case, passed as constants, so that the compiler makes a
+      ! copy of the pass without the branches of the others (a quarter
+      ! fewer instructions: callgrind).
+      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
+      do i = 1, c%n_fluid
+        call pair_pass(c, table, list, i, particles, terms, .true., .false., .false., &
+          s%drho(i), s%ax(i), s%ay(i))
+      end do
+      !$omp end parallel do
+    else
+      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
+      do i = 1, c%n_fluid
+        call pair_pass(c, table, list, i, particles, terms, nearest, keep_geometry, mirror, &
+          s%drho(i), s%ax(i), s%ay(i))
+      end do
+      !$omp end parallel do
+    end if
 
     !$omp parallel do schedule(static) private(k, sum_div, sum_ax, sum_ay) &
     !$omp&   if (n >= parallel_min_particles)
-    do j = 1, case%n_fluid
-      sum_div = drho(j); sum_ax = ax(j); sum_ay = ay(j)
+    do j = 1, c%n_fluid
+      sum_div = s%drho(j); sum_ax = s%ax(j); sum_ay = s%ay(j)
       do k = list%start(j), list%split(j) - 1
-        sum_div = sum_div + pair_terms(list%partner(k), 1)
-        sum_ax = sum_ax + pair_terms(list%partner(k), 2)
-        sum_ay = sum_ay + pair_terms(list%partner(k), 3)
+        sum_div = sum_div + terms(list%partner(k), term_div)
+        sum_ax = sum_ax + terms(list%partner(k), term_ax)
+        sum_ay = sum_ay + terms(list%partner(k), term_ay)
       end do
-      if (case%continuity_form_kind == continuity_form_volume) sum_div = rho(j) * sum_div
-      drho(j) = sum_div
-      ax(j) = sum_ax + body_force
-      ay(j) = sum_ay
+      if (volume_form) sum_div = s%rho(j) * sum_div
+      s%drho(j) = sum_div
+      s%ax(j) = sum_ax + body_force
+      s%ay(j) = sum_ay
     end do
     !$omp end parallel do
   end subroutine fluid_rates
 
-  !> Pass 1 for fluid particle i over the entries k_first..k_last of its
-  !> list (all neighbours j > i). With D = v_ij . x_ij F,
+  !> Pass 1 for fluid particle i over its neighbours j > i. With
+  !> D = v_ij . x_ij F,
   !> A = (P_i/rho_i^2 + P_j/rho_j^2) F dx - nu s (1/rho_i + 1/rho_j) G u_ij
-  !> (B likewise along y): i gets (w_j D, -m_j A, -m_j B) and a fluid j gets
-  !> (w_i D, m_i A, m_i B), with w = m ('mass') or m / rho ('volume').
-  !> force is the kernel table (F, slope, G, slope; sph_kernels).
-  subroutine pair_pass(case, table, inv_step, force, i, k_first, k_last, nbr, n, &
-      x, y, u, v, p_rho2, inv_rho, mass, volume, kind, n_pairs, pair_offset, &
-      n_entries, share_div, share_ax, share_ay, geometry, geo_x, geo_y, div_i, ax_i, ay_i)
-    type(case_t), intent(in) :: case
+  !> (B likewise along y), each summed over the periodic images of j within
+  !> the support (image_terms): i gets (w_j D, -m_j A, -m_j B) and a fluid j
+  !> gets (w_i D, m_i A, m_i B), with w = m ('mass') or m / rho ('volume').
+  !> With mirror (wall_rule = 'mirror') the virtual neighbours (last in the
+  !> sorted list) take v_ij = beta (v_i - v_wall) instead, and keep no share.
+  !> nearest: the nearest image only (c%images = 0).
+  subroutine pair_pass(c, table, list, i, q, terms, nearest, keep_geometry, mirror, div_i, &
+      ax_i, ay_i)
+    type(case_t), intent(in) :: c
     type(kernel_table_t), intent(in) :: table
-    real(dp), intent(in) :: inv_step
-    real(dp), intent(in) :: force(4, 0:table_intervals)
-    integer, intent(in) :: i, k_first, k_last, n, n_pairs, n_entries
-    integer, intent(in) :: pair_offset   !< pair number of entry k is k + pair_offset
-    integer, intent(in) :: nbr(n_entries)
-    real(dp), intent(in) :: x(n), y(n), u(n), v(n), p_rho2(n), inv_rho(n)
-    real(dp), intent(in) :: mass(n), volume(n)
-    integer, intent(in) :: kind(n)
-    real(dp), intent(inout) :: share_div(n_pairs), share_ax(n_pairs)
-    real(dp), intent(inout) :: share_ay(n_pairs)
-    logical, intent(in) :: geometry    !< keep F x_ij of each pair in geo_x, geo_y
-    real(dp), intent(inout) :: geo_x(n_pairs), geo_y(n_pairs)
+    type(neighbour_list_t), intent(in) :: list
+    integer, intent(in) :: i
+    real(dp), contiguous, intent(in) :: q(:, :)          !< the particles (fluid_rates)
+    real(dp), contiguous, intent(inout) :: terms(:, :)   !< the pairs' terms
+    logical, value :: nearest, keep_geometry, mirror
     real(dp), intent(out) :: div_i, ax_i, ay_i
-    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, period
-    real(dp) :: nu_s, dx0, dx, dy, r2, s, frac, f, g, uij, vij, d, pa, pb, wj
-    real(dp) :: p_sum, visc, d_m, pa_m, pb_m, beta
-    real(dp) :: support2, inv_period, half_width, half_width2, sum_f, sum_fdx, sum_g
-    integer :: j, k, t, k_wall, m, images, k_first_general
-    logical :: volume_form
+    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, nu_s, beta, support2, period
+    real(dp) :: uij, vij, d, pa, pb, gx, gy, sum_div, sum_ax, sum_ay
+    integer :: j, k, kp, k_first, k_last, k_mirror
 
-    xi = x(i); yi = y(i); ui = u(i); vi = v(i)
-    pi_i = p_rho2(i); inv_rho_i = inv_rho(i); mi = mass(i)
-    volume_form = case%continuity_form_kind == continuity_form_volume
-    wi = merge(volume(i), mass(i), volume_form)
-    period = case%period
-    images = case%images
-    inv_period = 1 / period
-    support2 = case%cutoff**2
-    nu_s = case%nu * case%viscous_scale
-    k_wall = k_last + 1
-    if (case%wall_rule_kind == wall_rule_mirror) then
-      do k = k_last, k_first, -1
-        if (nbr(k) <= case%n_fluid) exit
-        k_wall = k
-      end do
-    end if
-
-    div_i = 0; ax_i = 0; ay_i = 0
-    if (images == 0 .and. .not. geometry) then
-      ! The common case, the nearest image only and no pair geometry kept,
-      ! in a loop of its own: the general loop below costs it a quarter more
-      ! instructions (callgrind), a few per cent of the run.
-      do k = k_first, k_wall - 1
+    k_first = list%split(i)
+    k_last = list%start(i + 1) - 1
+    xi = q(i, col_x); yi = q(i, col_y); ui = q(i, col_u); vi = q(i, col_v)
+    pi_i = q(i, col_p_rho2); inv_rho_i = q(i, col_inv_rho); mi = q(i, col_mass)
+    wi = q(i, col_weight)
+    ! The case's numbers as locals (else read again at every pair).
+    nu_s = c%nu * c%viscous_scale
+    support2 = c%cutoff**2
+    period = c%period
+    k_mirror = k_last + 1
+    associate (nbr => list%index)
+      if (mirror) then
+        do k = k_last, k_first, -1
+          if (nbr(k) <= c%n_fluid) exit
+          k_mirror = k
+        end do
+      end if
+      ! The sums in locals (div_i, ... may be the caller's arrays, which the
+      ! stores into terms could alias: they would go through memory).
+      sum_div = 0; sum_ax = 0; sum_ay = 0
+      do k = k_first, k_last
         j = nbr(k)
-        dx = minimum_image(xi - x(j), period)
-        dy = yi - y(j)
-        r2 = dx * dx + dy * dy
-        ! F and G from the table (0 beyond the support).
-        s = r2 * inv_step
-        t = max(0, min(int(s), table_intervals))
-        frac = s - t
-        f = force(1, t) + frac * force(2, t)
-        g = force(3, t) + frac * force(4, t)
-        call one_pair(dx, dy, ui - u(j), vi - v(j), f, pi_i + p_rho2(j), &
-          nu_s * (inv_rho_i + inv_rho(j)) * g, d, pa, pb)
-        wj = merge(volume(j), mass(j), volume_form)
-        div_i = div_i + wj * d
-        ax_i = ax_i - mass(j) * pa
-        ay_i = ay_i - mass(j) * pb
-        share_div(k + pair_offset) = wi * d
-        share_ax(k + pair_offset) = mi * pa
-        share_ay(k + pair_offset) = mi * pb
+        kp = k + list%upper_base(i) - k_first     ! the pair's number
+        uij = ui - q(j, col_u)
+        vij = vi - q(j, col_v)
+        if (mirror .and. k >= k_mirror) then
+          ! A virtual particle under Morris's mirror rule: v_ij = beta (v_i - v_wall).
+          beta = mirror_factor(c, yi, q(j, col_y))
+          uij = beta * uij
+          vij = beta * vij
+        end if
+        call image_terms(table, nearest, period, support2, xi - q(j, col_x), yi - q(j, col_y), &
+          uij, vij, pi_i + q(j, col_p_rho2), nu_s * (inv_rho_i + q(j, col_inv_rho)), d, pa, &
+          pb, gx, gy)
+        if (keep_geometry) then
+          terms(kp, term_geo_x) = gx
+          terms(kp, term_geo_y) = gy
+        end if
+        sum_div = sum_div + q(j, col_weight) * d
+        sum_ax = sum_ax - q(j, col_mass) * pa
+        sum_ay = sum_ay - q(j, col_mass) * pb
+        if (.not. mirror .or. k < k_mirror) then
+          ! j's share (the mirror rule's virtual particles need none).
+          terms(kp, term_div) = wi * d
+          terms(kp, term_ax) = mi * pa
+          terms(kp, term_ay) = mi * pb
+        end if
       end do
-      k_first_general = k_wall
-    else
-      k_first_general = k_first
-    end if
-    do k = k_first_general, k_wall - 1
-      j = nbr(k)
-      dx0 = minimum_image(xi - x(j), period)
-      dy = yi - y(j)
-      uij = ui - u(j)
-      vij = vi - v(j)
-      p_sum = pi_i + p_rho2(j)
-      visc = nu_s * (inv_rho_i + inv_rho(j))
-      if (images == 0) then
-        ! The nearest image only: the period is at least twice the support.
-        dx = dx0
-        r2 = dx * dx + dy * dy
-        ! F and G from the table (0 beyond the support).
-        s = r2 * inv_step
-        t = max(0, min(int(s), table_intervals))
-        frac = s - t
-        f = force(1, t) + frac * force(2, t)
-        g = force(3, t) + frac * force(4, t)
-        call one_pair(dx, dy, uij, vij, f, p_sum, visc * g, d, pa, pb)
-        if (geometry) then
-          geo_x(k + pair_offset) = f * dx
-          geo_y(k + pair_offset) = f * dy
-        end if
-      else
-        ! Every periodic image within the support (docs/physics.md,
-        ! "Periodic images"): those with |dx0 + m period| below the support's
-        ! half-width at dy. They all carry j's state, so the sums over the
-        ! images of F, F dx and G make the pair's terms (one_pair's, summed).
-        sum_f = 0; sum_fdx = 0; sum_g = 0
-        half_width2 = support2 - dy * dy
-        if (half_width2 > 0) then
-          half_width = sqrt(half_width2)
-          do m = ceiling((-half_width - dx0) * inv_period), &
-              floor((half_width - dx0) * inv_period)
-            dx = dx0 + m * period
-            s = (dx * dx + dy * dy) * inv_step
-            t = max(0, min(int(s), table_intervals))
-            frac = s - t
-            f = force(1, t) + frac * force(2, t)
-            sum_f = sum_f + f
-            sum_fdx = sum_fdx + f * dx
-            sum_g = sum_g + force(3, t) + frac * force(4, t)
-          end do
-        end if
-        d = uij * sum_fdx + vij * dy * sum_f
-        pa = p_sum * sum_fdx - visc * sum_g * uij
-        pb = p_sum * dy * sum_f - visc * sum_g * vij
-        if (geometry) then
-          geo_x(k + pair_offset) = sum_fdx
-          geo_y(k + pair_offset) = dy * sum_f
-        end if
-      end if
-      wj = merge(volume(j), mass(j), volume_form)
-      div_i = div_i + wj * d
-      ax_i = ax_i - mass(j) * pa
-      ay_i = ay_i - mass(j) * pb
-      share_div(k + pair_offset) = wi * d
-      share_ax(k + pair_offset) = mi * pa
-      share_ay(k + pair_offset) = mi * pb
-    end do
-
-    ! Virtual particles with Morris's mirror rule: v_ij = beta (v_i - v_wall).
-    do k = k_wall, k_last
-      j = nbr(k)
-      beta = mirror_factor(case, yi, y(j), kind(j))
-      dx0 = minimum_image(xi - x(j), period)
-      dy = yi - y(j)
-      uij = beta * (ui - u(j))
-      vij = beta * (vi - v(j))
-      p_sum = pi_i + p_rho2(j)
-      visc = nu_s * (inv_rho_i + inv_rho(j))
-      d = 0; pa = 0; pb = 0
-      sum_fdx = 0; sum_f = 0
-      do m = -images, images
-        dx = dx0 + m * period
-        call table_force(table, dx * dx + dy * dy, f, g)
-        call one_pair(dx, dy, uij, vij, f, p_sum, visc * g, d_m, pa_m, pb_m)
-        d = d + d_m; pa = pa + pa_m; pb = pb + pb_m
-        sum_fdx = sum_fdx + f * dx; sum_f = sum_f + f
-      end do
-      if (geometry) then
-        geo_x(k + pair_offset) = sum_fdx
-        geo_y(k + pair_offset) = dy * sum_f
-      end if
-      div_i = div_i + merge(volume(j), mass(j), volume_form) * d
-      ax_i = ax_i - mass(j) * pa
-      ay_i = ay_i - mass(j) * pb
-    end do
+    end associate
+    div_i = sum_div
+    ax_i = sum_ax
+    ay_i = sum_ay
   end subroutine pair_pass
+
+  !> The terms of one pair from its distance along x (before the periodic
+  !> wrap, x_i - x_j) and y: D = v_ij . grad_i W_ij and A, B (pair_pass),
+  !> from p_sum = P_i/rho_i^2 + P_j/rho_j^2 and visc = nu s (1/rho_i +
+  !> 1/rho_j), since (mu_i + mu_j) / (rho_i rho_j) = nu (1/rho_i + 1/rho_j);
+  !> and the pair geometry (gx, gy) = F x_ij. Over every periodic image
+  !> within the support (docs/physics.md, "Periodic images"): those with
+  !> |dx0 + m period| below the support's half-width at dy, all carrying
+  !> j's state, so the sums over the images of F, F dx and G make the terms.
+  !> With the nearest image only (nearest: the period is at least twice the
+  !> support), the one-image expressions, which round differently.
+  pure subroutine image_terms(table, nearest, period, support2, x_ij, dy, uij, vij, p_sum, &
+      visc, d, pa, pb, gx, gy)
+    type(kernel_table_t), intent(in) :: table
+    logical, intent(in) :: nearest
+    real(dp), intent(in) :: period, support2, x_ij, dy, uij, vij, p_sum, visc
+    real(dp), intent(out) :: d, pa, pb, gx, gy
+    real(dp) :: dx0, dx, f, g, sum_f, sum_fdx, sum_g, half_width2, half_width, inv_period
+    real(dp) :: frac
+    integer :: m, t
+
+    dx0 = minimum_image(x_ij, period)
+    if (nearest) then
+      call table_force(table, dx0 * dx0 + dy * dy, f, g)
+      d = (uij * dx0 + vij * dy) * f
+      pa = p_sum * f * dx0 - visc * g * uij
+      pb = p_sum * f * dy - visc * g * vij
+      gx = f * dx0
+      gy = f * dy
+      return
+    end if
+    sum_f = 0; sum_fdx = 0; sum_g = 0
+    half_width2 = support2 - dy * dy
+    if (half_width2 > 0) then
+      half_width = sqrt(half_width2)
+      inv_period = 1 / period
+      do m = ceiling((-half_width - dx0) * inv_period), floor((half_width - dx0) * inv_period)
+        dx = dx0 + m * period
+        call table_interval(table, dx * dx + dy * dy, t, frac)
+        f = table%force(1, t) + frac * table%force(2, t)
+        sum_f = sum_f + f
+        sum_fdx = sum_fdx + f * dx
+        ! G's node and slope added to the sum one after the other: the
+        ! numbers of the paper's cases, bit for bit, as they were first run.
+        sum_g = sum_g + table%force(3, t) + frac * table%force(4, t)
+      end do
+    end if
+    d = uij * sum_fdx + vij * dy * sum_f
+    pa = p_sum * sum_fdx - visc * sum_g * uij
+    pb = p_sum * dy * sum_f - visc * sum_g * vij
+    gx = sum_fdx
+    gy = dy * sum_f
+  end subroutine image_terms
 
   !> The continuity rate at the velocities v + dv, from the rate at v that
   !> fluid_rates gave (drho): the rate is linear in the velocities, so
   !>   drho_i(v + dv) = drho_i(v) + sum_j w_j dv_ij . F_ij x_ij
-  !> with the pair geometry F x_ij fluid_rates kept in pair_terms(:, 4:5)
-  !> (docs/physics.md, "Time stepping"). dv is given for the fluid; the
-  !> virtual particles keep their velocities. share (list%n_pairs) is scratch.
-  subroutine continuity_increment(case, list, du, dv, y, kind, rho, weight, pair_terms, &
-      share, increment, drho)
-    type(case_t), intent(in) :: case
+  !> with the pair geometry F x_ij that fluid_rates kept (docs/physics.md,
+  !> "Time stepping"). dv is given for the fluid; the virtual particles keep
+  !> their velocities. share (list%n_pairs) and increment (n_fluid) are scratch.
+  subroutine continuity_increment(c, list, du, dv, s, weight, terms, share, increment)
+    type(case_t), intent(in) :: c
     type(neighbour_list_t), intent(in) :: list
-    real(dp), intent(in) :: du(:), dv(:), y(:), rho(:), weight(:)
-    integer, intent(in) :: kind(:)
-    real(dp), intent(in) :: pair_terms(:, :)
+    real(dp), intent(in) :: du(:), dv(:), weight(:)
+    type(state_t), intent(inout) :: s          !< its drho is incremented
+    real(dp), intent(in) :: terms(:, :)
     real(dp), intent(inout) :: share(:), increment(:)
-    real(dp), intent(inout) :: drho(:)
     integer :: i, j, k, kp, nf
     real(dp) :: d, sum_d, beta
 
-    nf = case%n_fluid
+    nf = c%n_fluid
     !$omp parallel do schedule(static) private(j, k, kp, d, sum_d, beta) &
-    !$omp&   if (case%n_total >= parallel_min_particles)
+    !$omp&   if (c%n_total >= parallel_min_particles)
     do i = 1, nf
       sum_d = 0
       do k = list%split(i), list%start(i + 1) - 1
         j = list%index(k)
         kp = k + list%upper_base(i) - list%split(i)
         if (j <= nf) then
-          d = (du(i) - du(j)) * pair_terms(kp, 4) + (dv(i) - dv(j)) * pair_terms(kp, 5)
-        else if (case%wall_rule_kind == wall_rule_mirror) then
-          beta = mirror_factor(case, y(i), y(j), kind(j))
-          d = beta * (du(i) * pair_terms(kp, 4) + dv(i) * pair_terms(kp, 5))
+          d = (du(i) - du(j)) * terms(kp, term_geo_x) + (dv(i) - dv(j)) * terms(kp, term_geo_y)
+        else if (c%wall_rule_kind == wall_rule_mirror) then
+          beta = mirror_factor(c, s%y(i), s%y(j))
+          d = beta * (du(i) * terms(kp, term_geo_x) + dv(i) * terms(kp, term_geo_y))
         else
-          d = du(i) * pair_terms(kp, 4) + dv(i) * pair_terms(kp, 5)
+          d = du(i) * terms(kp, term_geo_x) + dv(i) * terms(kp, term_geo_y)
         end if
         sum_d = sum_d + weight(j) * d
         share(kp) = weight(i) * d
@@ -350,17 +332,31 @@ contains
     end do
     !$omp end parallel do
     !$omp parallel do schedule(static) private(k, sum_d) &
-    !$omp&   if (case%n_total >= parallel_min_particles)
+    !$omp&   if (c%n_total >= parallel_min_particles)
     do j = 1, nf
       sum_d = increment(j)
       do k = list%start(j), list%split(j) - 1
         sum_d = sum_d + share(list%partner(k))
       end do
-      if (case%continuity_form_kind == continuity_form_volume) sum_d = rho(j) * sum_d
-      drho(j) = drho(j) + sum_d
+      if (c%continuity_form_kind == continuity_form_volume) sum_d = s%rho(j) * sum_d
+      s%drho(j) = s%drho(j) + sum_d
     end do
     !$omp end parallel do
   end subroutine continuity_increment
+
+  !> Sizes the particles' columns for n particles and the pair terms for at
+  !> least n_pairs pairs, with room for 1/8 more, so that rebuilt lists
+  !> rarely reallocate.
+  subroutine size_pair_scratch(n, n_pairs, particles, terms)
+    integer, intent(in) :: n, n_pairs
+    real(dp), allocatable, intent(inout) :: particles(:, :), terms(:, :)
+    if (.not. allocated(particles)) allocate (particles(n, n_columns))
+    if (allocated(terms)) then
+      if (size(terms, 1) >= n_pairs) return
+      deallocate (terms)
+    end if
+    allocate (terms(n_pairs + n_pairs / 8, n_terms))
+  end subroutine size_pair_scratch
 
   !> sum_j W_ij dx^2 over the infinite initial lattice, self included: the
   !> density summation's value on the lattice over rho0 (1 to within 1e-4).
@@ -384,11 +380,11 @@ contains
   !> its images included, divided by its value on the initial lattice, so
   !> that the lattice has rho0 exactly. (Shepard's normalised form, sum m_j
   !> W_ij / sum V_j W_ij, keeps a drifted mean density; this does not.)
-  subroutine summation_density(case, table, list, x, y, rho, mass, new_rho)
+  subroutine summation_density(case, table, list, x, y, mass, new_rho)
     type(case_t), intent(in) :: case
     type(kernel_table_t), intent(in) :: table
     type(neighbour_list_t), intent(in) :: list
-    real(dp), intent(in) :: x(:), y(:), rho(:), mass(:)
+    real(dp), intent(in) :: x(:), y(:), mass(:)
     real(dp), intent(out) :: new_rho(:)
     integer :: i, j, k, m
     real(dp) :: w, dx0, dx, sum_m
@@ -416,47 +412,36 @@ contains
 
   !> The concentration gradient grad C_i = sum_j V_j grad_i W_ij of the fluid
   !> particles (docs/physics.md, "Particle shifting"), virtual particles
-  !> included, from the pair geometry F x_ij fluid_rates kept.
-  subroutine concentration_gradient(case, list, volume, pair_terms, gx, gy)
-    type(case_t), intent(in) :: case
+  !> included, from the pair geometry F x_ij that fluid_rates kept.
+  subroutine concentration_gradient(c, list, volume, terms, gx, gy)
+    type(case_t), intent(in) :: c
     type(neighbour_list_t), intent(in) :: list
-    real(dp), intent(in) :: volume(:), pair_terms(:, :)
+    real(dp), intent(in) :: volume(:)
+    real(dp), intent(in) :: terms(:, :)
     real(dp), intent(out) :: gx(:), gy(:)
     integer :: i, j, k, kp
     real(dp) :: sx, sy
 
     !$omp parallel do schedule(static) private(j, k, kp, sx, sy) &
-    !$omp&   if (case%n_total >= parallel_min_particles)
-    do i = 1, case%n_fluid
+    !$omp&   if (c%n_total >= parallel_min_particles)
+    do i = 1, c%n_fluid
       sx = 0; sy = 0
       do k = list%split(i), list%start(i + 1) - 1
         j = list%index(k)
         kp = k + list%upper_base(i) - list%split(i)
-        sx = sx + volume(j) * pair_terms(kp, 4)
-        sy = sy + volume(j) * pair_terms(kp, 5)
+        sx = sx + volume(j) * terms(kp, term_geo_x)
+        sy = sy + volume(j) * terms(kp, term_geo_y)
       end do
       ! The pair (j, i) holds F x_ji = -F x_ij.
       do k = list%start(i), list%split(i) - 1
         j = list%index(k)
-        sx = sx - volume(j) * pair_terms(list%partner(k), 4)
-        sy = sy - volume(j) * pair_terms(list%partner(k), 5)
+        sx = sx - volume(j) * terms(list%partner(k), term_geo_x)
+        sy = sy - volume(j) * terms(list%partner(k), term_geo_y)
       end do
       gx(i) = sx
       gy(i) = sy
     end do
     !$omp end parallel do
   end subroutine concentration_gradient
-
-  !> The terms of one pair (pair_pass): D = v_ij . grad_i W_ij and A, B,
-  !> from p_sum = P_i/rho_i^2 + P_j/rho_j^2 and
-  !> visc = nu s (1/rho_i + 1/rho_j) G, since
-  !> (mu_i + mu_j) / (rho_i rho_j) = nu (1/rho_i + 1/rho_j).
-  pure subroutine one_pair(dx, dy, uij, vij, f, p_sum, visc, d, pa, pb)
-    real(dp), intent(in) :: dx, dy, uij, vij, f, p_sum, visc
-    real(dp), intent(out) :: d, pa, pb
-    d = (uij * dx + vij * dy) * f
-    pa = p_sum * f * dx - visc * uij
-    pb = p_sum * f * dy - visc * vij
-  end subroutine one_pair
 
 end module sph_equations

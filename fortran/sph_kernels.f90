@@ -16,7 +16,7 @@ module sph_kernels
   public :: kernel_name, kernel_support
   public :: kernel_values, kernel_gradient_factors
   public :: kernel_table_t, build_kernel_table, table_intervals
-  public :: table_value, table_force
+  public :: table_value, table_force, table_interval
 
   ! The kernels, the choices of the setting kernel: kernel_quintic (Morris et
   ! al. 1997, support 3h), kernel_cubic (Monaghan & Lattanzio 1985, 2h),
@@ -33,8 +33,10 @@ module sph_kernels
   !> every node and slope is 0, so no test of r against the support is needed.
   type :: kernel_table_t
     real(dp) :: inv_step = 0
-    real(dp), allocatable :: force(:, :)  !< (4, 0:n): F, slope, G, slope
-    real(dp), allocatable :: value(:, :)  !< (2, 0:n): W, slope
+    ! Of fixed shape (1.3 MB in all), so that the pair loop's lookups need
+    ! no array descriptor: an address computed from t alone.
+    real(dp) :: force(4, 0:table_intervals) = 0  !< F, slope, G, slope
+    real(dp) :: value(2, 0:table_intervals) = 0  !< W, slope
   end type kernel_table_t
 
 contains
@@ -150,26 +152,37 @@ contains
   pure real(dp) function table_value(table, r2) result(w)
     type(kernel_table_t), intent(in) :: table
     real(dp), intent(in) :: r2
-    real(dp) :: s
+    real(dp) :: frac
     integer :: t
-    s = r2 * table%inv_step
-    t = max(0, min(int(s), table_intervals))
-    w = table%value(1, t) + (s - t) * table%value(2, t)
+    call table_interval(table, r2, t, frac)
+    w = table%value(1, t) + frac * table%value(2, t)
   end function table_value
 
-  !> F and G at squared distance r2, from the table. (The pair loop of
-  !> sph_equations inlines the same two lines.)
+  !> F and G at squared distance r2, from the table.
   pure subroutine table_force(table, r2, f, g)
     type(kernel_table_t), intent(in) :: table
     real(dp), intent(in) :: r2
     real(dp), intent(out) :: f, g
-    real(dp) :: s
+    real(dp) :: frac
     integer :: t
+    call table_interval(table, r2, t, frac)
+    f = table%force(1, t) + frac * table%force(2, t)
+    g = table%force(3, t) + frac * table%force(4, t)
+  end subroutine table_force
+
+  !> The node t below r2 and the fraction of the interval past it:
+  !> value(r2) = node(t) + frac slope(t). Beyond the support, the last node
+  !> (all zero).
+  pure subroutine table_interval(table, r2, t, frac)
+    type(kernel_table_t), intent(in) :: table
+    real(dp), intent(in) :: r2
+    integer, intent(out) :: t
+    real(dp), intent(out) :: frac
+    real(dp) :: s
     s = r2 * table%inv_step
     t = max(0, min(int(s), table_intervals))
-    f = table%force(1, t) + (s - t) * table%force(2, t)
-    g = table%force(3, t) + (s - t) * table%force(4, t)
-  end subroutine table_force
+    frac = s - t
+  end subroutine table_interval
 
   !> Tabulates W, F and G = r^2 F / (r^2 + eta2) for a kernel and h.
   pure subroutine build_kernel_table(kernel, h, eta2, table)
@@ -194,7 +207,6 @@ contains
     f(n) = 0
     w(n) = 0
     g = r2 * f / (r2 + eta2)
-    allocate (table%force(4, 0:n), table%value(2, 0:n))
     table%force(1, :) = f
     table%force(3, :) = g
     table%value(1, :) = w

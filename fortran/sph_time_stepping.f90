@@ -29,7 +29,7 @@ module sph_time_stepping
   use sph_walls, only: update_virtual_particles, move_walls
   use sph_drive, only: body_force_at
   use sph_equations, only: fluid_rates, continuity_increment, concentration_gradient, &
-    summation_density, pressure_of_density, n_packed
+    summation_density, pressure_of_density, size_pair_scratch, col_volume
   use sph_kernels, only: kernel_table_t, build_kernel_table
   use sph_periodic, only: wrap_periodic
   use sph_stability, only: find_blow_up, diagnosis_t, row_watch_t, watch_rows
@@ -52,10 +52,15 @@ module sph_time_stepping
   type :: stepper_t
     type(neighbour_list_t) :: list
     type(kernel_table_t) :: table
-    real(dp), allocatable :: packed(:, :)      !< see sph_equations
-    real(dp), allocatable :: pair_terms(:, :)  !< see sph_equations
-    real(dp), allocatable :: u_kick(:), v_kick(:), rho_kick(:)
-    real(dp), allocatable :: share(:)          !< see continuity_increment
+    real(dp), allocatable :: particles(:, :)   !< the pair pass's columns (sph_equations)
+    real(dp), allocatable :: pair_terms(:, :)  !< what it keeps of each pair (sph_equations)
+    ! Scratch of the fluid (n_fluid each), each for one purpose.
+    real(dp), allocatable :: u_half(:), v_half(:), rho_half(:)  !< kdk: after the first kick
+    real(dp), allocatable :: du(:), dv(:)      !< euler: the kick, for the density after it
+    real(dp), allocatable :: drho_kick(:)      !< ... and the continuity rate's increment
+    real(dp), allocatable :: rho_summed(:)     !< the density by summation
+    real(dp), allocatable :: grad_cx(:), grad_cy(:)  !< the concentration gradient (shifting)
+    real(dp), allocatable :: share(:)          !< continuity_increment's pair shares
     type(state_t) :: good                      !< the last state that passed the checks
     type(row_watch_t) :: watch                 !< the early warning (sph_stability)
     type(thread_tuner_t) :: tuner              !< the thread count (sph_threads)
@@ -82,9 +87,11 @@ contains
       state%kind, work%list)
     call build_kernel_table(case%kernel_kind, case%h, (case%eta_factor * case%h)**2, &
       work%table)
-    allocate (work%packed(case%n_total, n_packed))
-    allocate (work%u_kick(case%n_fluid), work%v_kick(case%n_fluid), &
-      work%rho_kick(case%n_fluid))
+    associate (nf => case%n_fluid)
+      allocate (work%u_half(nf), work%v_half(nf), work%rho_half(nf), work%du(nf), &
+        work%dv(nf), work%drho_kick(nf), work%rho_summed(nf), work%grad_cx(nf), &
+        work%grad_cy(nf))
+    end associate
     if (case%integrator_kind == integrator_kdk .and. .not. rates_known) &
       call evaluate_rates(case, state%step * case%dt_used, state, work)
     call copy_state(state, work%good)
@@ -159,18 +166,15 @@ contains
 
     call update_virtual_particles(case, work%table, work%list, t, state%x, state%y, &
       state%u, state%v, state%rho, state%p, state%mass, state%kind)
-    ! Sized at the first call and when a rebuilt list outgrows it, with room
-    ! for 1/8 more pairs so that rebuilds rarely reallocate.
-    if (allocated(work%pair_terms)) then
-      if (size(work%pair_terms, 1) < work%list%n_pairs) deallocate (work%pair_terms, work%share)
+    call size_pair_scratch(case%n_total, work%list%n_pairs, work%particles, work%pair_terms)
+    if (case%semi_implicit_density) then
+      if (allocated(work%share)) then
+        if (size(work%share) < work%list%n_pairs) deallocate (work%share)
+      end if
+      if (.not. allocated(work%share)) allocate (work%share(size(work%pair_terms, 1)))
     end if
-    if (.not. allocated(work%pair_terms)) allocate ( &
-      work%pair_terms(work%list%n_pairs + work%list%n_pairs / 8, 5), &
-      work%share(work%list%n_pairs + work%list%n_pairs / 8))
-    call fluid_rates(case, work%table, work%list, body_force_at(case, t), state%x, &
-      state%y, state%u, state%v, &
-      state%rho, state%p, state%mass, state%kind, state%drho, state%ax, state%ay, &
-      work%packed, work%pair_terms)
+    call fluid_rates(case, work%table, work%list, body_force_at(case, t), state, &
+      work%particles, work%pair_terms)
   end subroutine evaluate_rates
 
   subroutine euler_step(case, state, work)
@@ -185,12 +189,12 @@ contains
     call evaluate_rates(case, t, state, work)
     if (case%semi_implicit_density) then
       ! The density from the velocities after the kick: drho(v + dt a).
-      work%u_kick(:) = dt * state%ax(:case%n_fluid)
-      work%v_kick(:) = dt * state%ay(:case%n_fluid)
-      call continuity_increment(case, work%list, work%u_kick, work%v_kick, state%y, &
-        state%kind, state%rho, &
-        merge(work%packed(:, 3), state%mass, case%continuity_form_kind == continuity_form_volume), &
-        work%pair_terms, work%share, work%rho_kick, state%drho)
+      work%du(:) = dt * state%ax(:case%n_fluid)
+      work%dv(:) = dt * state%ay(:case%n_fluid)
+      call continuity_increment(case, work%list, work%du, work%dv, state, &
+        merge(work%particles(:, col_volume), state%mass, &
+        case%continuity_form_kind == continuity_form_volume), &
+        work%pair_terms, work%share, work%drho_kick)
     end if
     associate (x => state%x, y => state%y, u => state%u, v => state%v, &
         rho => state%rho, p => state%p, ax => state%ax, ay => state%ay, &
@@ -218,10 +222,10 @@ contains
     type(state_t), intent(inout) :: state
     type(stepper_t), intent(inout) :: work
     integer :: i
-    call summation_density(case, work%table, work%list, state%x, state%y, state%rho, &
-      state%mass, work%rho_kick)
+    call summation_density(case, work%table, work%list, state%x, state%y, state%mass, &
+      work%rho_summed)
     do i = 1, case%n_fluid
-      state%rho(i) = work%rho_kick(i)
+      state%rho(i) = work%rho_summed(i)
       state%p(i) = pressure_of_density(state%rho(i), case%rho0, case%c)
     end do
   end subroutine reinitialise_density
@@ -237,13 +241,13 @@ contains
     real(dp) :: step
     integer :: i
 
-    call concentration_gradient(case, work%list, work%packed(:, 3), work%pair_terms, &
-      work%u_kick, work%v_kick)
+    call concentration_gradient(case, work%list, work%particles(:, col_volume), &
+      work%pair_terms, work%grad_cx, work%grad_cy)
     step = case%shift_diffusivity * case%dt_used
     do i = 1, case%n_fluid
-      state%x(i) = state%x(i) - step * work%u_kick(i)
+      state%x(i) = state%x(i) - step * work%grad_cx(i)
       call wrap_periodic(state%x(i), case%period, state%wraps(i))
-      state%y(i) = state%y(i) - step * work%v_kick(i)
+      state%y(i) = state%y(i) - step * work%grad_cy(i)
     end do
   end subroutine shift_particles
 
@@ -258,20 +262,20 @@ contains
     t = state%step * dt
     associate (x => state%x, y => state%y, u => state%u, v => state%v, &
         rho => state%rho, p => state%p, ax => state%ax, ay => state%ay, &
-        drho => state%drho, u_kick => work%u_kick, v_kick => work%v_kick, &
-        rho_kick => work%rho_kick)
+        drho => state%drho, u_half => work%u_half, v_half => work%v_half, &
+        rho_half => work%rho_half)
       !$omp parallel do schedule(static) if (case%n_total >= parallel_min_particles)
       do i = 1, case%n_fluid
-        u_kick(i) = u(i) + 0.5_dp * dt * ax(i)
-        v_kick(i) = v(i) + 0.5_dp * dt * ay(i)
-        rho_kick(i) = rho(i) + 0.5_dp * dt * drho(i)
-        x(i) = x(i) + dt * u_kick(i)
+        u_half(i) = u(i) + 0.5_dp * dt * ax(i)
+        v_half(i) = v(i) + 0.5_dp * dt * ay(i)
+        rho_half(i) = rho(i) + 0.5_dp * dt * drho(i)
+        x(i) = x(i) + dt * u_half(i)
         call wrap_periodic(x(i), case%period, state%wraps(i))
-        y(i) = y(i) + dt * v_kick(i)
+        y(i) = y(i) + dt * v_half(i)
         ! Predicted end-of-step values, for the rates only.
-        u(i) = u_kick(i) + 0.5_dp * dt * ax(i)
-        v(i) = v_kick(i) + 0.5_dp * dt * ay(i)
-        rho(i) = rho_kick(i) + 0.5_dp * dt * drho(i)
+        u(i) = u_half(i) + 0.5_dp * dt * ax(i)
+        v(i) = v_half(i) + 0.5_dp * dt * ay(i)
+        rho(i) = rho_half(i) + 0.5_dp * dt * drho(i)
         p(i) = pressure_of_density(rho(i), case%rho0, case%c)
       end do
       !$omp end parallel do
@@ -279,9 +283,9 @@ contains
       call evaluate_rates(case, t + dt, state, work)
       !$omp parallel do schedule(static) if (case%n_total >= parallel_min_particles)
       do i = 1, case%n_fluid
-        u(i) = u_kick(i) + 0.5_dp * dt * ax(i)
-        v(i) = v_kick(i) + 0.5_dp * dt * ay(i)
-        rho(i) = rho_kick(i) + 0.5_dp * dt * drho(i)
+        u(i) = u_half(i) + 0.5_dp * dt * ax(i)
+        v(i) = v_half(i) + 0.5_dp * dt * ay(i)
+        rho(i) = rho_half(i) + 0.5_dp * dt * drho(i)
         p(i) = pressure_of_density(rho(i), case%rho0, case%c)
       end do
       !$omp end parallel do

@@ -92,13 +92,12 @@ contains
 
   !> Morris's mirror factor (Eq. 26) of a fluid particle at y_i and a virtual
   !> particle at y_j: beta = min(mirror_beta_max, 1 + d_j / d_i), d the
-  !> distances to the wall between them.
-  pure real(dp) function mirror_factor(case, y_i, y_j, kind_j) result(beta)
+  !> distances to the wall between them (the bottom wall's for y_j < 0).
+  pure real(dp) function mirror_factor(case, y_i, y_j) result(beta)
     type(case_t), intent(in) :: case
     real(dp), intent(in) :: y_i, y_j
-    integer, intent(in) :: kind_j
     real(dp) :: d_i, d_j
-    if (kind_j == bottom_wall) then
+    if (y_j < 0) then
       d_i = y_i; d_j = -y_j
     else
       d_i = case%height - y_i; d_j = y_j - case%height
