@@ -34,6 +34,14 @@ module sph_neighbours
     integer :: builds = 0                !< builds since the list was made
   end type neighbour_list_t
 
+  !> The cell grid of a build: ncx x ncy cells at least reach wide, the
+  !> cell of each particle and each cell's members.
+  type :: cell_grid_t
+    integer :: ncx = 1, ncy = 1
+    real(dp) :: cell_w = 0, cell_h = 0, y_min = 0
+    integer, allocatable :: cell_of(:), cell_start(:), cell_members(:)
+  end type cell_grid_t
+
 contains
 
 
@@ -45,175 +53,118 @@ contains
     real(dp), intent(in) :: x(:), y(:)
     integer, intent(in) :: kind(:)
     type(neighbour_list_t), intent(inout) :: list
-    integer :: n, i, total
+    type(cell_grid_t) :: grid
     integer, allocatable :: counts(:)
-    ! Cell grid.
-    integer :: ncx, ncy, c
-    real(dp) :: cell_w, cell_h, y_min
-    integer, allocatable :: cell_start(:), cell_members(:), cell_of(:)
+    integer :: n, i
 
     n = size(x)
-    if (.not. allocated(list%start)) allocate (list%start(n + 1))
-    if (size(list%start) /= n + 1) then
-      deallocate (list%start)
-      allocate (list%start(n + 1))
-    end if
+    if (.not. all_pair) call bin_particles(length, reach, x, y, grid)
+    ! Count, lay out the rows, then fill and sort them. Each particle's row
+    ! is written by one thread.
     allocate (counts(n))
-
-    if (.not. all_pair) call bin_particles()
-
-    ! Pass 1: count, pass 2: fill. Each particle is written by one thread.
     !$omp parallel do schedule(static) if (n >= parallel_min_particles)
     do i = 1, n
-      counts(i) = scan_particle(i, .false.)
+      counts(i) = scan_particle(i, all_pair, grid, length, reach, x, y, kind, list, .false.)
     end do
     !$omp end parallel do
-    list%start(1) = 1
-    do i = 1, n
-      list%start(i + 1) = list%start(i) + counts(i)
-    end do
-    total = list%start(n + 1) - 1
-    if (allocated(list%index)) then
-      if (size(list%index) < total) deallocate (list%index)
-    end if
-    if (.not. allocated(list%index)) allocate (list%index(max(total, 1) + total / 8))
+    call lay_out_rows(counts, list)
     !$omp parallel do schedule(static) if (n >= parallel_min_particles)
     do i = 1, n
-      counts(i) = scan_particle(i, .true.)
+      counts(i) = scan_particle(i, all_pair, grid, length, reach, x, y, kind, list, .true.)
       call sort_ints(list%index(list%start(i):list%start(i + 1) - 1))
     end do
     !$omp end parallel do
-    call pair_partners()
+    call find_pair_partners(list)
     list%longest = maxval(list%start(2:) - list%start(:n))
     list%x0 = x
     list%y0 = y
     list%builds = list%builds + 1
+  end subroutine build_neighbour_list
+
+  !> The cells, at least reach wide, each particle is in, and the members of
+  !> each cell in index order.
+  subroutine bin_particles(length, reach, x, y, grid)
+    real(dp), intent(in) :: length, reach
+    real(dp), intent(in) :: x(:), y(:)
+    type(cell_grid_t), intent(out) :: grid
+    integer :: k, c, cx, cy, n
+    integer, allocatable :: fill(:)
+
+    n = size(x)
+    associate (ncx => grid%ncx, ncy => grid%ncy)
+      ncx = max(1, int(length / reach))
+      grid%cell_w = length / ncx
+      grid%y_min = minval(y)
+      ncy = max(1, int((maxval(y) - grid%y_min) / reach) + 1)
+      grid%cell_h = reach
+      allocate (grid%cell_of(n), grid%cell_start(ncx * ncy + 1), fill(ncx * ncy))
+      fill = 0
+      do k = 1, n
+        cx = min(ncx - 1, max(0, int(x(k) / grid%cell_w)))
+        cy = min(ncy - 1, max(0, int((y(k) - grid%y_min) / grid%cell_h)))
+        grid%cell_of(k) = 1 + cx + ncx * cy
+        fill(grid%cell_of(k)) = fill(grid%cell_of(k)) + 1
+      end do
+      grid%cell_start(1) = 1
+      do c = 1, ncx * ncy
+        grid%cell_start(c + 1) = grid%cell_start(c) + fill(c)
+      end do
+      allocate (grid%cell_members(n))
+      fill = 0
+      do k = 1, n
+        c = grid%cell_of(k)
+        grid%cell_members(grid%cell_start(c) + fill(c)) = k
+        fill(c) = fill(c) + 1
+      end do
+    end associate
+  end subroutine bin_particles
+
+  !> The neighbours of particle i: counted, or (fill) also stored in its row.
+  integer function scan_particle(i, all_pair, grid, length, reach, x, y, kind, list, fill) &
+      result(found)
+    integer, intent(in) :: i
+    logical, intent(in) :: all_pair, fill
+    type(cell_grid_t), intent(in) :: grid
+    real(dp), intent(in) :: length, reach, x(:), y(:)
+    integer, intent(in) :: kind(:)
+    type(neighbour_list_t), intent(inout) :: list
+    integer :: j, m, cx, cy, ox, oy, ccx, ccy, cell
+    integer :: columns(3), n_columns
+
+    found = 0
+    if (all_pair) then
+      do j = 1, size(x)
+        call consider(j)
+      end do
+      return
+    end if
+    cx = mod(grid%cell_of(i) - 1, grid%ncx)
+    cy = (grid%cell_of(i) - 1) / grid%ncx
+    ! Distinct neighbouring columns (fewer than 3 columns wrap onto themselves).
+    n_columns = 0
+    do ox = -1, 1
+      ccx = modulo(cx + ox, grid%ncx)
+      if (any(columns(:n_columns) == ccx)) cycle
+      n_columns = n_columns + 1
+      columns(n_columns) = ccx
+    end do
+    do oy = -1, 1
+      ccy = cy + oy
+      if (ccy < 0 .or. ccy >= grid%ncy) cycle
+      do m = 1, n_columns
+        cell = 1 + columns(m) + grid%ncx * ccy
+        do j = grid%cell_start(cell), grid%cell_start(cell + 1) - 1
+          call consider(grid%cell_members(j))
+        end do
+      end do
+    end do
 
   contains
 
-    !> split and partner (see the module header), by binary search in the
-    !> sorted lists.
-    subroutine pair_partners()
-      integer :: k, j, lo, hi, mid
-      if (allocated(list%split)) then
-        if (size(list%split) /= n) deallocate (list%split, list%upper_base)
-      end if
-      if (.not. allocated(list%split)) allocate (list%split(n), list%upper_base(n + 1))
-      if (allocated(list%partner)) then
-        if (size(list%partner) < size(list%index)) deallocate (list%partner)
-      end if
-      if (.not. allocated(list%partner)) allocate (list%partner(size(list%index)))
-      !$omp parallel do schedule(static) private(k) if (n >= parallel_min_particles)
-      do i = 1, n
-        list%split(i) = list%start(i + 1)
-        do k = list%start(i), list%start(i + 1) - 1
-          if (list%index(k) > i) then
-            list%split(i) = k
-            exit
-          end if
-        end do
-      end do
-      !$omp end parallel do
-      list%upper_base(1) = 1
-      do i = 1, n
-        list%upper_base(i + 1) = list%upper_base(i) + list%start(i + 1) - list%split(i)
-      end do
-      list%n_pairs = list%upper_base(n + 1) - 1
-      !$omp parallel do schedule(static) private(k, j, lo, hi, mid) &
-      !$omp&   if (n >= parallel_min_particles)
-      do i = 1, n
-        do k = list%start(i), list%split(i) - 1
-          j = list%index(k)
-          ! i is in j's sorted list, above j: find it.
-          lo = list%split(j)
-          hi = list%start(j + 1) - 1
-          do while (lo < hi)
-            mid = (lo + hi) / 2
-            if (list%index(mid) < i) then
-              lo = mid + 1
-            else
-              hi = mid
-            end if
-          end do
-          list%partner(k) = list%upper_base(j) + lo - list%split(j)
-        end do
-      end do
-      !$omp end parallel do
-    end subroutine pair_partners
-
-    subroutine bin_particles()
-      integer :: k, cx, cy
-      integer, allocatable :: fill(:)
-
-      ncx = max(1, int(length / reach))
-      cell_w = length / ncx
-      y_min = minval(y)
-      ncy = max(1, int((maxval(y) - y_min) / reach) + 1)
-      cell_h = reach
-      allocate (cell_of(n), cell_start(ncx * ncy + 1), fill(ncx * ncy))
-      fill = 0
-      do k = 1, n
-        cx = min(ncx - 1, max(0, int(x(k) / cell_w)))
-        cy = min(ncy - 1, max(0, int((y(k) - y_min) / cell_h)))
-        cell_of(k) = 1 + cx + ncx * cy
-        fill(cell_of(k)) = fill(cell_of(k)) + 1
-      end do
-      cell_start(1) = 1
-      do c = 1, ncx * ncy
-        cell_start(c + 1) = cell_start(c) + fill(c)
-      end do
-      allocate (cell_members(n))
-      fill = 0
-      ! Particles enter their cell in index order.
-      do k = 1, n
-        c = cell_of(k)
-        cell_members(cell_start(c) + fill(c)) = k
-        fill(c) = fill(c) + 1
-      end do
-    end subroutine bin_particles
-
-    !> Counts (fill = .false.) or stores the neighbours of particle i.
-    integer function scan_particle(i, fill) result(found)
-      integer, intent(in) :: i
-      logical, intent(in) :: fill
-      integer :: j, m, cx, cy, ox, oy, ccx, ccy, cell
-      integer :: columns(3), n_columns
-
-      found = 0
-      if (all_pair) then
-        do j = 1, n
-          call consider(i, j, fill, found)
-        end do
-        return
-      end if
-      cx = mod(cell_of(i) - 1, ncx)
-      cy = (cell_of(i) - 1) / ncx
-      ! Distinct neighbouring columns (fewer than 3 columns wrap onto themselves).
-      n_columns = 0
-      do ox = -1, 1
-        ccx = modulo(cx + ox, ncx)
-        if (any(columns(:n_columns) == ccx)) cycle
-        n_columns = n_columns + 1
-        columns(n_columns) = ccx
-      end do
-      do oy = -1, 1
-        ccy = cy + oy
-        if (ccy < 0 .or. ccy >= ncy) cycle
-        do m = 1, n_columns
-          cell = 1 + columns(m) + ncx * ccy
-          do j = cell_start(cell), cell_start(cell + 1) - 1
-            call consider(i, cell_members(j), fill, found)
-          end do
-        end do
-      end do
-
-    end function scan_particle
-
-    !> Counts j as a neighbour of i if it is within reach (and stores it).
-    subroutine consider(i, j, fill, found)
-      integer, intent(in) :: i, j
-      logical, intent(in) :: fill
-      integer, intent(inout) :: found
+    !> j is a neighbour of i if it is within reach and one of the two is a
+    !> fluid particle.
+    subroutine consider(j)
+      integer, intent(in) :: j
       real(dp) :: dx, dy
       if (j == i) return
       if (kind(i) /= fluid .and. kind(j) /= fluid) return
@@ -224,7 +175,83 @@ contains
       if (fill) list%index(list%start(i) + found - 1) = j
     end subroutine consider
 
-  end subroutine build_neighbour_list
+  end function scan_particle
+
+  !> The rows' offsets from their lengths, and room for the entries (1/8
+  !> more, so that a list rebuilt a little longer need not reallocate).
+  subroutine lay_out_rows(counts, list)
+    integer, intent(in) :: counts(:)
+    type(neighbour_list_t), intent(inout) :: list
+    integer :: i, n, total
+
+    n = size(counts)
+    if (allocated(list%start)) then
+      if (size(list%start) /= n + 1) deallocate (list%start)
+    end if
+    if (.not. allocated(list%start)) allocate (list%start(n + 1))
+    list%start(1) = 1
+    do i = 1, n
+      list%start(i + 1) = list%start(i) + counts(i)
+    end do
+    total = list%start(n + 1) - 1
+    if (allocated(list%index)) then
+      if (size(list%index) < total) deallocate (list%index)
+    end if
+    if (.not. allocated(list%index)) allocate (list%index(max(total, 1) + total / 8))
+  end subroutine lay_out_rows
+
+  !> split, upper_base and partner (see the module header), by binary
+  !> search in the sorted rows.
+  subroutine find_pair_partners(list)
+    type(neighbour_list_t), intent(inout) :: list
+    integer :: i, k, j, lo, hi, mid, n
+
+    n = size(list%start) - 1
+    if (allocated(list%split)) then
+      if (size(list%split) /= n) deallocate (list%split, list%upper_base)
+    end if
+    if (.not. allocated(list%split)) allocate (list%split(n), list%upper_base(n + 1))
+    if (allocated(list%partner)) then
+      if (size(list%partner) < size(list%index)) deallocate (list%partner)
+    end if
+    if (.not. allocated(list%partner)) allocate (list%partner(size(list%index)))
+    !$omp parallel do schedule(static) private(k) if (n >= parallel_min_particles)
+    do i = 1, n
+      list%split(i) = list%start(i + 1)
+      do k = list%start(i), list%start(i + 1) - 1
+        if (list%index(k) > i) then
+          list%split(i) = k
+          exit
+        end if
+      end do
+    end do
+    !$omp end parallel do
+    list%upper_base(1) = 1
+    do i = 1, n
+      list%upper_base(i + 1) = list%upper_base(i) + list%start(i + 1) - list%split(i)
+    end do
+    list%n_pairs = list%upper_base(n + 1) - 1
+    !$omp parallel do schedule(static) private(k, j, lo, hi, mid) &
+    !$omp&   if (n >= parallel_min_particles)
+    do i = 1, n
+      do k = list%start(i), list%split(i) - 1
+        j = list%index(k)
+        ! i is in j's sorted row, above j: find it.
+        lo = list%split(j)
+        hi = list%start(j + 1) - 1
+        do while (lo < hi)
+          mid = (lo + hi) / 2
+          if (list%index(mid) < i) then
+            lo = mid + 1
+          else
+            hi = mid
+          end if
+        end do
+        list%partner(k) = list%upper_base(j) + lo - list%split(j)
+      end do
+    end do
+    !$omp end parallel do
+  end subroutine find_pair_partners
 
   !> Largest distance any particle has moved since the list was built.
   real(dp) function max_displacement(list, length, x, y) result(d)
