@@ -215,7 +215,6 @@ contains
     character(len=*), intent(in) :: signal   !< the signal's name ('SIGTERM'), or ''
     integer, intent(out) :: event
     integer :: status
-    character(len=:), allocatable :: message
 
     run%line = ''
     if (run%outcome /= 'running') then
@@ -232,14 +231,8 @@ contains
     run%outcome = 'interrupted'
     run%signal = signal
     event = event_interrupted
-    if (run%files) then
-      call save_checkpoint(run, status, message)
-      if (status == 0) call write_files(run, status, message)
-      if (status /= 0) then
-        call fail(run, message, event)
-        return
-      end if
-    end if
+    call close_record(run, event)
+    if (event == event_failed) return
     run%line = 'interrupted'
     if (len(signal) > 0) run%line = run%line // ' by ' // signal
     run%line = run%line // ' at t = ' // number_text(run%state%step * run%case%dt_used) &
@@ -319,24 +312,30 @@ contains
     type(run_t), intent(inout) :: run
     character(len=*), intent(in) :: outcome
     integer, intent(out) :: event
-    character(len=:), allocatable :: message
-    integer :: status
 
     run%outcome = outcome
     event = event_finished
-    if (run%files) then
-      call save_checkpoint(run, status, message)
-      if (status == 0) call write_files(run, status, message)
-      if (status /= 0) then
-        call fail(run, message, event)
-        return
-      end if
-    end if
+    call close_record(run, event)
+    if (event == event_failed) return
     run%line = timing_line(run)
     if (outcome == 'steady') run%line = 'steady: the velocity changed by less than ' &
       // number_text(run%case%steady_tol) // ' V_ref over the last output interval' &
       // achar(10) // run%line
   end subroutine finish
+
+  !> The end of a run that stops in good order (finished, interrupted): with
+  !> files, the checkpoint at its step, profiles.csv and summary.json; a file
+  !> that cannot be written turns the event into event_failed.
+  subroutine close_record(run, event)
+    type(run_t), intent(inout) :: run
+    integer, intent(inout) :: event
+    character(len=:), allocatable :: message
+    integer :: status
+    if (.not. run%files) return
+    call save_checkpoint(run, status, message)
+    if (status == 0) call write_files(run, status, message)
+    if (status /= 0) call fail(run, message, event)
+  end subroutine close_record
 
   !> The blow-up: the state is the last good one. Writes, with files,
   !> last_good_state.csv, diagnosis.json, the snapshots taken so far and
