@@ -1,5 +1,5 @@
-"""Each derived number and each measure is declared once (fortran/derived.toml,
-fortran/measures.toml) and everything that lists them follows: the JSON of
+"""Each derived number and each measure is declared once (fortran/case/derived.toml,
+fortran/run/measures.toml) and everything that lists them follows: the JSON of
 the core, the fields of a result in Python, the columns of sweep.csv. And
 the measure added to show it, the fluid's kinetic energy, against the exact
 solution."""
@@ -14,7 +14,7 @@ import sphchannel
 from conftest import CASES, ROOT
 from sphchannel.settings import derived_schema, measures_schema
 
-GENERATOR = ROOT / "fortran" / "generate_tables.py"
+GENERATOR = ROOT / "fortran" / "tables" / "generate_tables.py"
 PAPER = CASES / "poiseuille_re0.1.nml"
 
 
@@ -103,7 +103,7 @@ def test_the_generator_refuses_a_table_it_cannot_follow(tmp_path, which, text, w
 
 
 def test_a_new_measure_is_one_line_of_the_table(tmp_path):
-    text = (ROOT / "fortran" / "measures.toml").read_text() + (
+    text = (ROOT / "fortran" / "run" / "measures.toml").read_text() + (
         'momentum = { type = "real", unit = "kg/s", meaning = "x momentum per unit depth" }\n')
     done = generate(tmp_path, "measures", text)
     assert done.returncode == 0, done.stderr

@@ -88,13 +88,21 @@ def test_the_early_warning_comes_long_before_the_blow_up():
     warned = []
     result = sphchannel.run(case, warning=warned.append)
     assert len(warned) == 1 == len(result.warnings)
-    # The rate the study measures (6.4), at a spread of 1e-9, t ~ 1.9 s:
-    # the density criterion fires at 4.8 s.
-    rate = float(warned[0].split(" grows along the rows at ")[1].split()[0])
-    assert rate == pytest.approx(6.4, rel=0.15)
-    assert "t = 1.9" in warned[0] or "t = 2.0" in warned[0]
+    early = result.early_warning
+    # The rate the study measures (6.4 nu/height^2), within 15 %: the
+    # warning fits it over three decades of the spread, the study over more.
+    assert early["rate_nu_per_height2"] == pytest.approx(6.4, rel=0.15)
+    assert early["rate_per_second"] == pytest.approx(
+        early["rate_nu_per_height2"] * case.settings["nu"] / case.settings["height"] ** 2)
+    # The mode grows from rounding (1e-16 to 1e-15 of V_ref), so the time at
+    # which the spread passes 1e-9 V_ref moves by ln(10) / 6.4 = 0.36 s for
+    # each decade of the rounding: 1.9 s, give or take 0.4 s (a portable
+    # build warns at 1.90 s). The density criterion fires at 4.8 s.
+    assert early["spread"] == pytest.approx(1e-9)
+    assert early["time"] == pytest.approx(1.9, abs=0.4)
+    assert early["time"] < 0.5 * 4.8
     quiet = sphchannel.run(case.replace(body_force=8e-4, t_end=0.5), warning=warned.append)
-    assert quiet.warnings == [] and len(warned) == 1
+    assert quiet.warnings == [] and quiet.early_warning is None and len(warned) == 1
 
 
 def test_re_10_runs_the_same_way_on_one_column_and_the_lattice():

@@ -1,4 +1,4 @@
-"""The settings table (fortran/settings.toml) is the one source of every
+"""The settings table (fortran/case/settings.toml) is the one source of every
 setting: the core's defaults and range and choice checks are generated from
 it, and the README's table must be what `sphchannel settings --markdown`
 prints from it."""
@@ -92,7 +92,7 @@ def test_every_choice_is_accepted_and_others_are_refused(entry):
 
 
 def test_the_table_says_how_to_add_a_setting():
-    table = (ROOT / "fortran" / "settings.toml").read_text()
+    table = (ROOT / "fortran" / "case" / "settings.toml").read_text()
     assert "Adding a setting" in table
     readme = (ROOT / "README.md").read_text()
     assert "### Adding a setting" in readme

@@ -1,7 +1,7 @@
 """Case files: Fortran namelists, read by the Fortran core.
 
-The core (``fortran/sph_case*.f90``, with the settings table
-``fortran/settings.toml``) owns the defaults, the validation and the derived
+The core (``fortran/case/``, with the settings table
+``fortran/case/settings.toml``) owns the defaults, the validation and the derived
 numbers. :func:`load_case` passes it a path and ``key=value`` overrides, once;
 the :class:`Case` it returns holds the canonical text of every setting, and
 every later call into the core passes that text, never the path: editing,
@@ -20,11 +20,8 @@ from typing import Any
 import numpy as np
 
 from . import _native
-
-
-class CaseError(ValueError):
-    """A case file or an override was rejected; the message says which
-    setting, the value given and what is accepted."""
+from .cases import resolve_case
+from .errors import CaseError
 
 
 def format_value(name: str, value: Any) -> str:
@@ -142,8 +139,6 @@ def load_case(path: str | Path | None = None, **overrides: Any) -> Case:
 def load_case_with_entries(path: str | Path | None, entries: Iterable[str]) -> Case:
     """Like :func:`load_case`, with overrides as ``key=value`` text (the
     command line's ``--set``)."""
-    from .cases import resolve_case
-
     lines = _override_lines(entries)
     path_text = str(resolve_case(path)) if path is not None else ""
     case = _load(path_text, "".join(line + "\n" for line in lines), path_text)

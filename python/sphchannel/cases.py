@@ -7,7 +7,7 @@ import shutil
 from importlib import resources
 from pathlib import Path
 
-from .case import CaseError
+from .errors import CaseError
 
 
 def shipped_cases() -> dict[str, Path]:

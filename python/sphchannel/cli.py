@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import os
 import signal
 import sys
 from collections.abc import Iterator
@@ -16,7 +15,8 @@ from .case import CaseError, load_case_with_entries, load_restart_with_entries
 from .cases import copy_cases, describe, shipped_cases
 from .output import OutputFolderError, load_output
 from .plots import plot_all
-from .runner import OutputError, Result, RunInterrupted, StopSignal, UnstableRun, run
+from .progress import RunProgress
+from .runner import OutputError, RunInterrupted, StopSignal, UnstableRun, run
 from .settings import settings_listing, settings_markdown
 
 EXIT_OK, EXIT_FAILED_POINTS, EXIT_BAD_INPUT, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -94,56 +94,6 @@ def fail(message: str, code: int) -> int:
     return code
 
 
-class _Progress:
-    """A progress bar on stderr when it is a terminal (tqdm), and the lines
-    of the output times on stdout, unless quiet."""
-
-    def __init__(self, quiet: bool, n_steps: int, dt: float):
-        self.quiet = quiet
-        self.bar = None
-        self.n_steps = n_steps
-        self.dt = dt
-        self.terminal = not quiet and sys.stderr.isatty()
-
-    def _start(self, step: int) -> None:
-        from tqdm import tqdm
-
-        # A terminal that reports no size (a bare pty) gets 80 x 24: tqdm
-        # hides a bar below a screen of no lines.
-        size = os.get_terminal_size(sys.stderr.fileno())
-        self.bar = tqdm(total=self.n_steps, initial=step, unit=" steps", file=sys.stderr,
-                        ncols=size.columns or 80, nrows=size.lines or 24, leave=False,
-                        bar_format="{percentage:3.0f}% |{bar}| {desc} "
-                                   "[{elapsed} < {remaining}]")
-
-    def say(self, line: str) -> None:
-        if self.quiet:
-            return
-        if self.bar is not None:
-            self.bar.write(line, file=sys.stdout)
-        else:
-            print(line, flush=True)
-
-    def warn(self, text: str) -> None:
-        """Warnings go to stderr, --quiet or not."""
-        if self.bar is not None:
-            self.bar.write(text, file=sys.stderr)
-        else:
-            print(text, file=sys.stderr, flush=True)
-
-    def update(self, step: int, n_steps: int, result: Result) -> None:
-        if self.terminal and self.bar is None:
-            self._start(result.start_step)
-        if self.bar is not None:
-            self.bar.n = step
-            self.bar.set_description_str(f"t = {step * self.dt:.5g} s", refresh=False)
-            self.bar.refresh()
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-
-
 def command_run(args: argparse.Namespace) -> int:
     try:
         if args.case is not None:
@@ -164,7 +114,7 @@ def command_run(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"case         {case.path}")
         print(case.report, end="", flush=True)
-    progress = _Progress(args.quiet, case.derived["n_steps"], case.derived["dt"])
+    progress = RunProgress(args.quiet, case.derived["n_steps"], case.derived["dt"])
     try:
         result = run(case, out=out, restart=args.restart,
                      snapshot_done=lambda snap, errors, line: progress.say(line),

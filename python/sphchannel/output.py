@@ -119,7 +119,7 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
     (length,) = struct.unpack("<q", take("q"))
     out["warnings"] = take("c", length).decode()
     decades, warned = struct.unpack("<2i", take("2i"))
-    crossed = np.frombuffer(take("d", 3), dtype="<f8")
+    crossed = np.frombuffer(take("d", 4), dtype="<f8")
     (rate,) = struct.unpack("<d", take("d"))
     (length,) = struct.unpack("<q", take("q"))
     out["watch"] = {"decades": decades, "warned": bool(warned), "crossed": crossed,
@@ -169,7 +169,8 @@ def load_output(folder: str | Path) -> Result:
                                     if summary["restarted_from"] else None),
                     start_step=(summary["restarted_from"]["step"]
                                 if summary["restarted_from"] else 0),
-                    warnings=list(summary["warnings"]))
+                    warnings=list(summary["warnings"]),
+                    early_warning=summary["early_warning"])
     steps = {e["t"]: e["step"] for e in result.errors}
     if (folder / "profiles.csv").exists():
         for t, columns in read_profiles(folder / "profiles.csv").items():

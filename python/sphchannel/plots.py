@@ -1,11 +1,13 @@
 """The figures of a run, like the paper's: velocity profiles against the
 exact solution (Figs. 2-4), the particle distributions (Fig. 1), the
 errors against time, and the history of the velocity at three heights, the
-wall shear stresses and the flow rate against their exact values. Each is
-written under a temporary name and renamed."""
+wall shear stresses and the flow rate against their exact values; and a
+sweep's wall time against error with its Pareto front. Each is written
+under a temporary name and renamed."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -275,3 +277,69 @@ def plot_all(result: Result, folder: Path, series_folder: Path | None = None) ->
         if name not in written:
             (folder / name).unlink(missing_ok=True)
     return written
+
+
+def pareto_front(rows: list[dict], error: str = "l2_max") -> list[dict]:
+    """The points no other beats in both wall time and error, fastest first."""
+    done = sorted((r for r in rows if r["outcome"] in ("completed", "steady") and error in r),
+                  key=lambda r: (r["wall_seconds"], r[error]))
+    front, best = [], float("inf")
+    for row in done:
+        if row[error] < best:
+            front.append(row)
+            best = row[error]
+    return front
+
+
+def _point_text(row: dict, columns: list[str]) -> str:
+    """The settings that tell a point apart, a case file by its name."""
+    parts = []
+    for key in columns:
+        if key not in row:
+            continue
+        value = row[key]
+        if key == "case" and isinstance(value, str):
+            value = Path(value).stem
+        parts.append(str(value) if key == "label" else f"{key}={value}")
+    return ", ".join(parts)
+
+
+def plot_pareto(rows: list[dict], columns: list[str], path: Path,
+                error: str = "l2_max", title: str = "") -> None:
+    """Wall time against error, every finished point, the front joined and
+    numbered, its points' settings listed below the axes."""
+    plt = _pyplot()
+    from matplotlib.ticker import LogLocator, NullFormatter
+
+    done = [r for r in rows if r["outcome"] in ("completed", "steady") and error in r]
+    front = pareto_front(rows, error) if done else []
+    # Only the settings that vary between the points name them.
+    varying = [k for k in columns if len({json.dumps(r.get(k), default=str) for r in rows}) > 1]
+    legend_lines = [f"{n}: {_point_text(r, varying)}" for n, r in enumerate(front, 1)]
+    height = 5 + 0.16 * len(legend_lines)
+    fig = plt.figure(figsize=(7.5, height))
+    bottom = (0.16 * len(legend_lines) + 0.7) / height
+    ax = fig.add_axes((0.14, bottom + 0.04, 0.82, 0.86 - bottom - 0.04))
+    if done:
+        ax.scatter([r["wall_seconds"] for r in done], [100 * r[error] for r in done], s=18,
+                   color="0.55", label="points")
+        ax.plot([r["wall_seconds"] for r in front], [100 * r[error] for r in front], "o-",
+                color="C3", ms=6, label="Pareto front")
+        for n, r in enumerate(front, 1):
+            ax.annotate(str(n), (r["wall_seconds"], 100 * r[error]), fontsize=7,
+                        xytext=(4, 3), textcoords="offset points", color="C3")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        # Labels on the decades only: a narrow range would print its minor
+        # ticks over each other.
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_minor_formatter(NullFormatter())
+            axis.set_major_locator(LogLocator(base=10, numticks=8))
+        ax.legend(fontsize=8)
+    ax.set_xlabel("wall time of the stepping [s]")
+    ax.set_ylabel(f"{error.replace('_', ' ')} [% of V_ref]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.set_title(f"{title or 'sweep'}: {len(done)} points finished", fontsize=10)
+    fig.text(0.02, 0.01, "\n".join(legend_lines), fontsize=6.5, va="bottom", ha="left",
+             family="monospace")
+    _save(fig, path)

@@ -42,7 +42,7 @@ class Result:
     """What a run produced.
 
     ``errors`` holds one dict per snapshot, as in summary.json, with the
-    measures of ``fortran/measures.toml`` (``sphchannel.settings.
+    measures of ``fortran/run/measures.toml`` (``sphchannel.settings.
     measures_schema()`` lists them with units and meanings): t, t_output,
     step, l2, linf (relative to V_ref, docs/physics.md), change, spread,
     the wall shear stresses and the flow rate with their exact values and
@@ -51,7 +51,11 @@ class Result:
     ``wall_seconds`` counts the stepping, ``write_seconds`` the files;
     ``final_line`` is the timing line the command line prints;
     ``checkpoint`` the last checkpoint written (with ``out``); ``start_step``
-    the step the run started from (a restart's checkpoint).
+    the step the run started from (a restart's checkpoint). ``warnings``
+    holds the text of each warning; ``early_warning`` the numbers of the
+    early warning of an x-varying mode (None if it was not given):
+    rate_per_second, rate_nu_per_height2, and the time at which the spread
+    of u along a row passed ``spread`` (1e-9 V_ref).
     """
 
     case: Case
@@ -68,6 +72,7 @@ class Result:
     restarted_from: Path | None = None
     start_step: int = 0
     warnings: list[str] = field(default_factory=list)
+    early_warning: dict[str, float] | None = None
 
     @property
     def particle_steps_per_second(self) -> float:
@@ -259,6 +264,7 @@ def _take(reply: dict, core: _Run, result: Result, n_steps: int,
     result.threads = reply["threads"]
     result.checkpoint = Path(reply["checkpoint"]) if reply["checkpoint"] else None
     event = reply["event"]
+    result.early_warning = reply["early_warning"]
     for text in filter(None, reply["warning"].split("\n")):
         result.warnings.append(text)
         if warning is not None:

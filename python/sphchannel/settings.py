@@ -1,5 +1,5 @@
 """The declaration tables as the build installs them beside the core: the
-settings (``fortran/settings.toml`` -> ``settings.json``), for ``sphchannel
+settings (``fortran/case/settings.toml`` -> ``settings.json``), for ``sphchannel
 settings`` and the documentation; the derived numbers (``derived.json``);
 the measures of a snapshot (``measures.json``), whose names are the fields
 of a result's errors and whose sweep columns are sweep.csv's."""

@@ -1,34 +1,12 @@
-"""Parameter sweeps: the points of a TOML sweep file, run on a local pool of
-processes or on a Dask cluster (``sphchannel sweep --help``; README,
-"Sweeps").
-
-A sweep file names a case and the settings to vary::
-
-    case = "poiseuille_re0.1.nml"     # relative to the sweep file, or a shipped case
-    workers = 2                       # optional; --workers wins
-    [set]                             # overrides for every point
-    t_end = 0.1
-    [grid]                            # the Cartesian product of these lists
-    kernel = ["quintic", "wendland"]
-    resolution = [0.5, 1, 2]          # a factor on the case's nx and ny
-    [[points]]                        # and/or explicit points, each a table
-    label = "wide kernel"             # optional: a name, a column of sweep.csv
-    h_factor = 1.3
-    [quick]                           # overrides with --quick
-    t_end = 0.01
-
-Every point is ``set``, then one combination of the grid, then one of the
-``points`` (the product of the two when both are given); ``case`` and
-``label`` may also be grid axes or a point's keys. Each is validated by the core before any
-runs. A point's id is a hash of its validated settings (the output folder
-left out), so a sweep started again skips what it has done.
-"""
+"""Parameter sweeps: the points of a sweep file (read by
+:mod:`sphchannel.sweep_file`) run on a local pool of processes or on a Dask
+cluster, their rows written to sweep.csv and sweep.json, the Pareto front
+of wall time against error drawn (``sphchannel sweep --help``; the user
+guide, "Sweeps")."""
 
 from __future__ import annotations
 
 import contextlib
-import hashlib
-import itertools
 import json
 import os
 import signal
@@ -43,16 +21,12 @@ from pathlib import Path
 from typing import Any
 
 from ._point import NOT_STARTED
-from .case import Case, CaseError, load_case
+from .progress import SweepProgress
 from .settings import measures_schema
+from .sweep_file import Point, Sweep, SweepError, load_sweep, point_id
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
+__all__ = ["SweepError", "SweepInterrupted", "SweepResult", "load_sweep", "point_id", "sweep"]
 
-#: Top-level keys of a sweep file.
-SWEEP_KEYS = {"case", "workers", "set", "grid", "points", "quick"}
 #: Outcomes after which a point is not run again.
 FINISHED = {"completed", "steady", "unstable"}
 #: The columns of sweep.csv before the swept settings', and after them the
@@ -69,33 +43,6 @@ def result_columns() -> list[str]:
 def is_at_column(key: str) -> bool:
     """A column of a measure at one output time (<measure>_at_<t>)."""
     return key.startswith(tuple(f"{m}_at_" for m in measures_schema()["sweep_at"]))
-
-
-class SweepError(ValueError):
-    """A sweep file or one of its points was rejected, or its results folder
-    cannot be written; the message says what."""
-
-
-@dataclass(frozen=True)
-class Point:
-    """One validated point: its id, the settings it sets (the sweep's
-    columns) and the case the core made of them."""
-
-    id: str
-    swept: dict[str, Any]
-    case: Case
-
-
-@dataclass
-class Sweep:
-    """A sweep file read and every point validated."""
-
-    path: Path
-    text: str
-    points: list[Point]
-    invalid: list[tuple[dict[str, Any], str]]
-    workers: int | None
-    columns: list[str]                       # the swept settings, in file order
 
 
 @dataclass
@@ -122,101 +69,6 @@ class SweepInterrupted(KeyboardInterrupt):
         super().__init__(signal_name)
         self.result = result
         self.signal = signal_name
-
-
-def point_id(case: Case) -> str:
-    """12 hex digits of the SHA-256 of the canonical settings, the output
-    folder left out."""
-    text = "".join(line + "\n" for line in case.text.splitlines()
-                   if not line.startswith("output_dir="))
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
-
-
-def _as_list(name: str, value: Any) -> list:
-    if not isinstance(value, list) or not value:
-        raise SweepError(f"grid.{name} = {value!r} is not accepted: expected a non-empty list")
-    return value
-
-
-def load_sweep(path: str | Path, quick: bool = False) -> Sweep:
-    """Read a sweep file and validate every point with the core.
-
-    Raises
-    ------
-    SweepError
-        For a file that cannot be read or parsed, or a key it does not know.
-        Points the core refuses are listed in ``Sweep.invalid``.
-    """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-        data = tomllib.loads(text)
-    except OSError as error:
-        raise SweepError(f"sweep file {path} cannot be read ({error.strerror or error})") \
-            from error
-    except tomllib.TOMLDecodeError as error:
-        raise SweepError(f"sweep file {path} is not valid TOML: {error}") from error
-    unknown = sorted(set(data) - SWEEP_KEYS)
-    if unknown:
-        raise SweepError(f"sweep file {path}: key {unknown[0]} is not accepted: expected "
-                         + ", ".join(sorted(SWEEP_KEYS)))
-    for name in ("set", "grid", "quick"):
-        if not isinstance(data.get(name, {}), dict):
-            raise SweepError(f"sweep file {path}: {name} must be a table")
-    workers = data.get("workers")
-    if workers is not None and (not isinstance(workers, int) or workers < 1):
-        raise SweepError(f"sweep file {path}: workers = {workers!r} is not accepted: "
-                         "expected an integer >= 1")
-    explicit = data.get("points", [{}])
-    if not isinstance(explicit, list) or not all(isinstance(p, dict) for p in explicit):
-        raise SweepError(f"sweep file {path}: points must be an array of tables ([[points]])")
-    grid = {name: _as_list(name, values) for name, values in data.get("grid", {}).items()}
-    base = dict(data.get("set", {}))
-    quick_settings = dict(data.get("quick", {})) if quick else {}
-    if "case" not in data and "case" not in grid and not all("case" in p for p in explicit):
-        raise SweepError(f"sweep file {path}: case is missing: expected the case file to sweep")
-    combos = [dict(zip(grid, values)) for values in itertools.product(*grid.values())]
-    columns = list(dict.fromkeys([*grid, *(k for p in explicit for k in p)]))
-    points, invalid = [], []
-    for combo, extra in itertools.product(combos, explicit):
-        swept = combo | extra
-        # --quick's overrides win: they shorten every point alike.
-        settings = base | swept | quick_settings
-        case_file = settings.pop("case", data.get("case"))
-        settings.pop("label", None)            # a name for the point, not a setting
-        try:
-            case = _point_case(path.parent, case_file, settings)
-        except CaseError as error:
-            invalid.append((swept, str(error)))
-            continue
-        points.append(Point(id=point_id(case), swept=swept, case=case))
-    return Sweep(path=path, text=text, points=points, invalid=invalid, workers=workers,
-                 columns=columns)
-
-
-def _point_case(folder: Path, case_file: Any, settings: dict) -> Case:
-    if not isinstance(case_file, str):
-        raise CaseError(f"case = {case_file!r} is not accepted: expected a case file name")
-    local = folder / case_file
-    source = local if local.exists() else case_file       # else a shipped case
-    resolution = settings.pop("resolution", None)
-    if resolution is not None:
-        # A factor on nx and ny (the case's, or the point's own), so that
-        # the particles stay square.
-        base = load_case(source, **{k: v for k, v in settings.items()
-                                    if k in ("nx", "ny", "length", "height")})
-        if not isinstance(resolution, (int, float)) or isinstance(resolution, bool) \
-                or resolution <= 0:
-            raise CaseError(f"setting resolution = {resolution!r} is not accepted: "
-                            "expected a factor > 0 on nx and ny")
-        for name in ("nx", "ny"):
-            scaled = base.settings[name] * resolution
-            if abs(scaled - round(scaled)) > 1e-9 or round(scaled) < 1:
-                raise CaseError(f"setting resolution = {resolution!r} is not accepted: "
-                                f"{name} = {base.settings[name]} x {resolution} = {scaled:g} "
-                                "is not a whole number of particles")
-            settings[name] = round(scaled)
-    return load_case(source, **settings)
 
 
 def _threads_each(workers: int) -> int:
@@ -329,49 +181,6 @@ def _row(point: Point, reply: dict) -> dict[str, Any]:
     return row
 
 
-class _Progress:
-    """A bar over the points on a terminal, else a line a point."""
-
-    def __init__(self, total: int, quiet: bool):
-        self.total, self.quiet = total, quiet
-        self.done = self.failed = self.running = 0
-        self.lock = threading.Lock()
-        self.bar = None
-        if not quiet and sys.stderr.isatty():
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=total, unit="point", file=sys.stderr, ncols=100)
-
-    def started(self) -> None:
-        with self.lock:
-            self.running += 1
-            self._show()
-
-    def finished(self, row: dict, reused: bool) -> None:
-        with self.lock:
-            self.running -= 0 if reused else 1
-            self.done += 1
-            self.failed += row["outcome"] == "failed"
-            if self.bar is not None:
-                self.bar.update(1)
-                self._show()
-            elif not self.quiet:
-                swept = " ".join(f"{k}={v}" for k, v in row.items()
-                                 if k not in ("id", *result_columns()) and not is_at_column(k))
-                error = f"  L2 max {100 * row['l2_max']:.4f} %" if "l2_max" in row else ""
-                note = " (done before)" if reused else ""
-                print(f"[{self.done}/{self.total}] {row['id']} {swept}: {row['outcome']}"
-                      f"{error}{note} {row['message']}".rstrip(), file=sys.stderr, flush=True)
-
-    def _show(self) -> None:
-        if self.bar is not None:
-            self.bar.set_postfix_str(f"failed {self.failed}, running {self.running}")
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-
-
 def sweep(path: str | Path, out: str | Path | None = None, workers: int | None = None,
           scheduler: str | None = None, threads: int | None = None, force: bool = False,
           skip_invalid: bool = False, quick: bool = False, quiet: bool = True,
@@ -426,7 +235,7 @@ def sweep(path: str | Path, out: str | Path | None = None, workers: int | None =
             replies[point.id] = previous
         else:
             todo.append(point)
-    progress = _Progress(len(unique), quiet)
+    progress = SweepProgress(len(unique), quiet, plan.columns)
     rows_by_id: dict[str, dict] = {}
 
     def record(point: Point, reply: dict, reused: bool) -> None:
@@ -518,7 +327,7 @@ def _run_locally(workers, specs, by_id, record, progress) -> None:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _started_then_run(spec: dict, progress: _Progress) -> dict:
+def _started_then_run(spec: dict, progress: SweepProgress) -> dict:
     progress.started()
     return run_point(spec)
 
@@ -589,6 +398,8 @@ def _write_results(out: Path, plan: Sweep, rows: list[dict], figure: bool = True
     part.write_text(json.dumps(document, indent=1, default=str) + "\n", encoding="utf-8")
     part.replace(out / "sweep.json")
     if figure:
+        from .plots import plot_pareto
+
         plot_pareto(rows, plan.columns, out / "pareto.png", title=plan.path.name)
     else:
         (out / "pareto.png").unlink(missing_ok=True)
@@ -596,75 +407,3 @@ def _write_results(out: Path, plan: Sweep, rows: list[dict], figure: bool = True
 
 def _csv_value(value: Any) -> Any:
     return json.dumps(value) if isinstance(value, (list, dict)) else value
-
-
-def pareto_front(rows: list[dict], error: str = "l2_max") -> list[dict]:
-    """The points no other beats in both wall time and error, fastest first."""
-    done = sorted((r for r in rows if r["outcome"] in ("completed", "steady") and error in r),
-                  key=lambda r: (r["wall_seconds"], r[error]))
-    front, best = [], float("inf")
-    for row in done:
-        if row[error] < best:
-            front.append(row)
-            best = row[error]
-    return front
-
-
-def _point_text(row: dict, columns: list[str]) -> str:
-    """The settings that tell a point apart, a case file by its name."""
-    parts = []
-    for key in columns:
-        if key not in row:
-            continue
-        value = row[key]
-        if key == "case" and isinstance(value, str):
-            value = Path(value).stem
-        parts.append(str(value) if key == "label" else f"{key}={value}")
-    return ", ".join(parts)
-
-
-def plot_pareto(rows: list[dict], columns: list[str], path: Path,
-                error: str = "l2_max", title: str = "") -> None:
-    """Wall time against error, every finished point, the front joined and
-    numbered, its points' settings listed below the axes."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.ticker import LogLocator, NullFormatter
-
-    done = [r for r in rows if r["outcome"] in ("completed", "steady") and error in r]
-    front = pareto_front(rows, error) if done else []
-    # Only the settings that vary between the points name them.
-    varying = [k for k in columns if len({json.dumps(r.get(k), default=str) for r in rows}) > 1]
-    legend_lines = [f"{n}: {_point_text(r, varying)}" for n, r in enumerate(front, 1)]
-    height = 5 + 0.16 * len(legend_lines)
-    fig = plt.figure(figsize=(7.5, height))
-    bottom = (0.16 * len(legend_lines) + 0.7) / height
-    ax = fig.add_axes((0.14, bottom + 0.04, 0.82, 0.86 - bottom - 0.04))
-    if done:
-        ax.scatter([r["wall_seconds"] for r in done], [100 * r[error] for r in done], s=18,
-                   color="0.55", label="points")
-        ax.plot([r["wall_seconds"] for r in front], [100 * r[error] for r in front], "o-",
-                color="C3", ms=6, label="Pareto front")
-        for n, r in enumerate(front, 1):
-            ax.annotate(str(n), (r["wall_seconds"], 100 * r[error]), fontsize=7,
-                        xytext=(4, 3), textcoords="offset points", color="C3")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        # Labels on the decades only: a narrow range would print its minor
-        # ticks over each other.
-        for axis in (ax.xaxis, ax.yaxis):
-            axis.set_minor_formatter(NullFormatter())
-            axis.set_major_locator(LogLocator(base=10, numticks=8))
-        ax.legend(fontsize=8)
-    ax.set_xlabel("wall time of the stepping [s]")
-    ax.set_ylabel(f"{error.replace('_', ' ')} [% of V_ref]")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.set_title(f"{title or 'sweep'}: {len(done)} points finished", fontsize=10)
-    fig.text(0.02, 0.01, "\n".join(legend_lines), fontsize=6.5, va="bottom", ha="left",
-             family="monospace")
-    part = path.with_name(path.stem + ".part.png")
-    fig.savefig(part, dpi=120)
-    plt.close(fig)
-    part.replace(path)

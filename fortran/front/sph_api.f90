@@ -9,7 +9,7 @@ module sph_api
   use sph_case, only: case_t, load_case, case_text
   use sph_report, only: case_json, case_report
   use sph_provenance, only: provenance_json
-  use sph_output, only: diagnosis_json
+  use sph_output, only: diagnosis_json, early_warning_json
   use sph_record, only: record_json
   use sph_json, only: json_object_t
   use sph_exact, only: exact_u => exact_velocity, errors_u => velocity_errors, &
@@ -259,6 +259,7 @@ contains
     call j%add('threads', run%threads)
     call j%add('checkpoint', run%checkpoint)
     call j%add('warning', run%warning)
+    call j%add_json('early_warning', early_warning_json(run%work%watch, run%case))
     call j%add('line', run%line)
     json = j%text()
   end function event_json

@@ -12,7 +12,7 @@ module sph_stability
   use sph_text, only: number_text, int_text
   implicit none
   private
-  public :: find_blow_up, diagnosis_t, row_spread, row_watch_t, watch_rows
+  public :: find_blow_up, diagnosis_t, row_spread, row_watch_t, watch_rows, watch_spread
 
   !> What a failed check found: the criterion, where and when, the values
   !> there, and a paragraph for people (message). Written as diagnosis.json
@@ -35,14 +35,16 @@ module sph_stability
   !> warns once, with the rate: long before the density criterion fires
   !> (at a spread of about 1e-2).
   type :: row_watch_t
-    real(dp) :: crossed(3) = -1      !< times the spread passed 1e-12, 1e-11, ...
+    real(dp) :: crossed(4) = -1      !< times the spread passed 1e-12, 1e-11, 1e-10, 1e-9
     integer :: decades = 0           !< decades passed from 1e-12
     logical :: warned = .false.
     real(dp) :: rate = 0             !< the growth rate warned of [1/s]
     character(len=:), allocatable :: message
   end type row_watch_t
 
-  real(dp), parameter :: watch_floor = 1.0e-12_dp
+  !> The spread (over V_ref) the watch starts from, and the one at which it
+  !> warns: three decades of steady growth above the floor.
+  real(dp), parameter :: watch_floor = 1.0e-12_dp, watch_spread = 1.0e3_dp * watch_floor
 
 contains
 
@@ -79,7 +81,7 @@ contains
       if (spread < watch_floor * 10.0_dp**watch%decades) exit
       watch%decades = watch%decades + 1
       k = watch%decades
-      if (k <= 3) watch%crossed(k) = t
+      watch%crossed(k) = t
       if (k == 4) then
         ! Steady growth: the two decades took times within a factor 3.
         first = watch%crossed(2) - watch%crossed(1)
@@ -94,8 +96,9 @@ contains
           watch%warned = .true.
           watch%message = 'warning: an x-varying mode grows along the rows at ' &
             // number_text(watch%rate * case%height**2 / case%nu) // ' nu/height^2 (' &
-            // number_text(watch%rate) // ' /s; the spread of u along a row passed 1e-9' &
-            // ' V_ref at t = ' // number_text(t) // ' s): the flow is leaving' &
+            // number_text(watch%rate) // ' /s; the spread of u along a row passed ' &
+            // number_text(watch_spread) // ' V_ref at t = ' // number_text(t) &
+            // ' s): the flow is leaving' &
             // ' translation invariance; ' // trim(remedy)
         end if
       end if

@@ -17,13 +17,13 @@ module sph_output
   use sph_case_type, only: case_t, derived_json
   use sph_settings, only: settings_json
   use sph_record, only: snapshot_record_t, record_json
-  use sph_stability, only: diagnosis_t
+  use sph_stability, only: diagnosis_t, row_watch_t, watch_spread
   use sph_json, only: json_object_t, json_array_t
   use sph_files, only: output_file_t, open_output, write_line, close_output
   implicit none
   private
   public :: profile_header, write_profile_rows, write_state_file, write_text_file
-  public :: summary_json, diagnosis_json, run_summary_t
+  public :: summary_json, diagnosis_json, early_warning_json, run_summary_t
 
   !> What summary.json says of the run besides the case and the snapshots.
   type :: run_summary_t
@@ -34,6 +34,7 @@ module sph_output
     character(len=:), allocatable :: restarted_from   !< the checkpoint, '' for none
     character(len=:), allocatable :: checkpoint       !< the last written, '' for none
     character(len=:), allocatable :: warnings         !< JSON strings, comma-separated
+    type(row_watch_t) :: watch                        !< the early warning, if given
   end type run_summary_t
 
   character(len=*), parameter :: profile_header = 't,x,y,u,v,rho,p,u_exact'
@@ -121,6 +122,8 @@ contains
     call j%new_line()
     call j%add_json('warnings', '[' // run%warnings // ']')
     call j%new_line()
+    call j%add_json('early_warning', early_warning_json(run%watch, case))
+    call j%new_line()
     call j%add('steps', run%steps)
     call j%add('particles', case%n_total_out)
     call j%add('stepped_particles', case%n_total)
@@ -164,6 +167,26 @@ contains
     call j%add('message', d%message)
     json = j%text()
   end function diagnosis_json
+
+  !> The early warning of an x-varying mode as numbers (null if none was
+  !> given): its growth rate, in 1/s and in nu/height^2 (the unit of the
+  !> stability study), and the time at which the spread of u along a row
+  !> passed spread (1e-9 V_ref).
+  function early_warning_json(watch, case) result(json)
+    type(row_watch_t), intent(in) :: watch
+    type(case_t), intent(in) :: case
+    character(len=:), allocatable :: json
+    type(json_object_t) :: j
+    if (.not. watch%warned) then
+      json = 'null'
+      return
+    end if
+    call j%add('rate_per_second', watch%rate)
+    call j%add('rate_nu_per_height2', watch%rate * case%height**2 / case%nu)
+    call j%add('time', watch%crossed(4))
+    call j%add('spread', watch_spread)
+    json = j%text()
+  end function early_warning_json
 
   !> A text member, or null for ''.
   subroutine add_optional(j, key, text)

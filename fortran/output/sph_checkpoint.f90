@@ -168,7 +168,7 @@ contains
       end if
       watch%decades = get_i4()
       watch%warned = get_i4() == 1
-      watch%crossed = get_r8(3)
+      watch%crossed = get_r8(4)
       watch%rate = transfer(take(8_8), 1.0_dp)
       if (.not. get_text(watch%message)) return
     end associate

@@ -294,6 +294,7 @@ contains
     summary%restarted_from = run%restarted_from
     summary%checkpoint = run%checkpoint
     summary%warnings = run%warnings
+    summary%watch = run%work%watch
     if (ok) call write_text_file(run%out_dir // '/summary.json', summary_json(run%case, &
       summary, run%records(:run%n_done), provenance_json()), ok, message)
     run%write_seconds = run%write_seconds + seconds_since(t0)

@@ -1,0 +1,15 @@
+core_sources += files(
+  'sph_periodic.f90',
+  'sph_kernels.f90',
+  'sph_exact.f90',
+  'sph_drive.f90',
+  'sph_particles.f90',
+  'sph_neighbours.f90',
+  'sph_walls.f90',
+  'sph_equations.f90',
+  'sph_growth.f90',
+  'sph_reduction.f90',
+  'sph_stability.f90',
+  'sph_flow_measures.f90',
+  'sph_time_stepping.f90',
+)
