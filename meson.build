@@ -26,15 +26,16 @@ endif
 
 # The declaration tables (settings, derived numbers, measures) become
 # Fortran at build time, and their JSON forms go into the Python package.
-generate_tables = files('fortran/tables/generate_tables.py')
 table_json_dir = py.get_install_dir() / 'sphchannel'
 
-# Each folder adds its sources (order matters only for readers: meson
-# resolves the module dependencies).
+# Each folder adds its sources, in the order of the layers (each uses only
+# those before it; fortran/README.md): meson resolves the module
+# dependencies within the list.
 core_sources = []
 subdir('fortran/base')
-subdir('fortran/case')
+subdir('fortran/tables')
 subdir('fortran/physics')
+subdir('fortran/case')
 subdir('fortran/output')
 subdir('fortran/run')
 

@@ -1,8 +1,13 @@
-"""Every benchmark script runs in its quick mode (seconds), so none can rot,
-and every results file it writes says where it ran: version, commit,
-native or portable build, compiler, CPU model and threads."""
+"""Every benchmark script runs in its quick mode (seconds), so none can rot:
+it writes the table the committed results have (benchmarks/results, the
+same columns), with numbers that are numbers (errors in [0, 1) of V_ref,
+positive wall times), figures that are PNG images, and says where it ran:
+version, commit, native or portable build, compiler, CPU model and
+threads."""
 
 import csv
+import math
+import struct
 import subprocess
 import sys
 
@@ -20,6 +25,7 @@ SCRIPTS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("script", SCRIPTS)
 def test_benchmark_runs_quickly_and_records_its_provenance(script, tmp_path):
     done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), "--quick",
@@ -27,7 +33,11 @@ def test_benchmark_runs_quickly_and_records_its_provenance(script, tmp_path):
                           timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
     for name in SCRIPTS[script]:
-        assert (tmp_path / name).stat().st_size > 100, name
+        if name.endswith(".png"):
+            head = (tmp_path / name).read_bytes()[:24]
+            assert head[:8] == b"\x89PNG\r\n\x1a\n", name
+            width, height = struct.unpack(">2I", head[16:24])
+            assert width >= 400 and height >= 300, (name, width, height)
     version = sphchannel.__version__
     for name in SCRIPTS[script]:
         if name.endswith(".md"):
@@ -38,6 +48,14 @@ def test_benchmark_runs_quickly_and_records_its_provenance(script, tmp_path):
             with open(tmp_path / name) as stream:
                 rows = list(csv.DictReader(stream))
             assert rows
+            committed = (ROOT / "benchmarks" / "results" / name).read_text().splitlines()[0]
+            assert list(rows[0]) == committed.split(","), name
+            for row in rows:
+                for key, value in row.items():
+                    if value and (key in ("l2", "linf") or key.startswith(("l2_", "linf_"))):
+                        assert 0 <= float(value) < 1, (name, key, value)
+                    if value and key in ("wall_seconds", "seconds"):
+                        assert 0 < float(value) < math.inf, (name, key, value)
             for key in ("run_version", "run_commit", "run_build", "run_compiler", "run_cpu",
                         "run_threads"):
                 assert rows[0][key], key

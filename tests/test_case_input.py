@@ -91,6 +91,7 @@ def test_any_text_a_setting_may_hold_is_taken_as_it_is(folder):
     assert case_from_text(case.text).settings == case.settings
 
 
+@pytest.mark.slow
 def test_command_line_takes_a_bare_text_with_a_quote(tmp_path, fortran):
     folder = tmp_path / "run's"
     for args in ([fortran, str(CASE)], [sys.executable, "-m", "sphchannel", "run", str(CASE)]):
@@ -126,6 +127,7 @@ def test_too_many_output_times_are_refused_with_the_bound():
         sphchannel.load_case(CASE, t_end=1.0, output_interval=1e-6, output_times=[])
 
 
+@pytest.mark.slow
 def test_the_summary_reports_the_threads_the_run_used(tmp_path):
     # OMP_NUM_THREADS fixes the count of a run large enough for threads
     # (960 particles stepped); a small one (one column of 24) steps on one.

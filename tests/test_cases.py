@@ -40,6 +40,7 @@ def test_path_prints_a_shipped_case_and_refuses_others():
     assert bad.returncode == 2 and "couette_re0.1" in bad.stderr
 
 
+@pytest.mark.slow
 def test_a_case_runs_by_name_from_any_folder(tmp_path):
     done = sphchannel_cli("run", "couette_re0.1", "--set", "nx=12", "--set", "ny=24", "--set",
                           "t_end=0.001", cwd=tmp_path)

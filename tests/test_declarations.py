@@ -1,5 +1,5 @@
-"""Each derived number and each measure is declared once (fortran/case/derived.toml,
-fortran/run/measures.toml) and everything that lists them follows: the JSON of
+"""Each derived number and each measure is declared once (fortran/tables/derived.toml,
+fortran/tables/measures.toml) and everything that lists them follows: the JSON of
 the core, the fields of a result in Python, the columns of sweep.csv. And
 the measure added to show it, the fluid's kinetic energy, against the exact
 solution."""
@@ -62,6 +62,7 @@ def test_the_derived_json_is_the_declared_table_in_order():
     assert list(case.derived) == [d["name"] for d in derived_schema()]
 
 
+@pytest.mark.slow
 def test_sweep_columns_follow_the_declaration(tmp_path):
     sweep_file = tmp_path / "s.toml"
     sweep_file.write_text(f'case = "{PAPER}"\nworkers = 1\n[set]\nnx = 4\nny = 8\n'
@@ -103,7 +104,7 @@ def test_the_generator_refuses_a_table_it_cannot_follow(tmp_path, which, text, w
 
 
 def test_a_new_measure_is_one_line_of_the_table(tmp_path):
-    text = (ROOT / "fortran" / "run" / "measures.toml").read_text() + (
+    text = (ROOT / "fortran" / "tables" / "measures.toml").read_text() + (
         'momentum = { type = "real", unit = "kg/s", meaning = "x momentum per unit depth" }\n')
     done = generate(tmp_path, "measures", text)
     assert done.returncode == 0, done.stderr

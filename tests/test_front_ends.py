@@ -79,7 +79,7 @@ def test_both_print_the_same_report_and_lines(both):
     assert same(py) == same(f)
 
 
-@pytest.mark.parametrize("front", ["python", "fortran"])
+@pytest.mark.parametrize("front", [pytest.param("python", marks=pytest.mark.slow), "fortran"])
 def test_json_is_valid_whatever_the_folder_is_called(tmp_path, front):
     out = tmp_path / 'odd "name" \\ with é'
     case = tmp_path / 'case "x" é.nml'
@@ -95,7 +95,7 @@ def test_json_is_valid_whatever_the_folder_is_called(tmp_path, front):
     assert summary["outcome"] == "unstable"
 
 
-@pytest.mark.parametrize("front", ["python", "fortran"])
+@pytest.mark.parametrize("front", [pytest.param("python", marks=pytest.mark.slow), "fortran"])
 def test_write_profiles_false_writes_no_profiles_even_on_a_blow_up(tmp_path, front):
     for extra, code in (((), 0), (("dt=8e-4", "allow_unstable=.true.", "max_speed_factor=2",
                                    "check_interval=1"), 3)):
@@ -106,7 +106,7 @@ def test_write_profiles_false_writes_no_profiles_even_on_a_blow_up(tmp_path, fro
         assert json.loads((out / "summary.json").read_text())["snapshots"] or code == 3
 
 
-@pytest.mark.parametrize("front", ["python", "fortran"])
+@pytest.mark.parametrize("front", [pytest.param("python", marks=pytest.mark.slow), "fortran"])
 def test_output_dir_setting_chooses_the_folder(tmp_path, front):
     target = tmp_path / "chosen" / "deeper"
     head = ([fortran_executable(), str(CASE)] if front == "fortran"

@@ -21,6 +21,7 @@ def growth(result, t_from):
     return np.polyfit(t[use], np.log(spread[use]), 1)[0]
 
 
+@pytest.mark.slow
 def test_a_seeded_mode_grows_at_the_studys_rate():
     # Re = 10, 20 x 40, shifting off: the study measures 6.4 nu/height^2
     # (1/s here) from rounding; a seed of 1e-9 V_ref grows at the same rate
@@ -36,6 +37,7 @@ def test_a_seeded_mode_grows_at_the_studys_rate():
     assert rate == pytest.approx(6.4, rel=0.2)
 
 
+@pytest.mark.slow
 def test_shifting_removes_the_growth_and_keeps_the_accuracy():
     # Re = 10 on the lattice, shifted ('auto' chooses it: unshifted the mode
     # would grow by e^19 by t_end, from rounding to about 1e-7 V_ref): the
@@ -51,6 +53,7 @@ def test_shifting_removes_the_growth_and_keeps_the_accuracy():
         assert errors["l2"] < 0.002 and errors["linf"] < 0.005, errors
 
 
+@pytest.mark.slow
 def test_density_reinitialisation_keeps_the_density_where_shifting_drifts_it():
     # Shifting alone drifts the mean density (7e-4 in 8 s at Re = 10, and
     # L2 0.13 -> 0.18 %); re-initialised every 20 steps it holds (2e-4).
@@ -82,6 +85,7 @@ def test_the_start_at_mach_0_1_passes(path, drive):
     assert np.max(np.abs(result.snapshots[-1].rho / 1000 - 1)) < 0.01
 
 
+@pytest.mark.slow
 def test_the_early_warning_comes_long_before_the_blow_up():
     case = sphchannel.load_case(POISEUILLE, **LATTICE, body_force=8e-2, t_end=2.6,
                                 output_interval=0.5, shifting="off")
@@ -105,6 +109,7 @@ def test_the_early_warning_comes_long_before_the_blow_up():
     assert quiet.warnings == [] and quiet.early_warning is None and len(warned) == 1
 
 
+@pytest.mark.slow
 def test_re_10_runs_the_same_way_on_one_column_and_the_lattice():
     # Never a false stability: 'auto' and 'none' have the same outcome (both
     # shifted, both complete to 5.5 s, past the 4.9 s at which the unshifted

@@ -38,7 +38,7 @@ def test_particles_not_square_name_both_settings_and_the_ny_that_fits():
     assert "nx = 30 and ny = 80" in line and "ny must be nx height/length = 60" in line
 
 
-@pytest.mark.parametrize("front", ["python", "fortran"])
+@pytest.mark.parametrize("front", [pytest.param("python", marks=pytest.mark.slow), "fortran"])
 def test_no_number_printed_as_fortran_asterisks(tmp_path, front):
     args = ([sys.executable, "-m", "sphchannel", "run"] if front == "python"
             else [fortran_executable()])
@@ -49,6 +49,7 @@ def test_no_number_printed_as_fortran_asterisks(tmp_path, front):
     assert "L2 = " in done.stdout and "*" not in done.stdout + done.stderr, done.stdout
 
 
+@pytest.mark.slow
 def test_run_takes_a_path_and_refuses_anything_else_clearly():
     result = sphchannel.run(str(CASES / "shear_re0.1.nml"))
     assert result.outcome == "completed" and result.case.name == "shear_re0.1"
@@ -103,6 +104,7 @@ def test_a_truncated_summary_is_named_as_such(tmp_path):
         sphchannel.load_output(tmp_path)
 
 
+@pytest.mark.slow
 def test_plot_of_a_summary_alone_draws_without_warnings(tmp_path):
     sphchannel.run(sphchannel.load_case(PAPER, **SMALL, write_vtk=False), out=tmp_path)
     (tmp_path / "profiles.csv").unlink()
@@ -114,6 +116,7 @@ def test_plot_of_a_summary_alone_draws_without_warnings(tmp_path):
     assert done.returncode == 0 and done.stderr == "", done.stderr
 
 
+@pytest.mark.slow
 def test_figures_a_record_cannot_give_are_removed(tmp_path):
     case = sphchannel.load_case(PAPER, **SMALL)
     sphchannel.run(case, out=tmp_path)

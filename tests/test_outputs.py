@@ -134,6 +134,7 @@ def test_write_vtk_false_writes_no_series(tmp_path):
     assert not list(tmp_path.glob("particles*"))
 
 
+@pytest.mark.slow
 def test_cli_draws_the_figures_and_plot_redraws_them(tmp_path):
     done = run_command(front("python") + [str(CASE), "--out", str(tmp_path)])
     assert done.returncode == 0, done.stderr

@@ -98,6 +98,7 @@ def test_short_periods_with_every_image_match_the_lattice(nx):
     assert a.errors[-1]["l2"] == pytest.approx(b.errors[-1]["l2"], rel=1e-9)
 
 
+@pytest.mark.slow
 def test_the_report_and_summary_say_which_lattice_and_why(tmp_path):
     for reduction, columns in (("auto", 1), ("none", 12)):
         out = tmp_path / reduction
@@ -121,6 +122,7 @@ def test_the_report_and_summary_say_which_lattice_and_why(tmp_path):
 
 
 
+@pytest.mark.slow
 def test_the_executable_expands_one_column_like_the_python_front_end(tmp_path):
     from conftest import fortran_executable
 

@@ -69,6 +69,7 @@ def test_restart_continues_bit_for_bit(tmp_path, integrator, wall_rule, threads,
                                          "step": read_checkpoint(first)["step"]}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("writer", "reader"), [("python", "fortran"), ("fortran", "python")])
 def test_a_checkpoint_of_one_front_end_restarts_in_the_other(tmp_path, writer, reader):
     assert cli("fortran", tmp_path / "whole", "t_end=0.02").returncode == 0
@@ -205,6 +206,7 @@ def test_bad_checkpoints_are_refused_with_one_line(tmp_path, checkpoint, name, h
         sphchannel.run(sphchannel.load_case(CASE, t_end=0.02), restart=path)
 
 
+@pytest.mark.slow
 def test_progress_bar_only_on_a_terminal_and_quiet_prints_nothing(tmp_path):
     import pty
 

@@ -80,4 +80,14 @@ def test_snapshot_arrays_describe_the_fluid(results):
     # Weakly compressible: density within 1 % of rho0 (Morris's c).
     assert np.max(np.abs(snap.rho / case.rho0 - 1)) < 0.01
     assert result.steps == round(0.25 / 4e-5)
-    assert result.wall_seconds > 0
+    # The errors the core records are those of these arrays: recomputed
+    # here (root mean square and largest deviation from the series, over
+    # V_ref) at every output time, to rounding.
+    v_ref = case.derived["v_ref"]
+    for snap, errors in zip(result.snapshots, result.errors):
+        assert snap.t == errors["t"]
+        deviation = snap.u - sphchannel.exact_velocity(case, snap.y, snap.t)
+        assert errors["l2"] == pytest.approx(np.sqrt(np.mean(deviation**2)) / v_ref, rel=1e-9)
+        assert errors["linf"] == pytest.approx(np.max(np.abs(deviation)) / v_ref, rel=1e-9)
+    assert result.particle_steps_per_second == pytest.approx(
+        result.steps * case.derived["n_stepped"] / result.wall_seconds)

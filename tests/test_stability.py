@@ -59,7 +59,10 @@ def test_python_api_raises_unstable_run_with_a_diagnosis(criterion, reduction):
     assert criterion in str(error) and "dt = " in str(error)
 
 
-@pytest.mark.parametrize("criterion", FAILING)
+# Through both command lines: one criterion in the fast set (the Python API
+# test above takes every criterion), the others in the slow one.
+@pytest.mark.parametrize("criterion", [c if c == "density" else pytest.param(c, marks=pytest.mark.slow)
+                                       for c in FAILING])
 def test_both_front_ends_stop_with_exit_3_and_no_nan(criterion, fortran, tmp_path):
     for front, args in (("fortran", [fortran, str(CASE)]),
                         ("python", [sys.executable, "-m", "sphchannel", "run", str(CASE)])):
@@ -141,6 +144,7 @@ def test_integrator_order_in_time(integrator, order):
     assert measured == pytest.approx([order, order], abs=0.1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("reduction", ["auto", "none"])
 def test_steady_tol_stops_at_steady_state_without_the_exact_solution(reduction):
     case = sphchannel.load_case(CASE, nx=20, ny=40, dt=0.0, t_end=3.0, output_times=[],

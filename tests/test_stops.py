@@ -78,7 +78,7 @@ def assert_same_record(stopped: Path, whole: Path) -> None:
     assert not list(stopped.glob("*.part")) and not list(stopped.glob("*.part.png"))
 
 
-@pytest.mark.parametrize("name", ["fortran", "python"])
+@pytest.mark.parametrize("name", ["fortran", pytest.param("python", marks=pytest.mark.slow)])
 @pytest.mark.parametrize(("number", "status"), [(signal.SIGTERM, 143), (signal.SIGINT, 130),
                                                 (signal.SIGHUP, 129)])
 def test_a_signal_stops_the_run_with_its_files(tmp_path, name, number, status):
@@ -96,8 +96,10 @@ def test_a_signal_stops_the_run_with_its_files(tmp_path, name, number, status):
     assert not list(out.glob("*.part")) and not list(out.glob("*.part.png"))
 
 
-@pytest.mark.parametrize(("stopper", "resumer"), [("fortran", "fortran"), ("python", "python"),
-                                                  ("python", "fortran")])
+@pytest.mark.parametrize(("stopper", "resumer"), [
+    ("fortran", "fortran"),
+    pytest.param("python", "python", marks=pytest.mark.slow),
+    pytest.param("python", "fortran", marks=pytest.mark.slow)])
 def test_the_printed_restart_continues_the_record_byte_for_byte(tmp_path, stopper, resumer):
     whole = uninterrupted(tmp_path, resumer)   # the summary names the front end
     child = start(front(stopper) + [str(PAPER), "--out", "out"] + sets(SETTINGS), tmp_path)
@@ -119,6 +121,7 @@ def test_the_printed_restart_continues_the_record_byte_for_byte(tmp_path, stoppe
         (STEPS - step) * n_stepped / summary["wall_seconds"], rel=1e-9)
 
 
+@pytest.mark.slow
 def test_a_restart_into_another_folder_copies_the_earlier_record(tmp_path):
     whole = uninterrupted(tmp_path, "fortran")
     child = start(front("fortran") + [str(PAPER), "--out", "first"] + sets(SETTINGS), tmp_path)
@@ -176,6 +179,7 @@ def test_a_restart_may_change_only_what_the_table_allows(tmp_path):
     assert "wall time" in longer.stdout and " from step 200," in longer.stdout
 
 
+@pytest.mark.slow
 def test_a_restart_at_its_end_takes_no_step_and_reports_no_speed(tmp_path):
     first = tmp_path / "first"
     settings = SETTINGS[:-2] + ["t_end=0.002", "output_times=0.002"]
@@ -205,6 +209,7 @@ def test_a_file_size_limit_is_one_line_and_exit_2(tmp_path, name):
     assert not list((tmp_path / "out").glob("*.part")), list((tmp_path / "out").iterdir())
 
 
+@pytest.mark.slow
 def test_the_next_run_removes_stale_part_files_and_figures(tmp_path):
     out = tmp_path / "out"
     out.mkdir()
@@ -236,6 +241,7 @@ nu = [1.0e-6, 1.1e-6, 1.2e-6, 1.3e-6]
 """
 
 
+@pytest.mark.slow
 def test_one_ctrl_c_stops_a_sweep_and_the_rerun_continues_it(tmp_path):
     sweep_file = tmp_path / "stop.toml"
     sweep_file.write_text(SWEEP.format(case=PAPER))

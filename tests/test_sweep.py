@@ -115,6 +115,7 @@ def test_a_sweep_started_again_runs_only_what_is_missing(local, tmp_path):
     assert [r["l2_final"] for r in again.rows] == [r["l2_final"] for r in result.rows]
 
 
+@pytest.mark.slow
 def test_invalid_points_stop_the_sweep_unless_skipped_and_unstable_ones_are_results(tmp_path):
     text = TINY.split("[grid]")[0] + """\
 [[points]]
@@ -199,6 +200,7 @@ def same_numbers(result, local_result, local_folder: Path, out: Path) -> None:
             local_folder / "out" / "points" / row["id"] / "profiles.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_on_a_dask_local_cluster_the_numbers_are_the_same(local, tmp_path, dask_distributed):
     folder, result = local
     cluster = dask_distributed.LocalCluster(n_workers=2, threads_per_worker=1,
@@ -218,6 +220,7 @@ def free_port() -> int:
         return probe.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_through_a_scheduler_and_workers_of_their_own(local, tmp_path, dask_distributed):
     folder, result = local
     port = free_port()
@@ -251,6 +254,7 @@ def test_through_a_scheduler_and_workers_of_their_own(local, tmp_path, dask_dist
         time.sleep(0.1)
 
 
+@pytest.mark.slow
 def test_an_unreachable_scheduler_is_one_line(local, tmp_path, dask_distributed):
     folder, _ = local
     done = run_command([sphchannel_command(), "sweep", str(folder / "tiny.toml"), "--out",

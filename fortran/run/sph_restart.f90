@@ -1,6 +1,6 @@
 !> Restarts: the case of a checkpoint, the checks that a run may continue
 !> it, and the part of its record a run continues (docs/physics.md, and the
-!> README's "Restart"). What a restart may change is the restart column of
+!> user guide's "Restart"). What a restart may change is the restart column of
 !> settings.toml.
 module sph_restart
   use sph_kinds, only: dp

@@ -6,9 +6,10 @@ stepping, the run driver and the writers of every output file) wrapped with
 f2py; this package loads cases through it, runs them, and plots.
 
 >>> import sphchannel
->>> case = sphchannel.load_case("cases/poiseuille_re0.1.nml", nx=20, ny=40, t_end=0.1)
+>>> case = sphchannel.load_case("poiseuille_re0.1", nx=20, ny=40, t_end=0.1)
 >>> result = sphchannel.run(case)
->>> result.errors[-1]["l2"]          # relative L2 error against the exact solution
+>>> result.errors[-1]["l2"] < 0.002      # relative L2 error against the exact solution
+True
 """
 
 from .case import Case, CaseError, load_case, load_restart

@@ -1,7 +1,7 @@
 """Case files: Fortran namelists, read by the Fortran core.
 
 The core (``fortran/case/``, with the settings table
-``fortran/case/settings.toml``) owns the defaults, the validation and the derived
+``fortran/tables/settings.toml``) owns the defaults, the validation and the derived
 numbers. :func:`load_case` passes it a path and ``key=value`` overrides, once;
 the :class:`Case` it returns holds the canonical text of every setting, and
 every later call into the core passes that text, never the path: editing,
@@ -90,6 +90,7 @@ class Case:
 
     @property
     def name(self) -> str:
+        """The case file's name without its suffix ('case' for the defaults)."""
         return Path(self.path).stem if self.path else "case"
 
     def __repr__(self) -> str:
@@ -132,6 +133,16 @@ def load_case(path: str | Path | None = None, **overrides: Any) -> Case:
     ------
     CaseError
         For a missing file, an unknown setting or a bad value.
+
+    Examples
+    --------
+    >>> case = load_case("poiseuille_re0.1", nx=20, ny=40, t_end=0.1)
+    >>> case.derived["reynolds"], case.derived["n_fluid"]
+    (0.1..., 800)
+    >>> load_case("poiseuille_re0.1", h_factor=9)
+    Traceback (most recent call last):
+    ...
+    sphchannel.errors.CaseError: setting h_factor = 9 is not accepted: expected a number in [0.5, 4] (smoothing length h / dx)
     """
     return load_case_with_entries(path, [format_override(k, v) for k, v in overrides.items()])
 

@@ -359,7 +359,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="List every setting of a case file, with its default, the values "
                     "accepted and its meaning.")
     settings_parser.add_argument("--markdown", action="store_true",
-                                 help="as the README's Markdown table")
+                                 help="as a Markdown table (the settings page of the documentation)")
     settings_parser.set_defaults(handler=command_settings)
     return parser
 

@@ -1,8 +1,8 @@
 """The exact solution of start-up channel flow (Morris et al. 1997;
 docs/physics.md, "Exact solution").
 
-Evaluated by the Fortran core (``fortran/sph_exact.f90``), the same code the
-runs use for their error figures.
+Evaluated by the Fortran core (``fortran/physics/sph_exact.f90``), the same
+code the runs use for their error figures.
 """
 
 from __future__ import annotations
@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import _native
-from .case import Case, CaseError
+from .case import Case
+from .errors import CaseError
 
 
 def exact_velocity(case: Case, y: np.ndarray | float, t: float) -> np.ndarray:
@@ -18,6 +19,17 @@ def exact_velocity(case: Case, y: np.ndarray | float, t: float) -> np.ndarray:
 
     ``y`` is measured from the bottom wall (walls at 0 and ``height``);
     the fluid is at rest at t = 0.
+
+    Examples
+    --------
+    Poiseuille flow at steady state peaks at V_ref = F height^2 / (8 nu)
+    midway between the walls:
+
+    >>> import sphchannel
+    >>> case = sphchannel.load_case("poiseuille_re0.1")
+    >>> u = exact_velocity(case, [0.0, 0.5e-3, 1e-3], t=50.0)
+    >>> [abs(round(float(value), 9)) for value in u / case.derived["v_ref"]]
+    [0.0, 1.0, 0.0]
     """
     y_arr = np.ascontiguousarray(np.atleast_1d(y), dtype=np.float64).ravel()
     u, status, n_reply = _native.api.exact_profile(_native.encode(case.text), y_arr, float(t))

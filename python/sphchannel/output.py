@@ -1,5 +1,5 @@
 """Reading a run's files back, without the core. The core writes them
-(``fortran/sph_output.f90``, ``sph_vtk.f90``, ``sph_checkpoint.f90``) for
+(``fortran/output/sph_output.f90``, ``sph_vtk.f90``, ``sph_checkpoint.f90``) for
 both front ends; this module only reads, with its own readers of each
 format."""
 
@@ -78,7 +78,7 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
     "rho", "p", "mass", "drho", "ax", "ay", "kind", "wraps", "u_last",
     "v_last", "series_times", "source", "records", "warnings", "watch"} (of
     the particles stepped; records: one row of numbers a snapshot), after
-    checking its CRC-32 (layout: ``fortran/sph_checkpoint.f90``)."""
+    checking its CRC-32 (layout: ``fortran/output/sph_checkpoint.f90``)."""
     raw = Path(path).read_bytes()
     if raw[:8] != b"SPHCHKPT":
         raise ValueError(f"{path} is not a sphchannel checkpoint")

@@ -209,7 +209,7 @@ def plot_history(result: Result, path: Path) -> None:
 
 
 #: Every figure a run's folder may hold (the core removes them before a new
-#: run of the folder: ``figure_names`` in fortran/sph_run.f90).
+#: run of the folder: ``figure_names`` in fortran/run/sph_run.f90).
 FIGURES = ("profiles.png", "errors.png", "history.png", "particles.png")
 
 

@@ -1,4 +1,4 @@
-"""Running a case: the core runs it (``fortran/sph_run.f90``, the driver the
+"""Running a case: the core runs it (``fortran/run/sph_run.f90``, the driver the
 executable uses too), this module steers it and collects the snapshots.
 
 The core advances a run in chunks of bounded wall time, so that Python can
@@ -42,7 +42,7 @@ class Result:
     """What a run produced.
 
     ``errors`` holds one dict per snapshot, as in summary.json, with the
-    measures of ``fortran/run/measures.toml`` (``sphchannel.settings.
+    measures of ``fortran/tables/measures.toml`` (``sphchannel.settings.
     measures_schema()`` lists them with units and meanings): t, t_output,
     step, l2, linf (relative to V_ref, docs/physics.md), change, spread,
     the wall shear stresses and the flow rate with their exact values and
@@ -212,7 +212,7 @@ def run(case: Case | str | Path, out: str | Path | None = None,
     Raises
     ------
     UnstableRun
-        When a blow-up check fails (see ``fortran/sph_stability.f90``).
+        When a blow-up check fails (see ``fortran/physics/sph_stability.f90``).
     RunInterrupted
         On Ctrl-C (a KeyboardInterrupt, or a :class:`StopSignal`), after the
         core has written a checkpoint and the summary (with ``out``).
@@ -221,6 +221,17 @@ def run(case: Case | str | Path, out: str | Path | None = None,
     CaseError
         When the output folder cannot be made or written, or the checkpoint
         cannot be read or does not match the case.
+
+    Examples
+    --------
+    >>> import sphchannel
+    >>> case = sphchannel.load_case("couette_re0.1", nx=20, ny=40, t_end=0.1,
+    ...                             output_times=[0.01, 0.1])
+    >>> result = sphchannel.run(case)
+    >>> [round(e["t"], 6) for e in result.errors]
+    [0.01, 0.1]
+    >>> result.errors[-1]["l2"] < 0.002      # L2 error over V_ref, against the exact solution
+    True
     """
     if isinstance(case, (str, Path)):
         from .case import load_case

@@ -1,5 +1,5 @@
 """The declaration tables as the build installs them beside the core: the
-settings (``fortran/case/settings.toml`` -> ``settings.json``), for ``sphchannel
+settings (``fortran/tables/settings.toml`` -> ``settings.json``), for ``sphchannel
 settings`` and the documentation; the derived numbers (``derived.json``);
 the measures of a snapshot (``measures.json``), whose names are the fields
 of a result's errors and whose sweep columns are sweep.csv's."""
@@ -65,7 +65,7 @@ def accepted_text(entry: dict[str, Any]) -> str:
 
 
 def settings_markdown() -> str:
-    """The README's table of settings."""
+    """The table of settings in Markdown (the documentation's settings page)."""
     lines = ["| group | setting | default | accepted | unit | meaning |",
              "|---|---|---|---|---|---|"]
     group = None

@@ -1,0 +1,54 @@
+"""The tree shows the layers (fortran/README.md): each folder of the core
+uses only the folders above it in the README's table, and every source is
+built (listed in its folder's meson.build) so none is left behind."""
+
+import re
+
+from conftest import ROOT
+
+FORTRAN = ROOT / "fortran"
+#: Generated modules, by the folder whose meson.build makes them.
+GENERATED = {"sph_settings": "tables", "sph_case_type": "tables", "sph_record": "tables",
+             "sph_build_info": "output"}
+
+
+def layers() -> list[str]:
+    """The folders in the order of the README's table."""
+    table = (FORTRAN / "README.md").read_text()
+    return re.findall(r"^\| `(\w+)/` ", table, re.MULTILINE)
+
+
+def test_the_readme_lists_every_folder():
+    folders = sorted(p.name for p in FORTRAN.iterdir() if p.is_dir())
+    assert sorted(layers()) == folders
+    for folder in folders:
+        assert (FORTRAN / folder / "README.md").exists(), folder
+
+
+def test_each_folder_uses_only_the_folders_above_it():
+    order = layers()
+    home = dict(GENERATED)
+    sources = sorted(FORTRAN.glob("*/*.f90")) + sorted(FORTRAN.glob("*/*.f90.in"))
+    for path in sources:
+        for module in re.findall(r"^\s*module\s+(\w+)\s*$", path.read_text(), re.MULTILINE | re.IGNORECASE):
+            home[module.lower()] = path.parent.name
+    wrong = []
+    for path in sources:
+        folder = path.parent.name
+        for module in re.findall(r"^\s*use\s+(\w+)", path.read_text(), re.MULTILINE | re.IGNORECASE):
+            used = home.get(module.lower())
+            if used is not None and order.index(used) > order.index(folder):
+                wrong.append(f"{path.relative_to(ROOT)} uses {module} ({used}/)")
+    assert not wrong, "\n".join(wrong)
+
+
+def test_every_source_is_in_its_folders_meson_build():
+    for folder in layers():
+        meson = (FORTRAN / folder / "meson.build").read_text()
+        for path in (FORTRAN / folder).iterdir():
+            if path.suffix in (".f90", ".in", ".toml"):
+                assert f"'{path.name}'" in meson or f"'{path.stem}" in meson, path
+    package = ROOT / "python" / "sphchannel"
+    listed = (package / "meson.build").read_text()
+    for path in package.glob("*.py"):
+        assert f"'{path.name}'" in listed, f"{path.name} is not installed"
