@@ -4,7 +4,9 @@
 # (meson-python compiles the Fortran core, the f2py extension and the
 # sphchannel-fortran executable). The build is for this machine
 # (-march=native: FMA and AVX-512 where the CPU has them; 10-20 % faster,
-# see README, Speed); SPHCHANNEL_PORTABLE=1 builds for any x86-64 instead.
+# see the documentation, Results, Speed); SPHCHANNEL_PORTABLE=1 builds for
+# any x86-64 instead. The extras: test (pytest and what the tests read
+# with), dask (sweeps on a cluster), docs (the Sphinx site).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,5 +24,5 @@ fi
 native="true"
 if [ "${SPHCHANNEL_PORTABLE:-0}" = "1" ]; then native="false"; fi
 echo "setup: building sphchannel into .venv (about 30 s, native=$native)"
-.venv/bin/python -m pip install -q ".[test,dask]" -Csetup-args=-Dnative=$native
+.venv/bin/python -m pip install -q ".[test,dask,docs]" -Csetup-args=-Dnative=$native
 echo "setup: done; .venv/bin holds sphchannel and sphchannel-fortran"

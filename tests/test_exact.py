@@ -57,3 +57,16 @@ def test_poiseuille_peak_is_v_ref_and_re_is_0_1():
     # docs/physics.md, "Reference speed and sound speed": Morris's c.
     assert case.derived["c"] == pytest.approx(8.944e-3, rel=1e-3)
     assert exact_velocity(case, 0.5e-3, 10.0) == pytest.approx(1e-4, rel=1e-12)
+
+
+def test_y_and_t_broadcast_like_numpy(case):
+    # A history at one height and a grid are the pointwise values, to the bit.
+    times = np.linspace(0.0, 0.5, 6)
+    heights = np.linspace(0.0, case.height, 5)
+    history = exact_velocity(case, 0.3 * case.height, times)
+    assert history.shape == times.shape
+    assert np.array_equal(history, [exact_velocity(case, 0.3 * case.height, t)[0] for t in times])
+    grid = exact_velocity(case, heights[None, :], times[:, None])
+    assert grid.shape == (6, 5)
+    for k, t in enumerate(times):
+        assert np.array_equal(grid[k], exact_velocity(case, heights, t))

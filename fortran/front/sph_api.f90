@@ -95,16 +95,19 @@ contains
     end do
   end subroutine fetch_reply
 
-  !> The exact u(y, t) of a case (given by its text).
+  !> The exact u(y, t) of a case (given by its text), u(k) at (y(k), t(k)):
+  !> a profile at one time, a history at one height, or any mix. Each run
+  !> of equal times is one call of exact_u (the time factors once).
   subroutine exact_profile(text, m, y, t, u, status, n_reply)
     character(len=*), intent(in) :: text
     integer, intent(in) :: m
     real(dp), intent(in) :: y(m)
-    real(dp), intent(in) :: t
+    real(dp), intent(in) :: t(m)      !< u(k) is at (y(k), t(k))
     real(dp), intent(out) :: u(m)
     integer, intent(out) :: status, n_reply
     type(case_t) :: case
     character(len=:), allocatable :: message
+    integer :: first, last
 
     u = 0
     n_reply = 0
@@ -113,7 +116,16 @@ contains
       n_reply = set_reply(message)
       return
     end if
-    call exact_u(drive_of(case), y, t, u)
+    first = 1
+    do while (first <= m)
+      last = first
+      do while (last < m)
+        if (t(last + 1) /= t(first)) exit
+        last = last + 1
+      end do
+      call exact_u(drive_of(case), y(first:last), t(first), u(first:last))
+      first = last + 1
+    end do
   end subroutine exact_profile
 
   !> Relative L2 and Linf errors of u(y) at time t against the exact solution.

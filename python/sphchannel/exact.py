@@ -14,11 +14,13 @@ from .case import Case
 from .errors import CaseError
 
 
-def exact_velocity(case: Case, y: np.ndarray | float, t: float) -> np.ndarray:
+def exact_velocity(case: Case, y: np.ndarray | float, t: np.ndarray | float) -> np.ndarray:
     """u(y, t) for the case's body force and wall speeds.
 
     ``y`` is measured from the bottom wall (walls at 0 and ``height``);
-    the fluid is at rest at t = 0.
+    the fluid is at rest at t = 0. ``y`` and ``t`` broadcast against each
+    other (NumPy's rules): a profile at one time, the history of one
+    height, or a grid.
 
     Examples
     --------
@@ -31,11 +33,14 @@ def exact_velocity(case: Case, y: np.ndarray | float, t: float) -> np.ndarray:
     >>> [abs(round(float(value), 9)) for value in u / case.derived["v_ref"]]
     [0.0, 1.0, 0.0]
     """
-    y_arr = np.ascontiguousarray(np.atleast_1d(y), dtype=np.float64).ravel()
-    u, status, n_reply = _native.api.exact_profile(_native.encode(case.text), y_arr, float(t))
+    y_b, t_b = np.broadcast_arrays(np.asarray(y, dtype=np.float64),
+                                   np.asarray(t, dtype=np.float64))
+    y_arr = np.ascontiguousarray(y_b).ravel()
+    t_arr = np.ascontiguousarray(t_b).ravel()
+    u, status, n_reply = _native.api.exact_profile(_native.encode(case.text), y_arr, t_arr)
     if status != _native.STATUS_OK:
         raise CaseError(_native.reply(n_reply))
-    return u.reshape(np.shape(y)) if np.ndim(y) else u
+    return u.reshape(y_b.shape) if y_b.ndim else u
 
 
 def velocity_errors(case: Case, y: np.ndarray, u: np.ndarray, t: float) -> tuple[float, float]:

@@ -184,7 +184,7 @@ def plot_history(result: Result, path: Path) -> None:
             label = f"y = {y0 / height:.4g} height"
             ax_u.plot([snap.t for snap in result.snapshots], u_snap, marker, color=colour,
                       ms=size, mfc="none" if marker == "^" else colour)
-        ax_u.plot(t_line, [exact_velocity(case, y0, tk) for tk in t_line], line, color=colour,
+        ax_u.plot(t_line, exact_velocity(case, y0, t_line), line, color=colour,
                   lw=1.2, label=label)
     ax_u.set_ylabel("u [m/s]")
     ax_u.legend(fontsize=8)
