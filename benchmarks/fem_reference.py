@@ -4,12 +4,12 @@ cylinders, independent of sphchannel, used to validate the SPH code.
 Install (optional dependency, only for this script; never a dependency of the
 sphchannel package)::
 
-    python3 -m venv /work/fem-venv && /work/fem-venv/bin/pip install ngsolve
+    python3 -m venv .fem-venv && .fem-venv/bin/pip install ngsolve
 
 Run (regenerates benchmarks/results/fem_reference.json and .md and prints a
 summary; --quick uses two coarse meshes and writes to results/quick/)::
 
-    OMP_NUM_THREADS=1 /work/fem-venv/bin/python benchmarks/fem_reference.py [--quick] [--out DIR]
+    OMP_NUM_THREADS=1 .fem-venv/bin/python benchmarks/fem_reference.py [--quick] [--out DIR]
 
 The full run takes about 15 minutes on one core (about 2 minutes with --quick);
 the run time is recorded in the results (meta.run_seconds).
@@ -94,218 +94,29 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import platform
 import sys
 import time
 from pathlib import Path
 
-for _v in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-    os.environ.setdefault(_v, "1")
-
-import ngsolve as ngs
-from netgen.geom2d import SplineGeometry
-
-ngs.SetNumThreads(1)
-
-RHO = 1000.0          # kg/m^3
-NU = 1.0e-6           # m^2/s
-MU = RHO * NU         # Pa s
-
-ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "benchmarks" / "results"
-
-# Sangani & Acrivos (1982), square array, Stokes: phi -> K
-SANGANI_ACRIVOS = {0.05: 15.56, 0.1: 24.83, 0.2: 51.53, 0.3: 102.9,
-                   0.4: 217.89, 0.5: 532.55}
-
-# Channel: H, L and the four cylinder geometries (metres)
-CH_H = 1.0e-3
-CH_L = 1.5e-3
-CHANNEL_GEOMS = {
-    "A": {"a": 0.25e-3, "yc": 0.5e-3, "note": "blockage 0.5, centred; = Ellero & Adams"
-              " (2011) / PySPH periodic_cylinders shape (H = 4a, L = 6a)"},
-    "B": {"a": 0.25e-3, "yc": 0.4e-3, "note": "blockage 0.5, off-centre"},
-    "C": {"a": 0.125e-3, "yc": 0.5e-3, "note": "blockage 0.25, centred"},
-    "D": {"a": 0.125e-3, "yc": 0.3e-3, "note": "blockage 0.25, off-centre"},
-}
-
-ORDER = 3             # Taylor-Hood P3/P2, boundary curved with order 3
-
-
-def log(*args):
-    print(*args, flush=True)
-
-
-# --------------------------------------------------------------------------
-# meshes (dimensionless: lengths in units of l)
-# --------------------------------------------------------------------------
-
-def mesh_sizes(level, r, gap, n_bulk, n_circ, n_gap):
-    """Bulk and cylinder-boundary mesh sizes at a refinement level (halved per
-    level): bulk h = min(1/n_bulk, gap/n_gap), cylinder h = min(bulk h, 2 pi r / n_circ)."""
-    hb = min(1.0 / n_bulk, gap / n_gap) / 2 ** level
-    hc = min(hb, 2 * math.pi * r / n_circ / 2 ** level)
-    return hb, hc
-
-
-def periodic_cell_mesh(lx, ly, xc, yc, r, hb, hc, walls, order):
-    """Rectangle [0,lx]x[0,ly] minus the disc |x-(xc,yc)| < r.  Periodic in x
-    (left edge identified with right); walls=False also periodic in y, walls=True
-    no-slip boundaries 'bottom' (y=0) and 'top' (y=ly)."""
-    geo = SplineGeometry()
-    p = [geo.AppendPoint(*q) for q in [(0, 0), (lx, 0), (lx, ly), (0, ly)]]
-    if walls:
-        geo.Append(["line", p[0], p[1]], leftdomain=1, rightdomain=0, bc="bottom")
-        right = geo.Append(["line", p[1], p[2]], leftdomain=1, rightdomain=0, bc="right")
-        geo.Append(["line", p[2], p[3]], leftdomain=1, rightdomain=0, bc="top")
-        geo.Append(["line", p[0], p[3]], leftdomain=0, rightdomain=1, bc="left", copy=right)
-    else:
-        bottom = geo.Append(["line", p[0], p[1]], leftdomain=1, rightdomain=0, bc="bottom")
-        right = geo.Append(["line", p[1], p[2]], leftdomain=1, rightdomain=0, bc="right")
-        geo.Append(["line", p[3], p[2]], leftdomain=0, rightdomain=1, bc="top", copy=bottom)
-        geo.Append(["line", p[0], p[3]], leftdomain=0, rightdomain=1, bc="left", copy=right)
-    geo.AddCircle((xc, yc), r, leftdomain=0, rightdomain=1, bc="cyl", maxh=hc)
-    mesh = ngs.Mesh(geo.GenerateMesh(maxh=hb))
-    mesh.Curve(order)
-    return mesh
-
-
-# --------------------------------------------------------------------------
-# solver
-# --------------------------------------------------------------------------
-
-class CellFlow:
-    """Taylor-Hood solver on one periodic cell (dimensionless).  no_slip: the
-    boundary names with u = 0 ('cyl', and 'bottom', 'top' for the channel)."""
-
-    def __init__(self, mesh, no_slip, cyl_centre, order=ORDER, convection="divergence"):
-        self.mesh = mesh
-        self.no_slip = list(no_slip)
-        self.cyl_centre = cyl_centre
-        V = ngs.Periodic(ngs.VectorH1(mesh, order=order, dirichlet="|".join(no_slip)))
-        Q = ngs.Periodic(ngs.H1(mesh, order=order - 1))
-        self.X = X = V * Q
-        self.G = ngs.Parameter(0.0)
-        (u, p), (v, q) = X.TnT()
-        stokes = (2 * ngs.InnerProduct(ngs.Sym(ngs.grad(u)), ngs.Sym(ngs.grad(v)))
-                  - ngs.div(v) * p - ngs.div(u) * q)
-        if convection == "divergence":
-            conv = -ngs.InnerProduct(ngs.grad(v) * u, u)       # -(u(x)u):grad v
-        elif convection == "advective":
-            conv = ngs.InnerProduct(ngs.grad(u) * u, v)        # (u.grad)u . v
-        else:
-            raise ValueError(convection)
-        self.a = ngs.BilinearForm(X, symmetric=False)
-        self.a += (stokes + self.G * conv) * ngs.dx
-        self.f = ngs.LinearForm(X)
-        self.f += v[0] * ngs.dx
-        self.f.Assemble()
-        self.gf = ngs.GridFunction(X)
-        # p is fixed only up to a constant: pin the pressure at one interior
-        # vertex (the dropped continuity equation is the sum of the others,
-        # since int div u_h = 0 for every admissible u_h) and shift p to mean 0
-        # after each solve.  (A Lagrange multiplier would add a dense row.)
-        self.freedofs = X.FreeDofs()
-        bnd_vertices = set()
-        for el in mesh.Elements(ngs.BND):
-            bnd_vertices.update(v.nr for v in el.vertices)
-        vpin = next(v.nr for v in mesh.vertices if v.nr not in bnd_vertices)
-        pin = X.Range(1).start + X.components[1].GetDofNrs(ngs.NodeId(ngs.VERTEX, vpin))[0]
-        self.freedofs.Clear(pin)
-        self.ndof = X.ndof
-        self.nel = mesh.ne
-        self.fluid_area = ngs.Integrate(ngs.CF(1.0), mesh)
-        self.one = ngs.GridFunction(Q)
-        self.one.Set(ngs.CF(1.0))
-        # reaction test functions: e on the dofs of one boundary, 0 elsewhere
-        self.tests = {}
-        for b in no_slip:
-            for comp, e in (("x", (1, 0)), ("y", (0, 1))):
-                g = ngs.GridFunction(X)
-                g.components[0].Set(ngs.CF(e), definedon=mesh.Boundaries(b))
-                self.tests[(b, comp)] = g.vec.CreateVector()
-                self.tests[(b, comp)].data = g.vec
-        # orientation of netgen's boundary normal relative to the outward
-        # normal of the fluid (into the cylinder / out through the walls)
-        nrm = ngs.specialcf.normal(2)
-        self.nsign = {}
-        for b in no_slip:
-            if b == "cyl":
-                xc, yc = cyl_centre
-                s = ngs.Integrate(nrm[0] * (ngs.x - xc) + nrm[1] * (ngs.y - yc),
-                                  mesh, definedon=mesh.Boundaries(b))
-                self.nsign[b] = -1.0 if s > 0 else 1.0
-            else:
-                s = ngs.Integrate(nrm[1], mesh, definedon=mesh.Boundaries(b))
-                want = -1.0 if b == "bottom" else 1.0
-                self.nsign[b] = 1.0 if s * want > 0 else -1.0
-
-    def residual(self):
-        r = self.gf.vec.CreateVector()
-        self.a.Apply(self.gf.vec, r)
-        r.data -= self.f.vec
-        return r
-
-    def solve(self, G, tol=1e-12, maxit=30):
-        """Newton from the current state; G = 0 is Stokes (one step)."""
-        self.G.Set(G)
-        x = self.gf.vec
-        for it in range(maxit):
-            r = self.residual()
-            self.a.AssembleLinearization(x)
-            inv = self.a.mat.Inverse(self.freedofs, inverse="umfpack")
-            du = x.CreateVector()
-            du.data = inv * r
-            x.data -= du
-            nd, nx = ngs.Norm(du), ngs.Norm(x)
-            if G == 0.0 or nd <= tol * max(nx, 1e-300):
-                p = self.gf.components[1]
-                p.vec.data -= ngs.Integrate(p, self.mesh) / self.fluid_area * self.one.vec
-                return it + 1
-        raise RuntimeError(f"Newton did not converge (G={G}, |du|/|u|={nd / nx:.3e})")
-
-    # ---- post-processing (dimensionless) ----
-    def flux(self):
-        return ngs.Integrate(self.gf.components[0][0], self.mesh)
-
-    def reaction_forces(self):
-        """Force of the fluid on each no-slip boundary, by the residual method."""
-        r = self.residual()
-        return {k: -ngs.InnerProduct(r, v) for k, v in self.tests.items()}
-
-    def traction_forces(self):
-        """Force of the fluid on each no-slip boundary: -int sigma n_fluid ds."""
-        u, p = self.gf.components[0], self.gf.components[1]
-        gu = ngs.BoundaryFromVolumeCF(ngs.Grad(u))
-        sig = -p * ngs.Id(2) + (gu + gu.trans)
-        nrm = ngs.specialcf.normal(2)
-        out = {}
-        for b in self.no_slip:
-            t = sig * (self.nsign[b] * nrm)
-            for i, comp in enumerate("xy"):
-                out[(b, comp)] = -ngs.Integrate(t[i], self.mesh, definedon=self.mesh.Boundaries(b),
-                                                order=2 * ORDER + 4)
-        return out
-
-    def u_at(self, pts):
-        u = self.gf.components[0]
-        out = []
-        for (px, py) in pts:
-            try:
-                val = u(self.mesh(px, py))
-            except Exception:  # noqa: BLE001 - NGSolve raises a bare Exception off the mesh
-                val = None
-            if val is None or not all(map(math.isfinite, val)):
-                raise RuntimeError(f"point ({px},{py}) not in mesh")
-            out.append(val)
-        return out
-
-
-def rel(a, b):
-    """|a - b| / |b| (b the reference)."""
-    return abs(a - b) / abs(b) if b != 0 else abs(a - b)
-
+from fem_report import write_md
+from fem_solver import (
+    CH_H,
+    CH_L,
+    CHANNEL_GEOMS,
+    MU,
+    NU,
+    ORDER,
+    RESULTS,
+    RHO,
+    SANGANI_ACRIVOS,
+    CellFlow,
+    log,
+    mesh_sizes,
+    ngs,
+    periodic_cell_mesh,
+    rel,
+)
 
 # --------------------------------------------------------------------------
 # Part 1: periodic square array
@@ -624,161 +435,6 @@ def pysph_periodic_cylinders(levels):
                             "u on x = 0 (sampled at 201 points).",
                 "a": a, "H": H, "L": L, "nu": nu, "F": F, "levels": rows, "reference": rows[-1],
                 "relerr_two_finest": {k: rel(rows[-2][k], rows[-1][k]) for k in keys}}
-
-
-# --------------------------------------------------------------------------
-# report
-# --------------------------------------------------------------------------
-
-def fmt(x, d=7):
-    return f"{x:.{d}g}"
-
-
-def write_md(res, path):
-    L = []
-    m = res["meta"]
-    L.append("# FEM reference: Stokes / Navier-Stokes flow past fixed cylinders\n")
-    L.append(f"Generated by `benchmarks/fem_reference.py` ({'--quick, ' if m['quick'] else ''}"
-             f"NGSolve {m['ngsolve_version']}, Taylor-Hood P{m['order']}/P{m['order'] - 1}, "
-             f"boundary curved to order {m['order']}, {m['convection']} convective form, "
-             f"run time {m['run_seconds']:.0f} s on {m['threads']} thread). "
-             f"rho = {RHO:g} kg/m^3, nu = {NU:g} m^2/s. Mesh levels {m['levels']} "
-             "(sizes halved per level); the finest is the reference; 'rel. diff' = "
-             "|coarser - finest| / |finest| for the two finest levels. Forces: reaction "
-             "(variationally consistent) method; the traction integral is a cross-check. "
-             "Forces are per unit depth and per cylinder (period), N/m.\n")
-    a = res["array"]
-    lv = m["levels"]
-    L.append("## 1. Square array, Stokes: K = rho F L^2 / (mu U)\n")
-    L.append("| phi | a/L | " + " | ".join(f"K level {l} (ndof)" for l in lv)
-             + " | rel. diff | Sangani & Acrivos | rel. diff vs S&A | traction vs reaction | balance |")
-    L.append("|" + "---|" * (len(lv) + 7))
-    for r in a["sangani_acrivos"]:
-        L.append(f"| {r['phi']:g} | {r['a_over_L']:.6f} | "
-                 + " | ".join(f"{x['K']:.7f} ({x['ndof']})" for x in r["levels"])
-                 + f" | {r['K_relerr_two_finest']:.1e} | {r['K_sangani_acrivos']} | "
-                 f"{r['K_relerr_vs_sangani_acrivos']:.1e} | "
-                 f"{r['levels'][-1]['traction_vs_reaction_relerr']:.1e} | "
-                 f"{r['levels'][-1]['balance_relerr']:.1e} |")
-    d = a["dense_grid"]
-    L.append(f"\nDense grid (level {d['level']}): phi = {d['phi'][0]} .. {d['phi'][-1]} "
-             f"step {round(d['phi'][1] - d['phi'][0], 6)}, {len(d['phi'])} values in the JSON "
-             "(`array.dense_grid`). Spot checks of mesh convergence:\n")
-    L.append("| phi | " + " | ".join(f"K level {x['level']}" for x in d["spot_checks"][0]["levels"])
-             + " | rel. diff |")
-    L.append("|---|---|---|---|")
-    for sp in d["spot_checks"]:
-        L.append(f"| {sp['phi']:g} | " + " | ".join(f"{x['K']:.7f}" for x in sp["levels"])
-                 + f" | {sp['K_relerr_two_finest']:.1e} |")
-    L.append("\n| phi | K | phi | K | phi | K | phi | K |")
-    L.append("|---|---|---|---|---|---|---|---|")
-    ph, K = d["phi"], d["K"]
-    for i in range(0, len(ph), 4):
-        cells = [f"{ph[j]:.3f} | {K[j]:.6f}" for j in range(i, min(i + 4, len(ph)))]
-        L.append("| " + " | ".join(cells) + " |")
-    lc = a["lattice_cylinders"]
-    L.append(f"\n### PySPH lattice_cylinders (L = {lc['L']} m, a = {lc['a']} m, "
-             f"phi = {lc['phi']:.6f}, F = {lc['F']:g} m/s^2, G = F L^3/nu^2 = {lc['G']:g})\n")
-    L.append("| level | ndof | K Stokes | K Navier-Stokes | U NS (m/s) | Re = U 2a/nu (NS) | Re (Stokes) |")
-    L.append("|---|---|---|---|---|---|---|")
-    for r in lc["levels"]:
-        L.append(f"| {r['level']} | {r['ndof']} | {r['K_stokes']:.7f} | {r['K_navier_stokes']:.7f} | "
-                 f"{r['U_navier_stokes']:.7e} | {r['Re_navier_stokes']:.7f} | {r['Re_stokes']:.7f} |")
-    e = lc["relerr_two_finest"]
-    L.append(f"| rel. diff | | {e['K_stokes']:.1e} | {e['K_navier_stokes']:.1e} | | "
-             f"{e['Re_navier_stokes']:.1e} | |")
-
-    c = res["channel"]
-    L.append(f"\n## 2. Cylinder in a periodic channel (H = {CH_H:g} m, L = {CH_L:g} m)\n")
-    L.append("| geometry | a (m) | y_c (m) | blockage 2a/H | note |")
-    L.append("|---|---|---|---|---|")
-    for n, g in c["geometries"].items():
-        L.append(f"| {n} | {g['a']:g} | {g['y_c']:g} | {g['blockage']:g} | {g['note']} |")
-    L.append("\n### Stokes, per unit body force F (U/F in s, forces/F in kg/m)\n")
-    L.append("In the 'rel. diff' rows the lift entry (lift ~ 0 by symmetry) is "
-             "|difference| / |drag|; so it is at Re 10 for the centred A and C.\n")
-    keys = ["U_per_F", "drag_per_F", "lift_per_F", "wall_bottom_x_per_F", "wall_top_x_per_F"]
-    L.append("| geometry | level | ndof | " + " | ".join(keys) + " | balance |")
-    L.append("|---|---|---|" + "---|" * (len(keys) + 1))
-    for n, g in c["geometries"].items():
-        for r in g["stokes"]["levels"]:
-            L.append(f"| {n} | {r['level']} | {r['ndof']} | " + " | ".join(fmt(r[k], 9) for k in keys)
-                     + f" | {r['balance_relerr']:.1e} |")
-        e = g["stokes"]["relerr_two_finest"]
-        L.append(f"| {n} | rel. diff | | " + " | ".join(f"{e[k]:.1e}" for k in keys) + " | |")
-    L.append("\nTraction-integral cross-check (finest level, per unit F):\n")
-    L.append("| geometry | drag reaction | drag traction | rel. diff | wall bottom reaction | "
-             "wall bottom traction | rel. diff |")
-    L.append("|---|---|---|---|---|---|---|")
-    for n, g in c["geometries"].items():
-        r = g["stokes"]["levels"][-1]
-        L.append(f"| {n} | {fmt(r['drag_per_F'], 9)} | {fmt(r['drag_traction_per_F'], 9)} | "
-                 f"{rel(r['drag_traction_per_F'], r['drag_per_F']):.1e} | "
-                 f"{fmt(r['wall_bottom_x_per_F'], 9)} | {fmt(r['wall_bottom_x_traction_per_F'], 9)} | "
-                 f"{rel(r['wall_bottom_x_traction_per_F'], r['wall_bottom_x_per_F']):.1e} |")
-    L.append("\n### Stokes at F = 1e-3 m/s^2 (finest level)\n")
-    L.append("| geometry | U (m/s) | Re = U 2a/nu | drag (N/m) | lift (N/m) | wall bottom x (N/m) | wall top x (N/m) |")
-    L.append("|---|---|---|---|---|---|---|")
-    for n, g in c["geometries"].items():
-        r = g["stokes"]["reference"]["at_F=1e-3"]
-        L.append(f"| {n} | {fmt(r['U'])} | {fmt(r['Re'])} | {fmt(r['drag'])} | {fmt(r['lift'])} | "
-                 f"{fmt(r['wall_bottom_x'])} | {fmt(r['wall_top_x'])} |")
-    for key, title in (("re10", "Navier-Stokes at Re = U 2a/nu = 10"),
-                       ("re1", "Navier-Stokes at Re = 1 (geometry B)")):
-        L.append(f"\n### {title} (F found by secant iteration)\n")
-        ks = ["F", "U", "Re", "drag", "lift", "wall_bottom_x", "wall_top_x"]
-        L.append("| geometry | level | ndof | F (m/s^2) | U (m/s) | Re | drag (N/m) | lift (N/m) | "
-                 "wall bottom x (N/m) | wall top x (N/m) | balance |")
-        L.append("|---|---|---|---|---|---|---|---|---|---|---|")
-        for n, g in c["geometries"].items():
-            if key not in g:
-                continue
-            for r in g[key]["levels"]:
-                L.append(f"| {n} | {r['level']} | {r['ndof']} | " + " | ".join(fmt(r[k], 9) for k in ks)
-                         + f" | {r['balance_relerr']:.1e} |")
-            e = g[key]["relerr_two_finest"]
-            L.append(f"| {n} | rel. diff | | " + " | ".join(f"{e[k]:.1e}" for k in ks) + " | |")
-        if key == "re10":
-            L.append("\nlift: |lift(level n-1) - lift(level n)| / |drag| = "
-                     + ", ".join(f"{n}: {g['re10']['lift_diff_two_finest_over_drag']:.1e}"
-                                 for n, g in c["geometries"].items())
-                     + ". Advective-form check (finest mesh, same F, rel. diff vs divergence form): "
-                     + "; ".join(f"{n}: U {g['re10']['levels'][-1]['advective_form_check']['relerr_vs_divergence_form']['U']:.1e},"
-                                 f" drag {g['re10']['levels'][-1]['advective_form_check']['relerr_vs_divergence_form']['drag']:.1e},"
-                                 f" lift diff/drag {g['re10']['levels'][-1]['advective_form_check']['lift_diff_over_drag']:.1e}"
-                                 for n, g in c["geometries"].items()) + ".")
-            L.append("\nTraction-integral cross-check (finest level): "
-                     + "; ".join(f"{n}: drag {fmt(g['re10']['reference']['drag_traction'], 9)} "
-                                 f"(rel. diff {rel(g['re10']['reference']['drag_traction'], g['re10']['reference']['drag']):.1e}),"
-                                 f" lift {fmt(g['re10']['reference']['lift_traction'], 6)}"
-                                 for n, g in c["geometries"].items()) + ".")
-    gB = c["geometries"]["B"]
-    if "profiles_stokes_per_F" in gB:
-        L.append("\n### Velocity profiles, geometry B (JSON: `channel.geometries.B.profiles_*`)\n")
-        L.append("u(y) at 101 points y = 0..H on x = 0 (half a period behind the cylinder) and "
-                 "x = L/2 + 1.5a (just behind it); Stokes per unit F (m/s per m/s^2) and at Re 10 (m/s). "
-                 "Max difference between the two finest levels / max |u|: "
-                 + "; ".join(f"{pk} {ln}: {v:.1e}" for pk in ("profiles_stokes_per_F", "profiles_re10")
-                             for ln, v in gB[pk]["max_diff_two_finest_over_max_u"].items()) + ".\n")
-        ys = gB["profile_y"]
-        ps, pr = gB["profiles_stokes_per_F"]["reference"], gB["profiles_re10"]["reference"]
-        L.append("| y (m) | Stokes u/F, x=0 | Stokes u/F, x=L/2+1.5a | Re10 u, x=0 | Re10 u, x=L/2+1.5a |")
-        L.append("|---|---|---|---|---|")
-        for i in range(0, len(ys), 10):
-            L.append(f"| {ys[i]:.2e} | {ps['x=0']['u'][i]:.6e} | {ps['x=L/2+1.5a']['u'][i]:.6e} | "
-                     f"{pr['x=0']['u'][i]:.6e} | {pr['x=L/2+1.5a']['u'][i]:.6e} |")
-    pc = c["pysph_periodic_cylinders"]
-    L.append(f"\n### {pc['description']}\n")
-    L.append("| level | ndof | U (m/s) | u_max on x=0 (m/s) | Re = a u_max/nu | drag (N/m) | wall bottom x (N/m) |")
-    L.append("|---|---|---|---|---|---|---|")
-    for r in pc["levels"]:
-        L.append(f"| {r['level']} | {r['ndof']} | {fmt(r['U'], 9)} | {fmt(r['u_max_at_x0'], 9)} | "
-                 f"{fmt(r['Re_a_umax'])} | {fmt(r['drag'], 9)} | {fmt(r['wall_bottom_x'], 9)} |")
-    e = pc["relerr_two_finest"]
-    L.append(f"| rel. diff | | {e['U']:.1e} | {e['u_max_at_x0']:.1e} | | {e['drag']:.1e} | "
-             f"{e['wall_bottom_x']:.1e} |")
-    L.append("")
-    path.write_text("\n".join(L))
 
 
 def main(argv=None):
