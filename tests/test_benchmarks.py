@@ -48,11 +48,17 @@ def test_benchmark_runs_quickly_and_records_its_provenance(script, tmp_path):
             with open(tmp_path / name) as stream:
                 rows = list(csv.DictReader(stream))
             assert rows
+            # Every column of the committed table (a quick run may add
+            # columns a newer script writes).
             committed = (ROOT / "benchmarks" / "results" / name).read_text().splitlines()[0]
-            assert list(rows[0]) == committed.split(","), name
+            assert set(committed.split(",")) <= set(rows[0]), name
             for row in rows:
+                # A point that blew up may carry any error; the others are
+                # fractions of V_ref.
+                finished = row.get("outcome", "completed") in ("completed", "steady", "stable")
                 for key, value in row.items():
-                    if value and (key in ("l2", "linf") or key.startswith(("l2_", "linf_"))):
+                    if value and finished and (key in ("l2", "linf")
+                                               or key.startswith(("l2_", "linf_"))):
                         assert 0 <= float(value) < 1, (name, key, value)
                     if value and key in ("wall_seconds", "seconds"):
                         assert 0 < float(value) < math.inf, (name, key, value)
