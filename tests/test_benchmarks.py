@@ -52,14 +52,18 @@ def test_benchmark_runs_quickly_and_records_its_provenance(script, tmp_path):
             # columns a newer script writes).
             committed = (ROOT / "benchmarks" / "results" / name).read_text().splitlines()[0]
             assert set(committed.split(",")) <= set(rows[0]), name
+            # Errors are fractions of V_ref: at least one finite, none
+            # negative; below 1 where the script runs stable schemes only
+            # (the stress and stability studies go past the limits on
+            # purpose, and a quick run may not reach a time: nan).
+            bounded = script not in ("stress.py", "stability.py")
+            errors = [float(value) for row in rows for key, value in row.items()
+                      if value and (key in ("l2", "linf") or key.startswith(("l2_", "linf_")))]
+            finite = [e for e in errors if math.isfinite(e)]
+            assert finite and min(finite) >= 0, name
+            assert not bounded or max(finite) < 1, (name, max(finite))
             for row in rows:
-                # A point that blew up may carry any error; the others are
-                # fractions of V_ref.
-                finished = row.get("outcome", "completed") in ("completed", "steady", "stable")
                 for key, value in row.items():
-                    if value and finished and (key in ("l2", "linf")
-                                               or key.startswith(("l2_", "linf_"))):
-                        assert 0 <= float(value) < 1, (name, key, value)
                     if value and key in ("wall_seconds", "seconds"):
                         assert 0 < float(value) < math.inf, (name, key, value)
             for key in ("run_version", "run_commit", "run_build", "run_compiler", "run_cpu",

@@ -3,6 +3,7 @@ neighbours, and both agree with a brute-force NumPy count, periodic in x."""
 
 import numpy as np
 import pytest
+import sphchannel
 from sphchannel import _core
 
 
@@ -47,3 +48,43 @@ def test_neighbours_wrap_across_the_periodic_boundary():
     for all_pair in (True, False):
         sets = neighbour_sets(all_pair, 1.0, 0.05, x, y, kind)
         assert sets == [{2}, {1}, set()]
+
+
+# The Verlet list is rebuilt only when particles that may be neighbours have
+# moved by more than the skin relative to each other. A missed neighbour
+# would change the numbers; the paper's all-pair search, rebuilt every step
+# with no skin, is the truth. Pairs in the skin add exact zeros, so the two
+# agree to the bit. Re = 100 (Poiseuille, Couette with the top wall moving
+# and its particles wrapping), where the rows slide by many particle
+# spacings between rebuilds, and a jittered lattice at Re = 10 (rows that
+# do not move as wholes).
+SHEARED = {
+    "poiseuille Re 100, lattice": ("cases/poiseuille_re0.1.nml",
+                                   {"body_force": 0.8, "reduction": "none"}),
+    "couette Re 100, lattice": ("cases/couette_re0.1.nml", {"u_top": 0.1, "reduction": "none"}),
+    "couette Re 100, one column": ("cases/couette_re0.1.nml", {"u_top": 0.1}),
+    "jittered poiseuille Re 10": ("cases/poiseuille_re0.1.nml",
+                                  {"body_force": 0.08, "jitter": 0.02, "shifting": "on",
+                                   "t_end": 0.3, "output_times": [0.1, 0.3]}),
+}
+
+
+@pytest.mark.parametrize("scene", [s if "one column" in s else pytest.param(s, marks=pytest.mark.slow)
+                                   for s in SHEARED])
+def test_the_verlet_list_misses_no_neighbour_in_a_sheared_flow(scene):
+    path, drive = SHEARED[scene]
+    case = sphchannel.load_case(path, **({"nx": 10, "ny": 20, "dt": 0.0, "t_end": 0.04,
+                                          "output_times": [0.01, 0.04]} | drive))
+    cell = sphchannel.run(case)
+    truth = sphchannel.run(case.replace(neighbour_search="all-pair"))
+    assert cell.steps == truth.steps > 2000
+    for a, b in zip(cell.snapshots, truth.snapshots):
+        for name in ("x", "y", "u", "v", "rho", "p"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    # The rows travel tens of particle spacings (V_ref t_end / dx = 80 at
+    # Re 100), yet the list lasts several steps: a bound on each particle's
+    # own displacement (half the skin) would rebuild it every 2 steps here.
+    # (Couette's impulsive start slides the wall past fluid at rest: there
+    # the relative displacement is the wall's own, and the list lasts 6.)
+    assert truth.neighbour_builds == truth.steps + 1
+    assert cell.neighbour_builds < cell.steps / 4, cell.neighbour_builds

@@ -269,6 +269,7 @@ contains
     call j%add('wall_seconds', run%wall_seconds)
     call j%add('write_seconds', run%write_seconds)
     call j%add('threads', run%threads)
+    call j%add('neighbour_builds', run%work%list%builds)
     call j%add('checkpoint', run%checkpoint)
     call j%add('warning', run%warning)
     call j%add_json('early_warning', early_warning_json(run%work%watch, run%case))
@@ -356,8 +357,10 @@ contains
     integer, intent(out) :: index(capacity)
     integer, intent(out) :: n_index, status
     type(neighbour_list_t) :: list
+    integer :: unwrapped(n)
 
-    call build_neighbour_list(all_pair, length, reach, x, y, kind, list)
+    unwrapped = 0
+    call build_neighbour_list(all_pair, length, reach, x, y, kind, unwrapped, reach, list)
     start = list%start
     n_index = list%start(n + 1) - 1
     index = 0

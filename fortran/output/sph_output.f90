@@ -30,6 +30,7 @@ module sph_output
     character(len=:), allocatable :: front_end, outcome
     character(len=:), allocatable :: signal           !< what interrupted it, '' for none
     integer :: steps = 0, start_step = 0, threads = 1
+    integer :: neighbour_builds = 0   !< builds of the neighbour list by this run
     real(dp) :: wall_seconds = 0, write_seconds = 0, particle_steps_per_second = 0
     character(len=:), allocatable :: restarted_from   !< the checkpoint, '' for none
     character(len=:), allocatable :: checkpoint       !< the last written, '' for none
@@ -128,6 +129,7 @@ contains
     call j%add('particles', case%n_total_out)
     call j%add('stepped_particles', case%n_total)
     call j%add('threads', run%threads)
+    call j%add('neighbour_builds', run%neighbour_builds)
     call j%new_line()
     call j%add('wall_seconds', run%wall_seconds)
     call j%new_line()

@@ -11,8 +11,11 @@
 !>
 !> Two searches give the same lists: the paper's all-pair search, O(N^2),
 !> and a cell-linked list, O(N), with cells at least `reach` wide. The time
-!> stepping builds with reach = support + skin and rebuilds only when a
-!> particle has moved more than half the skin since (a Verlet list).
+!> stepping builds with reach = support + skin and rebuilds only when two
+!> particles that may be neighbours have moved by more than the skin
+!> relative to each other since (a Verlet list; relative_displacement:
+!> rows that slide past each other in a shear flow keep the list far
+!> longer than a bound on each particle's own displacement would).
 module sph_neighbours
   use sph_kinds, only: dp
   use sph_threads, only: parallel_min_particles
@@ -20,7 +23,7 @@ module sph_neighbours
   use sph_periodic, only: minimum_image
   implicit none
   private
-  public :: neighbour_list_t, build_neighbour_list, max_displacement
+  public :: neighbour_list_t, build_neighbour_list, relative_displacement
 
   type :: neighbour_list_t
     integer, allocatable :: start(:)     !< n + 1 offsets into index
@@ -30,6 +33,12 @@ module sph_neighbours
     integer, allocatable :: upper_base(:) !< first pair number of each particle
     integer :: n_pairs = 0               !< pairs (i, j > i)
     real(dp), allocatable :: x0(:), y0(:) !< positions at the build
+    integer, allocatable :: wraps0(:)    !< periods crossed along x, at the build
+    integer, allocatable :: strip(:)     !< the strip of y (of strip_width) at the build
+    real(dp) :: strip_width = 0, y_low = 0
+    integer :: n_strips = 0
+    !> The box of the displacements of each strip's particles (scratch).
+    real(dp), allocatable :: box(:, :)   !< (4, n_strips): x low, x high, y low, y high
     integer :: longest = 0               !< most neighbours of one particle
     integer :: builds = 0                !< builds since the list was made
   end type neighbour_list_t
@@ -47,11 +56,16 @@ contains
 
   !> Builds the lists for the positions x, y (x in [0, length)).
   !> all_pair selects the paper's O(N^2) search.
-  subroutine build_neighbour_list(all_pair, length, reach, x, y, kind, list)
+  !> wraps: the periods each particle has crossed (sph_periodic), so that
+  !> displacements since the build are known however far a row travels;
+  !> strip_width: the width of the strips of y the rebuild test bins the
+  !> particles in (the lattice spacing: a lattice row a strip).
+  subroutine build_neighbour_list(all_pair, length, reach, x, y, kind, wraps, strip_width, &
+      list)
     logical, intent(in) :: all_pair
-    real(dp), intent(in) :: length, reach
+    real(dp), intent(in) :: length, reach, strip_width
     real(dp), intent(in) :: x(:), y(:)
-    integer, intent(in) :: kind(:)
+    integer, intent(in) :: kind(:), wraps(:)
     type(neighbour_list_t), intent(inout) :: list
     type(cell_grid_t) :: grid
     integer, allocatable :: counts(:)
@@ -78,6 +92,15 @@ contains
     list%longest = maxval(list%start(2:) - list%start(:n))
     list%x0 = x
     list%y0 = y
+    list%wraps0 = wraps
+    list%strip_width = strip_width
+    list%y_low = minval(y)
+    list%strip = 1 + int((y - list%y_low) / strip_width)
+    list%n_strips = maxval(list%strip)
+    if (allocated(list%box)) then
+      if (size(list%box, 2) /= list%n_strips) deallocate (list%box)
+    end if
+    if (.not. allocated(list%box)) allocate (list%box(4, list%n_strips))
     list%builds = list%builds + 1
   end subroutine build_neighbour_list
 
@@ -253,24 +276,55 @@ contains
     !$omp end parallel do
   end subroutine find_pair_partners
 
-  !> Largest distance any particle has moved since the list was built.
-  real(dp) function max_displacement(list, length, x, y) result(d)
-    type(neighbour_list_t), intent(in) :: list
-    real(dp), intent(in) :: length
+  !> A bound on how far two particles that may now be within `cutoff` of
+  !> each other have moved relative to each other since the list was built.
+  !> The list holds every pair within reach = cutoff + skin at the build, so
+  !> while this stays below the skin no pair within cutoff is missing: a
+  !> pair left out was farther than reach in every periodic image, and its
+  !> separation has changed by at most its relative displacement.
+  !>
+  !> The particles are binned by their y at the build into strips; each
+  !> strip's displacements (x unwrapped with the periods crossed) span a box.
+  !> Two particles can be within cutoff now only if their strips lie within
+  !> cutoff + 2 max|dy| + one strip of each other; for each such pair of
+  !> strips the largest distance between their boxes bounds the relative
+  !> displacement of their particles. In a shear flow the rows move as
+  !> wholes, each strip's box stays small, and the bound is the sliding of
+  !> rows a support apart, not the rows' own travel.
+  real(dp) function relative_displacement(list, length, cutoff, x, y, wraps) result(d)
+    type(neighbour_list_t), intent(inout) :: list
+    real(dp), intent(in) :: length, cutoff
     real(dp), intent(in) :: x(:), y(:)
-    real(dp) :: d2
-    integer :: i
+    integer, intent(in) :: wraps(:)
+    real(dp) :: dx, dy, dy_max, ex, ey, d2
+    integer :: i, s, t, reach_strips
 
-    d2 = 0
-    !$omp parallel do schedule(static) reduction(max: d2) &
-    !$omp&   if (size(x) >= parallel_min_particles)
-    do i = 1, size(x)
-      d2 = max(d2, minimum_image(x(i) - list%x0(i), length)**2 &
-        + (y(i) - list%y0(i))**2)
-    end do
-    !$omp end parallel do
+    associate (box => list%box)
+      box(1, :) = huge(1.0_dp); box(2, :) = -huge(1.0_dp)
+      box(3, :) = huge(1.0_dp); box(4, :) = -huge(1.0_dp)
+      dy_max = 0
+      do i = 1, size(x)
+        dx = (x(i) - list%x0(i)) + (wraps(i) - list%wraps0(i)) * length
+        dy = y(i) - list%y0(i)
+        s = list%strip(i)
+        box(1, s) = min(box(1, s), dx); box(2, s) = max(box(2, s), dx)
+        box(3, s) = min(box(3, s), dy); box(4, s) = max(box(4, s), dy)
+        dy_max = max(dy_max, abs(dy))
+      end do
+      reach_strips = int((cutoff + 2 * dy_max) / list%strip_width) + 1
+      d2 = 0
+      do s = 1, list%n_strips
+        if (box(1, s) > box(2, s)) cycle               ! an empty strip
+        do t = s, min(list%n_strips, s + reach_strips)
+          if (box(1, t) > box(2, t)) cycle
+          ex = max(box(2, s) - box(1, t), box(2, t) - box(1, s))
+          ey = max(box(4, s) - box(3, t), box(4, t) - box(3, s))
+          d2 = max(d2, ex * ex + ey * ey)
+        end do
+      end do
+    end associate
     d = sqrt(d2)
-  end function max_displacement
+  end function relative_displacement
 
   !> Insertion sort: the lists are short (tens) and mostly ordered already.
   pure subroutine sort_ints(a)

@@ -15,7 +15,8 @@
 !> The rates a(n+1) are kept in the state for the next step.
 !>
 !> The neighbour list is a Verlet list: built with reach = support + skin
-!> and rebuilt when a particle has moved more than skin / 2 (the paper's
+!> and rebuilt when particles that may be neighbours have moved by more
+!> than the skin relative to each other (sph_neighbours; the paper's
 !> all-pair search is rebuilt every step, with no skin). Pairs in the skin
 !> add exact zeros, so when the list is built does not change any number.
 module sph_time_stepping
@@ -24,7 +25,7 @@ module sph_time_stepping
     tuner_after_step, tuner_leave
   use sph_case_type, only: case_t
   use sph_particles, only: state_t, copy_state
-  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, max_displacement
+  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, relative_displacement
   use sph_settings, only: integrator_kdk, neighbour_search_all_pair, continuity_form_volume
   use sph_walls, only: update_virtual_particles, move_walls
   use sph_drive, only: body_force_at
@@ -84,7 +85,7 @@ contains
     work%reach = case%cutoff
     if (.not. work%all_pair) work%reach = case%cutoff + case%skin
     call build_neighbour_list(work%all_pair, case%period, work%reach, state%x, state%y, &
-      state%kind, work%list)
+      state%kind, state%wraps, case%dx, work%list)
     call build_kernel_table(case%kernel_kind, case%h, (case%eta_factor * case%h)**2, &
       work%table)
     associate (nf => case%n_fluid)
@@ -123,6 +124,17 @@ contains
         call euler_step(case, state, work)
       end if
       state%step = state%step + 1
+      ! The list for the new positions before anything reads it: the
+      ! density re-initialisation and the next step (the all-pair search,
+      ! with no skin, is only valid where it was built).
+      if (work%all_pair) then
+        call build_neighbour_list(.true., case%period, work%reach, state%x, state%y, &
+          state%kind, state%wraps, case%dx, work%list)
+      else if (relative_displacement(work%list, case%period, case%cutoff, state%x, state%y, &
+          state%wraps) > case%skin) then
+        call build_neighbour_list(.false., case%period, work%reach, state%x, state%y, &
+          state%kind, state%wraps, case%dx, work%list)
+      end if
       if (case%reinit_interval > 0) then
         if (mod(state%step, case%reinit_interval) == 0) call reinitialise_density(case, state, work)
       end if
@@ -139,14 +151,6 @@ contains
           ! Back to the driver, which reports the warning at once.
           if (work%watch%warned) exit
         end if
-      end if
-      if (work%all_pair) then
-        call build_neighbour_list(.true., case%period, work%reach, state%x, state%y, &
-          state%kind, work%list)
-      else if (max_displacement(work%list, case%period, state%x, state%y) &
-          > 0.5_dp * case%skin) then
-        call build_neighbour_list(.false., case%period, work%reach, state%x, state%y, &
-          state%kind, work%list)
       end if
       call tuner_after_step(work%tuner)
       if (deadline > 0 .and. mod(state%step, clock_every) == 0) then

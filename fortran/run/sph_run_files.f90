@@ -288,6 +288,7 @@ contains
     summary%steps = run%state%step
     summary%start_step = run%start_step
     summary%threads = run%threads
+    summary%neighbour_builds = run%work%list%builds
     summary%wall_seconds = run%wall_seconds
     summary%write_seconds = run%write_seconds
     summary%particle_steps_per_second = steps_per_second(run)

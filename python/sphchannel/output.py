@@ -163,6 +163,7 @@ def load_output(folder: str | Path) -> Result:
     result = Result(case=case, errors=summary["snapshots"], steps=summary["steps"],
                     wall_seconds=summary["wall_seconds"],
                     write_seconds=summary["write_seconds"], threads=summary["threads"],
+                    neighbour_builds=summary.get("neighbour_builds", 0),
                     outcome=summary["outcome"], out=folder,
                     checkpoint=Path(summary["checkpoint"]) if summary["checkpoint"] else None,
                     restarted_from=(Path(summary["restarted_from"]["checkpoint"])

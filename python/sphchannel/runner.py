@@ -48,7 +48,8 @@ class Result:
     the wall shear stresses and the flow rate with their exact values and
     errors, the kinetic energy. ``outcome`` is 'completed' or 'steady'
     ('unstable' on the result an :class:`UnstableRun` carries).
-    ``wall_seconds`` counts the stepping, ``write_seconds`` the files;
+    ``wall_seconds`` counts the stepping, ``write_seconds`` the files,
+    ``neighbour_builds`` the builds of the neighbour list (this run's);
     ``final_line`` is the timing line the command line prints;
     ``checkpoint`` the last checkpoint written (with ``out``); ``start_step``
     the step the run started from (a restart's checkpoint). ``warnings``
@@ -65,6 +66,7 @@ class Result:
     wall_seconds: float = 0.0
     write_seconds: float = 0.0
     threads: int = 1
+    neighbour_builds: int = 0
     outcome: str = "completed"
     out: Path | None = None
     final_line: str = ""
@@ -273,6 +275,7 @@ def _take(reply: dict, core: _Run, result: Result, n_steps: int,
     result.wall_seconds = reply["wall_seconds"]
     result.write_seconds = reply["write_seconds"]
     result.threads = reply["threads"]
+    result.neighbour_builds = reply["neighbour_builds"]
     result.checkpoint = Path(reply["checkpoint"]) if reply["checkpoint"] else None
     event = reply["event"]
     result.early_warning = reply["early_warning"]
