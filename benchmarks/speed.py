@@ -17,7 +17,13 @@ median of 3. Part 2: cost per particle-step from 20 x 40 to 320 x 640
 (median of 3), in separate processes. Shared cores: the default thread
 count against one thread, idle and with a busy neighbour (--only
 shared-cores runs just this part). Part 4: dt = 0 and steady_tol to steady
-state.
+state. Reynolds numbers (--only reynolds runs just this part): the cost
+per particle-step of Poiseuille flow at Re 0.1 and Re 100 on the full
+lattice (20 x 40) over a developed flow (from a checkpoint at t = 1 s,
+ten viscous times, to 1.2 s), with the same scheme and time step (Re 100's
+defaults: shifting, density re-initialisation, dt = 0) and with the
+defaults of each, and the neighbour-list builds per 1000 steps; median of
+3, interleaved.
 Writes speed.csv, speed.md and speed.png to benchmarks/results. --quick
 shortens every part to a few steps (it checks that the script runs).
 Run it alone on the machine: two OpenMP processes on 2 cores slow each
@@ -188,6 +194,96 @@ def part_shared_cores(quick: bool) -> list[dict]:
     return rows
 
 
+def timed_restart(checkpoint: Path, t_end: float, out: Path) -> dict:
+    """A restart from a checkpoint to t_end, in a fresh process (the core
+    picks the threads), timed by the core: the steps after the checkpoint."""
+    code = (
+        "import json, sys, sphchannel\n"
+        "case = sphchannel.load_restart(sys.argv[1], t_end=float(sys.argv[2]))\n"
+        "r = sphchannel.run(case, out=sys.argv[3], restart=sys.argv[1])\n"
+        "print(json.dumps(dict(steps=r.steps - r.start_step, seconds=r.wall_seconds,"
+        " n_stepped=case.derived['n_stepped'], builds=r.neighbour_builds,"
+        " threads=r.threads, l2=r.errors[-1]['l2'])))\n")
+    env = dict(os.environ)
+    env.pop("OMP_NUM_THREADS", None)
+    finished = subprocess.run([sys.executable, "-c", code, str(checkpoint), repr(t_end),
+                               str(out)], capture_output=True, text=True, env=env, check=True)
+    return json.loads(finished.stdout.strip().splitlines()[-1])
+
+
+def part_reynolds(folder: Path, quick: bool) -> list[dict]:
+    """Re 0.1 against Re 100 per particle-step over a developed flow."""
+    import shutil
+
+    import sphchannel
+
+    t_dev, span = (0.002, 0.001) if quick else (1.0, 0.2)
+    lattice = {"nx": 20, "ny": 40, "reduction": "none", "write_vtk": False,
+               "write_profiles": False, "t_end": t_dev, "output_times": [t_dev]}
+    path = CASES / SCENES["poiseuille"]
+    re100 = sphchannel.load_case(path, **lattice, body_force=0.8, dt=0.0)
+    scheme = {"dt": re100.derived["dt"],
+              "shifting": "on" if re100.derived["shifting"] else "off",
+              "density_reinit": re100.derived["density_reinit_interval"]}
+    configs = {
+        ("Re 100", "defaults (Re 100's scheme)"): {"body_force": 0.8, "dt": 0.0},
+        ("Re 0.1", "Re 100's scheme and dt"): {"body_force": 8e-4} | scheme,
+        ("Re 0.1", "defaults"): {"body_force": 8e-4, "dt": 0.0},
+    }
+    work = folder / "reynolds"
+    shutil.rmtree(work, ignore_errors=True)
+    checkpoints = {}
+    for k, (key, settings) in enumerate(configs.items()):
+        out = work / f"start_{k}"
+        sphchannel.run(sphchannel.load_case(path, **(lattice | settings)), out=out)
+        checkpoints[key] = out / "checkpoint.sphc"
+    measured: dict = {key: [] for key in configs}
+    for rep in range(1 if quick else 3):
+        for k, key in enumerate(configs):
+            run = timed_restart(checkpoints[key], t_dev + span, work / f"run_{k}_{rep}")
+            measured[key].append(run)
+    rows = []
+    for key, runs in measured.items():
+        per = statistics.median(r["seconds"] / (r["steps"] * r["n_stepped"]) for r in runs)
+        rows.append({"part": "reynolds", "reynolds": key[0], "scheme": key[1],
+                     "t_from": t_dev, "t_to": t_dev + span, "steps": runs[0]["steps"],
+                     "seconds_per_particle_step": per,
+                     "builds_per_1000_steps": 1000 * runs[0]["builds"] / runs[0]["steps"],
+                     "threads": runs[0]["threads"], "l2": runs[0]["l2"], "runs": len(runs)})
+        print(rows[-1], flush=True)
+    shutil.rmtree(work, ignore_errors=True)
+    return rows
+
+
+def reynolds_lines(rows: list[dict]) -> str:
+    """The Reynolds part as Markdown."""
+    ref = {r["scheme"]: r for r in rows if r["reynolds"] == "Re 0.1"}
+    lines = [(f"## Cost per particle-step against Re (Poiseuille 20 x 40, full lattice, "
+              f"t = {rows[0]['t_from']:g} to {rows[0]['t_to']:g} s from a checkpoint, median "
+              f"of {rows[0]['runs']})"), "",
+             ("| Re | scheme | steps | ns per particle-step | neighbour builds per 1000 steps "
+              "| L2 % at the end |"), "|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['reynolds']} | {r['scheme']} | {r['steps']} "
+                     f"| {1e9 * r['seconds_per_particle_step']:.1f} "
+                     f"| {r['builds_per_1000_steps']:.1f} | {100 * r['l2']:.3f} |")
+    high = next(r for r in rows if r["reynolds"] == "Re 100")
+    same = high["seconds_per_particle_step"] / ref["Re 100's scheme and dt"][
+        "seconds_per_particle_step"]
+    own = high["seconds_per_particle_step"] / ref["defaults"]["seconds_per_particle_step"]
+    lines += ["", (f"Re 100 against Re 0.1 per particle-step: {same:.2f}x with the same scheme "
+                   f"and dt, {own:.2f}x with the defaults of each.")]
+    return "\n".join(lines)
+
+
+def write_reynolds(folder: Path, rows: list[dict]) -> None:
+    info = provenance(threads=2)
+    write_csv(folder / "reynolds.csv", rows, info)
+    text = reynolds_lines(rows) + "\n\n" + provenance_line(info) + "\n"
+    (folder / "reynolds.md").write_text(text)
+    print(text)
+
+
 def part_four(quick: bool) -> list[dict]:
     rows = []
     for nx in ((20,) if quick else (20, 40)):
@@ -272,7 +368,7 @@ def main(argv: list[str] | None = None) -> int:
     cli.add_argument("--workers", type=int, default=None,
                      help="points of part 1 at once (default: the sweep file's 1; more "
                           "spoils the timing)")
-    cli.add_argument("--only", choices=["shared-cores"], default=None,
+    cli.add_argument("--only", choices=["shared-cores", "reynolds"], default=None,
                      help="run only this part and print it (results files untouched)")
     args = cli.parse_args(argv)
     folder = results_folder(args)
@@ -280,8 +376,12 @@ def main(argv: list[str] | None = None) -> int:
         rows = part_shared_cores(args.quick)
         write_shared_cores(folder, rows)
         return done(folder, ["shared_cores.csv", "shared_cores.md"])
+    if args.only == "reynolds":
+        write_reynolds(folder, part_reynolds(folder, args.quick))
+        return done(folder, ["reynolds.csv", "reynolds.md"])
     shared = part_shared_cores(args.quick)
     write_shared_cores(folder, shared)
+    write_reynolds(folder, part_reynolds(folder, args.quick))
     rows = (part_one(folder, args) + part_one_column(args.quick) + part_two(args.quick)
             + part_three(args.quick) + shared + part_four(args.quick))
     info = provenance(threads=2)

@@ -144,7 +144,8 @@ contains
       '  --restart FILE   continue from a checkpoint (checkpoint.sphc): the case', &
       '                   file may be left out (the checkpoint holds its settings);', &
       '                   a restart may change only t_end, the output settings,', &
-      '                   checkpoint_interval, steady_tol and the blow-up settings', &
+      '                   checkpoint_interval, steady_tol, skin_factor and the', &
+      '                   blow-up settings', &
       '                   (`sphchannel settings` marks them). Every file of the', &
       '                   folder then covers the run from t = 0, as if it had not', &
       '                   stopped; into another folder, the earlier part is copied', &

@@ -159,7 +159,8 @@ def load_case_with_entries(path: str | Path | None, entries: Iterable[str]) -> C
 def load_restart(checkpoint: str | Path, **overrides: Any) -> Case:
     """The case of a checkpoint: the settings it was run with (it carries
     them), with overrides of the settings a restart may change (t_end, the
-    output settings, checkpoint_interval, steady_tol, the blow-up settings).
+    output settings, checkpoint_interval, steady_tol, skin_factor, the
+    blow-up settings).
     Run it with ``sphchannel.run(case, out=..., restart=checkpoint)`` (the
     command line writes into the checkpoint's folder unless --out says
     otherwise).

@@ -79,7 +79,8 @@ the snapshots so far, the figures and summary.json (outcome "interrupted" and
 the signal); `sphchannel run --restart DIR/checkpoint.sphc` continues it bit
 for bit, and every file of DIR then covers the run from t = 0 as if it had not
 stopped. A restart may change only t_end, the output settings,
-checkpoint_interval, steady_tol and the blow-up settings (--set them). No
+checkpoint_interval, steady_tol, skin_factor and the blow-up settings (--set
+them). No
 half-written file is left under its name; the next run in a folder removes
 the .part files of a killed one. On a terminal a progress bar shows on stderr.
 
@@ -310,8 +311,8 @@ def build_parser() -> argparse.ArgumentParser:
     run_parser.add_argument("--restart", metavar="FILE",
                             help="continue from a checkpoint (checkpoint.sphc), which holds "
                                  "the settings: a case given must match them but for t_end, "
-                                 "the output settings, checkpoint_interval, steady_tol and the "
-                                 "blow-up settings, which --set may change")
+                                 "the output settings, checkpoint_interval, steady_tol, "
+                                 "skin_factor and the blow-up settings, which --set may change")
     run_parser.add_argument("--quiet", action="store_true", help="print only errors")
     run_parser.set_defaults(handler=command_run)
     plot_parser = commands.add_parser(

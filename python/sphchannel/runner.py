@@ -197,8 +197,8 @@ def run(case: Case | str | Path, out: str | Path | None = None,
     restart : str or Path, optional
         A checkpoint to continue from; the case's settings must be the
         checkpoint's but for those a restart may change (t_end, the output
-        settings, checkpoint_interval, steady_tol and the blow-up
-        settings; :func:`sphchannel.load_restart` makes the case of a
+        settings, checkpoint_interval, steady_tol, skin_factor and the
+        blow-up settings; :func:`sphchannel.load_restart` makes the case of a
         checkpoint). With ``out``, the files continue the record of the
         checkpoint's run, from t = 0.
     snapshot_done : callable, optional
