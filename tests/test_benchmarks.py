@@ -19,7 +19,7 @@ SCRIPTS = {
     "accuracy.py": ["accuracy.csv", "accuracy.md"],
     "convergence.py": ["convergence.csv", "convergence.md", "convergence.png"],
     "long_runs.py": ["long_runs.csv", "long_runs.md"],
-    "speed.py": ["speed.csv", "speed.md", "speed.png"],
+    "speed.py": ["speed.csv", "speed.md", "speed.png", "reynolds.csv", "reynolds.md"],
     "stress.py": ["stress.csv", "stress.md", "stability_map.png"],
     "stability.py": ["stability.csv", "stability.md", "growth_rates.png"],
 }
