@@ -369,7 +369,7 @@ def main(argv: list[str] | None = None) -> int:
                      help="points of part 1 at once (default: the sweep file's 1; more "
                           "spoils the timing)")
     cli.add_argument("--only", choices=["shared-cores", "reynolds"], default=None,
-                     help="run only this part and print it (results files untouched)")
+                     help="run only this part and print it (the other parts' results files untouched)")
     args = cli.parse_args(argv)
     folder = results_folder(args)
     if args.only == "shared-cores":

@@ -52,3 +52,25 @@ def test_every_source_is_in_its_folders_meson_build():
     listed = (package / "meson.build").read_text()
     for path in package.glob("*.py"):
         assert f"'{path.name}'" in listed, f"{path.name} is not installed"
+
+
+def test_the_generated_modules_use_only_the_layers_below_the_tables(tmp_path):
+    # The tables' Fortran is written at build time: generate it here and
+    # read its `use` lines like those of the sources.
+    import subprocess
+    import sys
+
+    order = layers()
+    home = {}
+    for path in FORTRAN.glob("*/*.f90"):
+        for module in re.findall(r"^\s*module\s+(\w+)\s*$", path.read_text(), re.MULTILINE | re.IGNORECASE):
+            home[module.lower()] = path.parent.name
+    for table in ("settings", "derived", "measures"):
+        out = tmp_path / f"{table}.f90"
+        subprocess.run([sys.executable, str(FORTRAN / "tables" / "generate_tables.py"), table,
+                        str(FORTRAN / "tables" / f"{table}.toml"), str(out),
+                        str(tmp_path / f"{table}.json")], check=True)
+        for module in re.findall(r"^\s*use\s+(\w+)", out.read_text(), re.MULTILINE | re.IGNORECASE):
+            used = home.get(module.lower(), GENERATED.get(module.lower()))
+            if used is not None:
+                assert order.index(used) <= order.index("tables"), (table, module, used)

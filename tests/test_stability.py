@@ -17,7 +17,7 @@ TINY = {"nx": 12, "ny": 24, "t_end": 1.0, "output_times": [1.0], "allow_unstable
 DT_VISCOUS = 2.6259e-4  # 0.125 h^2 / nu at 12 x 24, h = 1.1 dx
 
 # Observed here: euler blows up between 4 and 5 viscous limits, kdk between
-# 2 and 3 (README, stability map); beyond them the criteria fire.
+# 2 and 3 (docs/results/stability.md, stability map); beyond them the criteria fire.
 FAILING = {
     "speed": {"dt": 6 * DT_VISCOUS, "check_interval": 10},
     # The flow itself compresses the fluid by about 1e-5: a bound of 1e-6

@@ -1,6 +1,5 @@
 # Loading a case: its file and overrides read, checked, its numbers derived.
 core_sources += files(
-  'sph_values.f90',
   'sph_namelist.f90',
   'sph_case_input.f90',
   'sph_schedule.f90',

@@ -221,7 +221,7 @@ SWEEP_EPILOG = """the sweep file (TOML):
   resolution = [0.5, 1, 2]        # a factor on nx and ny (square particles)
   [[points]]                      # and/or explicit points (each a table); with a
   label = "wide kernel"           # [grid], every point is combined with each grid
-  h_factor = 1.3                  # point: 2 tables here make 12 points in all
+  h_factor = 1.3                  # point: here 6 points, each with h_factor 1.3
   [quick]                         # overrides with --quick
   t_end = 0.01
 Settings go by their namelist names; two keys are not settings: resolution

@@ -42,8 +42,8 @@ class Result:
     """What a run produced.
 
     ``errors`` holds one dict per snapshot, as in summary.json, with the
-    measures of ``fortran/tables/measures.toml`` (``sphchannel.settings.
-    measures_schema()`` lists them with units and meanings): t, t_output,
+    measures of ``fortran/tables/measures.toml``
+    (``sphchannel.settings.measures_schema()`` lists them with units and meanings): t, t_output,
     step, l2, linf (relative to V_ref, docs/physics.md), change, spread,
     the wall shear stresses and the flow rate with their exact values and
     errors, the kinetic energy. ``outcome`` is 'completed' or 'steady'
