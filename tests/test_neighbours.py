@@ -7,18 +7,21 @@ import sphchannel
 from sphchannel import _core
 
 
-def neighbour_sets(all_pair, length, reach, x, y, kind):
+def neighbour_sets(all_pair, length, reach, x, y, kind, length_y=0.0):
     n = x.size
     start, index, _n_index, status = _core.sph_api.neighbours(
-        all_pair, length, reach, x, y, kind.astype(np.int32), 200 * n)
+        all_pair, length, length_y, reach, x, y, kind.astype(np.int32), 200 * n)
     assert status == 0
     return [set(index[start[i] - 1:start[i + 1] - 1].tolist()) for i in range(n)]
 
 
-def brute_force(length, reach, x, y, kind):
+def brute_force(length, reach, x, y, kind, length_y=0.0):
     dx = x[:, None] - x[None, :]
     dx -= length * np.round(dx / length)
-    close = dx**2 + (y[:, None] - y[None, :]) ** 2 < reach**2
+    dy = y[:, None] - y[None, :]
+    if length_y > 0:
+        dy -= length_y * np.round(dy / length_y)
+    close = dx**2 + dy**2 < reach**2
     np.fill_diagonal(close, False)
     # Virtual particles (kind > 0) list only fluid neighbours.
     close &= ~((kind[:, None] > 0) & (kind[None, :] > 0))
@@ -38,6 +41,24 @@ def test_all_pair_and_cell_list_find_the_same_neighbours(seed, length):
     pair = neighbour_sets(True, length, reach, x, y, kind)
     assert cell == pair
     assert cell == brute_force(length, reach, x, y, kind)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize("length_y", [1.0, 0.3])
+def test_the_lists_wrap_across_y_when_it_is_periodic(seed, length_y):
+    """A periodic y (the bodies' arrays) finds neighbours across the period,
+    in both searches, as a brute-force count with the minimum image in y."""
+    rng = np.random.default_rng(seed)
+    n = 500
+    x = rng.uniform(0.0, 0.7, n)
+    y = rng.uniform(0.0, length_y, n)
+    kind = np.where(rng.uniform(size=n) < 0.1, 3, 0)
+    reach = 0.11
+    cell = neighbour_sets(False, 0.7, reach, x, y, kind, length_y)
+    pair = neighbour_sets(True, 0.7, reach, x, y, kind, length_y)
+    assert cell == pair
+    assert cell == brute_force(0.7, reach, x, y, kind, length_y)
+    assert any(abs(y[i] - y[j - 1]) > length_y / 2 for i in range(n) for j in cell[i])
     assert sum(map(len, cell)) > 5 * n  # not a vacuous comparison
 
 

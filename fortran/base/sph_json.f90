@@ -18,7 +18,7 @@ module sph_json
   use sph_text, only: number_json, int_text, json_string, logical_json
   implicit none
   private
-  public :: json_object_t, json_array_t
+  public :: json_object_t, json_array_t, vectors_json
 
   type :: json_object_t
     private
@@ -150,5 +150,19 @@ contains
       json = '[]'
     end if
   end function array_text
+
+  !> The columns of v (2, n) as [[v11, v21], [v12, v22], ...]; [] for none.
+  function vectors_json(v) result(json)
+    real(dp), allocatable, intent(in) :: v(:, :)
+    character(len=:), allocatable :: json
+    type(json_array_t) :: a
+    integer :: k
+    json = '[]'
+    if (.not. allocated(v)) return
+    do k = 1, size(v, 2)
+      call a%add_json('[' // number_json(v(1, k)) // ', ' // number_json(v(2, k)) // ']')
+    end do
+    json = a%text(by_line=.false.)
+  end function vectors_json
 
 end module sph_json

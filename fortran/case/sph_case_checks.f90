@@ -9,6 +9,8 @@ module sph_case_checks
   use sph_case_derive, only: support_cells
   use sph_schedule, only: max_steps, max_output_times
   use sph_text, only: number_text, int_text
+  use sph_periodic, only: minimum_image
+  use sph_settings, only: wall_rule_mirror, wall_rule_shepard
   implicit none
   private
   public :: check_case
@@ -62,6 +64,8 @@ contains
         // number_text(max_particles) // ' particles (memory)')
       return
     end if
+    call check_bodies()
+    if (len(message) > 0) return
 
     ! Flow (docs/physics.md, "Reference speed and sound speed").
     if (c%oscillating .and. .not. (c%oscillation_frequency > 0)) then
@@ -140,6 +144,88 @@ contains
     status = 0
 
   contains
+
+    !> The scene's bodies and the periodic y (docs/physics.md, "Bodies").
+    subroutine check_bodies()
+      integer :: k, m
+      real(dp) :: gap, dx, dy
+
+      if (size(c%body_y) /= size(c%body_x)) then
+        call refuse('body_y', int_text(size(c%body_y)) // ' values', int_text(size(c%body_x)) &
+          // ' values, one for each body_x')
+        return
+      end if
+      if (size(c%body_radius) /= size(c%body_x)) then
+        call refuse('body_radius', int_text(size(c%body_radius)) // ' values', &
+          int_text(size(c%body_x)) // ' values, one for each body_x')
+        return
+      end if
+      if (c%periodic_y) then
+        if (c%n_bodies == 0) then
+          call refuse('periodic_y', '.true.', '.false. without a body (body_x, body_y,' &
+            // ' body_radius): a body force alone accelerates a periodic fluid forever')
+        else if (c%u_bottom /= 0 .or. c%u_bottom_amplitude /= 0) then
+          call refuse('u_bottom', number_text(merge(c%u_bottom, c%u_bottom_amplitude, &
+            c%u_bottom /= 0)), '0 with periodic_y = .true. (there are no walls)')
+        else if (c%u_top /= 0 .or. c%u_top_amplitude /= 0) then
+          call refuse('u_top', number_text(merge(c%u_top, c%u_top_amplitude, c%u_top /= 0)), &
+            '0 with periodic_y = .true. (there are no walls)')
+        else if (c%wall_layers /= 0) then
+          call refuse('wall_layers', int_text(c%wall_layers), &
+            '0 with periodic_y = .true. (there are no walls)')
+        else if (c%wall_rule_kind /= wall_rule_shepard) then
+          call refuse('wall_rule', "'" // c%wall_rule // "'", &
+            "'shepard' with periodic_y = .true. (there are no walls)")
+        end if
+        if (len(message) > 0) return
+      end if
+      if (c%n_bodies > 0 .and. c%wall_rule_kind == wall_rule_mirror) then
+        call refuse('wall_rule', "'mirror'", "'shepard' with a body: the mirror rule is" &
+          // ' defined across y only, for flat walls')
+        return
+      end if
+      do k = 1, c%n_bodies
+        associate (x => c%body_x(k), y => c%body_y(k), a => c%body_radius(k))
+          if (x >= c%length) then
+            call refuse('body_x', number_text(x), 'a centre in [0, length = ' &
+              // number_text(c%length) // ' m) (body ' // int_text(k) // ')')
+          else if (c%periodic_y .and. (y < 0 .or. y >= c%height)) then
+            call refuse('body_y', number_text(y), 'a centre in [0, height = ' &
+              // number_text(c%height) // ' m) with periodic_y (body ' // int_text(k) // ')')
+          else if (a < c%cutoff * (1 - 1.0e-9_dp)) then
+            call refuse('body_radius', number_text(a), 'at least the kernel support ' &
+              // number_text(c%cutoff) // ' m = ' // number_text(support_cells(c)) &
+              // ' dx (body ' // int_text(k) // ' is ' // number_text(a / c%dx) &
+              // ' dx: too thin for the support; raise nx and ny)')
+          else if (2 * a >= c%length) then
+            call refuse('body_radius', number_text(a), 'a diameter below length = ' &
+              // number_text(c%length) // ' m (body ' // int_text(k) &
+              // ' overlaps its own periodic image along x)')
+          else if (c%periodic_y .and. 2 * a >= c%height) then
+            call refuse('body_radius', number_text(a), 'a diameter below height = ' &
+              // number_text(c%height) // ' m (body ' // int_text(k) &
+              // ' overlaps its own periodic image along y)')
+          else if (.not. c%periodic_y .and. (y - a < c%dx .or. y + a > c%height - c%dx)) then
+            call refuse('body_y', number_text(y), 'a centre at least radius + dx = ' &
+              // number_text(a + c%dx) // ' m from each wall (body ' // int_text(k) &
+              // ' overlaps a wall or leaves no fluid between)')
+          end if
+        end associate
+        if (len(message) > 0) return
+        do m = 1, k - 1
+          dx = minimum_image(c%body_x(k) - c%body_x(m), c%length)
+          dy = c%body_y(k) - c%body_y(m)
+          if (c%periodic_y) dy = minimum_image(dy, c%height)
+          gap = sqrt(dx * dx + dy * dy) - c%body_radius(k) - c%body_radius(m)
+          if (gap < c%dx) then
+            call refuse('body_x', number_text(c%body_x(k)), 'bodies at least dx = ' &
+              // number_text(c%dx) // ' m apart: body ' // int_text(k) // ' overlaps body ' &
+              // int_text(m) // ' or leaves no fluid between (gap ' // number_text(gap) // ' m)')
+            return
+          end if
+        end do
+      end do
+    end subroutine check_bodies
 
     subroutine refuse(name, value, accepted)
       character(len=*), intent(in) :: name, value, accepted

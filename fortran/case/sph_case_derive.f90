@@ -17,6 +17,7 @@ module sph_case_derive
   use sph_reduction, only: choose_lattice
   use sph_growth, only: choose_shifting, auto_reinit_interval
   use sph_periodic, only: image_count
+  use sph_bodies, only: count_lattice, estimated_reference_speed
   implicit none
   private
   public :: derive_case, support_cells, morris_sound_speed
@@ -31,27 +32,41 @@ contains
     type(case_t), intent(inout) :: c
     real(dp) :: limit, particles
     logical :: reduce
+    integer :: n_lattice_fluid, n_body
 
     ! Particles (docs/physics.md, "Geometry").
     c%dx = c%length / c%nx
     c%h = c%h_factor * c%dx
     c%cutoff = kernel_support(c%kernel_kind) * c%h
     c%skin = c%skin_factor * c%h
-    if (c%wall_layers == 0) then
+    if (c%periodic_y) then
+      c%layers = 0
+    else if (c%wall_layers == 0) then
       ! The wall must be as thick as the support, so that a fluid particle
       ! at the wall has a full support: 4 layers for the quintic at 1.1 dx.
       c%layers = ceiling(support_cells(c) - 1.0e-9_dp)
     else
       c%layers = c%wall_layers
     end if
+    c%period_y = merge(c%height, 0.0_dp, c%periodic_y)
+    ! Bodies (docs/physics.md, "Bodies"); the checks refuse lists of
+    ! different lengths, so the shortest is the count until then.
+    c%n_bodies = min(size(c%body_x), size(c%body_y), size(c%body_radius))
+    c%exact_known = c%n_bodies == 0
+    c%solid_fraction = pi * sum(c%body_radius(:c%n_bodies)**2) / (c%length * c%height)
     particles = real(c%nx, dp) * (real(c%ny, dp) + 2 * real(c%layers, dp))
+    n_lattice_fluid = c%nx * c%ny
+    n_body = 0
     if (particles < huge(1)) then
-      c%n_fluid_out = c%nx * c%ny
-      c%n_total_out = c%n_fluid_out + 2 * c%layers * c%nx
+      if (c%n_bodies > 0) call count_lattice(c, n_lattice_fluid, n_body)
+      c%n_fluid_out = n_lattice_fluid
+      c%n_total_out = c%n_fluid_out + 2 * c%layers * c%nx + n_body
     else
       c%n_fluid_out = huge(1); c%n_total_out = huge(1)
     end if
     c%n_wall_out = c%n_total_out - c%n_fluid_out
+    c%n_body_out = n_body
+    c%solid_fraction_effective = 1 - real(c%n_fluid_out, dp) * c%dx**2 / (c%length * c%height)
 
     ! Flow (docs/physics.md, "Reference speed and sound speed", and
     ! "Oscillating drive": V_ref is the periodic state's largest |u|).
@@ -59,7 +74,13 @@ contains
     c%oscillating = c%body_force_amplitude /= 0 .or. c%u_bottom_amplitude /= 0 &
       .or. c%u_top_amplitude /= 0
     c%force_peak = abs(c%body_force) + abs(c%body_force_amplitude)
-    if (c%oscillating .and. c%omega > 0) then
+    c%v_ref_of = trim(merge('periodic state', 'steady state  ', c%oscillating))
+    if (c%reference_speed > 0) then
+      c%v_ref = c%reference_speed
+      c%v_ref_of = 'reference_speed'
+    else if (c%n_bodies > 0) then
+      call estimated_reference_speed(c, c%v_ref, c%v_ref_of)
+    else if (c%oscillating .and. c%omega > 0) then
       c%v_ref = periodic_reference_speed(drive_of(c))
     else
       c%v_ref = steady_reference_speed(c%height, c%nu, c%body_force, c%u_bottom, c%u_top)
@@ -67,7 +88,6 @@ contains
     call reference_scales(drive_of(c), c%v_ref, c%wall_shear_scale, c%flow_rate_scale)
     c%wall_shear_scale = c%rho0 * c%wall_shear_scale
     c%reynolds = c%v_ref * c%height / c%nu
-    c%v_ref_of = trim(merge('periodic state', 'steady state  ', c%oscillating))
     c%womersley_number = 0
     if (c%oscillating) c%womersley_number = c%height / 2 * sqrt(c%omega / c%nu)
 
@@ -121,15 +141,16 @@ contains
       c%columns = merge(1, c%nx, reduce)
       ! The early warning watches a full lattice that starts invariant along x.
       c%watch_rows = .not. reduce .and. c%nx > 1 .and. c%jitter == 0 &
-        .and. c%perturbation_amplitude == 0
+        .and. c%perturbation_amplitude == 0 .and. c%n_bodies == 0
       c%period = c%columns * c%dx
       if (.not. reduce) c%period = c%length
       c%images = image_count(c%period, c%cutoff)
-      c%n_fluid = c%columns * c%ny
-      c%n_wall = 2 * c%layers * c%columns
+      c%n_fluid = merge(n_lattice_fluid, c%columns * c%ny, c%columns == c%nx)
+      c%n_body = n_body
+      c%n_wall = 2 * c%layers * c%columns + n_body
       c%n_total = c%n_fluid + c%n_wall
     else
-      c%n_fluid = huge(1); c%n_wall = huge(1); c%n_total = huge(1)
+      c%n_fluid = huge(1); c%n_wall = huge(1); c%n_total = huge(1); c%n_body = 0
       c%columns = c%nx; c%period = c%length; c%reduction_note = ''
     end if
 

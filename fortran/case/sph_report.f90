@@ -27,11 +27,28 @@ contains
     type(case_t), intent(in) :: c
     character(len=:), allocatable :: text
     character(len=*), parameter :: nl = achar(10)
+    integer :: k
 
     text = 'particles    ' // int_text(c%n_fluid_out) // ' fluid (' // int_text(c%nx) &
-      // ' x ' // int_text(c%ny) // ') + ' // int_text(c%n_total_out - c%n_fluid_out) &
-      // ' virtual (' // int_text(c%layers) // ' layers a wall) = ' &
-      // int_text(c%n_total_out) // nl
+      // ' x ' // int_text(c%ny) // ') + '
+    if (c%periodic_y) then
+      text = text // int_text(c%n_body_out) // ' of bodies (periodic across y, no walls)'
+    else
+      text = text // int_text(c%n_total_out - c%n_fluid_out) // ' virtual (' &
+        // int_text(c%layers) // ' layers a wall'
+      if (c%n_bodies > 0) text = text // ', ' // int_text(c%n_body_out) // ' of bodies'
+      text = text // ')'
+    end if
+    text = text // ' = ' // int_text(c%n_total_out) // nl
+    do k = 1, c%n_bodies
+      text = text // 'body ' // int_text(k) // '       cylinder at (' // sci(c%body_x(k)) &
+        // ', ' // sci(c%body_y(k)) // ') m, radius ' // sci(c%body_radius(k)) // ' m = ' &
+        // fixed(c%body_radius(k) / c%dx) // ' dx, held fixed' // nl
+    end do
+    if (c%n_bodies > 0) text = text // 'solid        phi = ' // fixed(c%solid_fraction) &
+      // ' (nominal), phi_eff = 1 - n_fluid dx^2 / (length height) = ' &
+      // fixed(c%solid_fraction_effective) // '; no exact solution: the report gives Q,' &
+      // ' K and the forces' // nl
     if (c%columns == c%nx) then
       text = text // 'lattice      all ' // int_text(c%nx) // ' columns stepped (' &
         // c%reduction_note // ')' // nl
@@ -42,15 +59,20 @@ contains
     text = text // 'resolution   dx = ' // sci(c%dx) // ' m, h = ' // sci(c%h) // ' m (' &
       // fixed(c%h_factor) // ' dx), ' // c%kernel // ' kernel, support ' &
       // fixed(c%cutoff / c%h) // ' h' // nl
-    text = text // 'flow         F = ' // sci(c%body_force) // ' m/s^2, walls ' &
-      // sci(c%u_bottom) // ' / ' // sci(c%u_top) // ' m/s, nu = ' // sci(c%nu) &
-      // ' m^2/s' // nl
+    text = text // 'flow         F = ' // sci(c%body_force) // ' m/s^2, '
+    if (.not. c%periodic_y) text = text // 'walls ' // sci(c%u_bottom) // ' / ' &
+      // sci(c%u_top) // ' m/s, '
+    text = text // 'nu = ' // sci(c%nu) // ' m^2/s' // nl
     if (c%oscillating) text = text // 'oscillating  amplitudes F ' &
       // sci(c%body_force_amplitude) // ' m/s^2, walls ' // sci(c%u_bottom_amplitude) &
       // ' / ' // sci(c%u_top_amplitude) // ' m/s at ' // number_text(c%oscillation_frequency) &
       // ' Hz, Womersley number (height/2) sqrt(w/nu) = ' // fixed(c%womersley_number) // nl
     text = text // 'reference    V_ref = ' // sci(c%v_ref) // ' m/s'
-    if (c%oscillating) then
+    if (c%reference_speed > 0) then
+      text = text // ' (reference_speed)'
+    else if (c%n_bodies > 0) then
+      text = text // ' (' // c%v_ref_of // ')'
+    else if (c%oscillating) then
       text = text // ' (the periodic state''s largest |u| over a period)'
     else
       text = text // ' (the steady profile''s largest |u|)'

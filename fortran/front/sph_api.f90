@@ -343,12 +343,13 @@ contains
 
   !> Neighbour lists of the points (x, y) within `reach`, for tests: the
   !> neighbours of point i are index(start(i) : start(i+1) - 1). kind as in
-  !> sph_particles (0 fluid). n_index returns the number of entries; the call
+  !> sph_particles (0 fluid); length_y > 0: periodic along y with that
+  !> period. n_index returns the number of entries; the call
   !> fails with status 2 if index is too short.
-  subroutine neighbours(all_pair, length, reach, n, x, y, kind, start, &
+  subroutine neighbours(all_pair, length, length_y, reach, n, x, y, kind, start, &
       capacity, index, n_index, status)
     logical, intent(in) :: all_pair
-    real(dp), intent(in) :: length, reach
+    real(dp), intent(in) :: length, length_y, reach
     integer, intent(in) :: n
     real(dp), intent(in) :: x(n), y(n)
     integer, intent(in) :: kind(n)
@@ -360,7 +361,8 @@ contains
     integer :: unwrapped(n)
 
     unwrapped = 0
-    call build_neighbour_list(all_pair, length, reach, x, y, kind, unwrapped, reach, list)
+    call build_neighbour_list(all_pair, length, length_y, reach, x, y, kind, unwrapped, &
+      unwrapped, reach, list)
     start = list%start
     n_index = list%start(n + 1) - 1
     index = 0

@@ -9,13 +9,14 @@
 !>              int64 length + the settings as canonical key=value text,
 !>              int32 step, n (particles stored), n_fluid, n_series,
 !>              float64 x, y, u, v, rho, p, mass, drho, ax, ay (n each),
-!>              int32 kind (n), int32 wraps (n: the periods each has
-!>              crossed), float64 u_last, v_last (n_fluid: the fluid
+!>              int32 kind (n), int32 wraps, wraps_y (n each: the periods
+!>              each has crossed along x and y), float64 u_last, v_last (n_fluid: the fluid
 !>              at the last snapshot, which steady_tol compares against),
 !>              float64 the times of the n_series VTK files written so far,
 !>              int64 length + the case's source (its file name),
-!>              int32 n_records, record_fields, float64 the snapshot
-!>              records so far (record_fields each, sph_record), int64
+!>              int32 n_records, n_fields, float64 the snapshot
+!>              records so far (n_fields each: record_fields, then 2 a
+!>              body for the body forces; sph_record), int64
 !>              length + the run's warnings (JSON strings), and the early
 !>              warning's state: int32 decades, warned, float64 crossed(3),
 !>              rate, int64 length + its message
@@ -37,7 +38,7 @@ module sph_checkpoint
   public :: checkpoint_t, write_checkpoint, read_checkpoint, format_version
 
   character(len=*), parameter :: magic = 'SPHCHKPT'
-  integer, parameter :: format_version = 2
+  integer, parameter :: format_version = 3
 
   type :: checkpoint_t
     character(len=:), allocatable :: version   !< sphchannel version that wrote it
@@ -60,7 +61,7 @@ contains
     character(len=:), allocatable, intent(out) :: message
     type(output_file_t) :: file
     character(len=:), allocatable :: payload
-    integer :: n, k
+    integer :: n, k, n_fields
 
     associate (state => checkpoint%state, watch => checkpoint%watch)
       n = size(state%x)
@@ -71,8 +72,12 @@ contains
         // r8(state%p) // r8(state%mass) // r8(state%drho) // r8(state%ax) &
         // r8(state%ay) // transfer(int(state%kind, 4), repeat(' ', 4 * n)) &
         // transfer(int(state%wraps, 4), repeat(' ', 4 * n)) &
+        // transfer(int(state%wraps_y, 4), repeat(' ', 4 * n)) &
         // r8(checkpoint%u_last) // r8(checkpoint%v_last) // r8(checkpoint%series_times) &
-        // text8(checkpoint%source) // i4(size(checkpoint%records)) // i4(record_fields)
+        // text8(checkpoint%source)
+      n_fields = record_fields
+      if (size(checkpoint%records) > 0) n_fields = size(record_values(checkpoint%records(1)))
+      payload = payload // i4(size(checkpoint%records)) // i4(n_fields)
       do k = 1, size(checkpoint%records)
         payload = payload // r8(record_values(checkpoint%records(k)))
       end do
@@ -144,7 +149,7 @@ contains
       n_fluid = get_i4()
       n_series = get_i4()
       if (n < 0 .or. n_fluid < 0 .or. n_series < 0 .or. n_fluid > n .or. &
-          at - 1 + (10_8 * 8 + 8) * n + 16_8 * n_fluid + 8_8 * n_series &
+          at - 1 + (10_8 * 8 + 12) * n + 16_8 * n_fluid + 8_8 * n_series &
           > 20 + payload_bytes) then
         call refuse('is damaged (its particle counts do not match its length)')
         return
@@ -154,6 +159,7 @@ contains
       s%ax = get_r8(n); s%ay = get_r8(n)
       s%kind = transfer(take(4_8 * n), [1_4], n)
       s%wraps = transfer(take(4_8 * n), [1_4], n)
+      s%wraps_y = transfer(take(4_8 * n), [1_4], n)
     end associate
     checkpoint%u_last = get_r8(n_fluid)
     checkpoint%v_last = get_r8(n_fluid)
@@ -203,7 +209,8 @@ contains
       if (ok) then
         n_records = get_i4()
         n_fields = get_i4()
-        ok = n_records >= 0 .and. n_fields == record_fields .and. &
+        ok = n_records >= 0 .and. n_fields >= record_fields .and. &
+          mod(n_fields - record_fields, 2) == 0 .and. &
           at - 1 + 8_8 * n_fields * n_records <= 20 + payload_bytes
       end if
       if (.not. ok) then

@@ -22,7 +22,7 @@ module sph_output
   use sph_files, only: output_file_t, open_output, write_line, close_output
   implicit none
   private
-  public :: profile_header, write_profile_rows, write_state_file, write_text_file
+  public :: profile_header, profile_header_of, write_profile_rows, write_state_file, write_text_file
   public :: summary_json, diagnosis_json, early_warning_json, run_summary_t
 
   !> What summary.json says of the run besides the case and the snapshots.
@@ -44,7 +44,15 @@ module sph_output
 
 contains
 
-  !> The rows of one snapshot: one a fluid particle.
+  !> profiles.csv's header: without u_exact for a scene with no exact solution.
+  function profile_header_of(exact_known) result(header)
+    logical, intent(in) :: exact_known
+    character(len=:), allocatable :: header
+    header = profile_header
+    if (.not. exact_known) header = profile_header(:index(profile_header, ',u_exact') - 1)
+  end function profile_header_of
+
+  !> The rows of one snapshot: one a fluid particle (u_exact empty: no such column).
   subroutine write_profile_rows(file, t, x, y, u, v, rho, p, u_exact)
     type(output_file_t), intent(inout) :: file
     real(dp), intent(in) :: t
@@ -54,8 +62,12 @@ contains
 
     do i = 1, size(x)
       if (.not. file%ok) return
-      write (row, row_format, iostat=ios) t, x(i), y(i), u(i), v(i), rho(i), p(i), &
-        u_exact(i)
+      if (size(u_exact) > 0) then
+        write (row, row_format, iostat=ios) t, x(i), y(i), u(i), v(i), rho(i), p(i), &
+          u_exact(i)
+      else
+        write (row, row_format, iostat=ios) t, x(i), y(i), u(i), v(i), rho(i), p(i)
+      end if
       call write_line(file, trim(row))
     end do
   end subroutine write_profile_rows

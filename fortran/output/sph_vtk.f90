@@ -5,7 +5,8 @@
 !> after a UInt64 byte count, in the machine's byte order (declared in the
 !> header). Point data: velocity (3 components, z = 0), density, pressure,
 !> u_exact (the exact solution at a fluid particle's y, the wall's speed for
-!> a virtual particle) and kind (0 fluid, 1 bottom wall, 2 top wall).
+!> a virtual particle; left out for a scene with no exact solution, given
+!> as an empty array) and kind (0 fluid, 1 bottom wall, 2 top wall, 3 body).
 module sph_vtk
   use sph_kinds, only: dp
   use sph_files, only: output_file_t, open_output, write_bytes, write_values, close_output
@@ -55,7 +56,7 @@ contains
       // long_text(n) // '">' // nl &
       // '   <PointData Scalars="density" Vectors="velocity">' // nl &
       // array('Float64', 'velocity', 3, 1) // array('Float64', 'density', 1, 2) &
-      // array('Float64', 'pressure', 1, 3) // array('Float64', 'u_exact', 1, 4) &
+      // array('Float64', 'pressure', 1, 3) // exact_array() &
       // array('Int32', 'kind', 1, 5) // '   </PointData>' // nl &
       // '   <Points>' // nl // array('Float64', 'Points', 3, 6) // '   </Points>' // nl &
       // '   <Cells>' // nl // array('Int64', 'connectivity', 1, 7) &
@@ -71,7 +72,9 @@ contains
     call write_values(file, [sizes(1)]); call write_values(file, triples)
     call write_values(file, [sizes(2)]); call write_values(file, rho)
     call write_values(file, [sizes(3)]); call write_values(file, p)
-    call write_values(file, [sizes(4)]); call write_values(file, u_exact)
+    if (size(u_exact) > 0) then
+      call write_values(file, [sizes(4)]); call write_values(file, u_exact)
+    end if
     call write_values(file, [sizes(5)]); call write_values(file, int(kind, 4))
     do a = 1, int(n)
       triples(3 * a - 2) = x(a); triples(3 * a - 1) = y(a); triples(3 * a) = 0
@@ -85,6 +88,13 @@ contains
     call close_output(file, ok, message)
 
   contains
+
+    !> u_exact's element, or nothing without an exact solution.
+    function exact_array() result(element)
+      character(len=:), allocatable :: element
+      element = ''
+      if (size(u_exact) > 0) element = array('Float64', 'u_exact', 1, 4)
+    end function exact_array
 
     !> The DataArray element of array k; its data start after those before it.
     function array(type, name, components, k) result(element)

@@ -3,6 +3,8 @@ core_sources += files(
   'sph_kernels.f90',
   'sph_exact.f90',
   'sph_drive.f90',
+  'sph_bodies.f90',
+  'sph_body_forces.f90',
   'sph_particles.f90',
   'sph_neighbours.f90',
   'sph_walls.f90',

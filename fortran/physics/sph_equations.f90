@@ -127,21 +127,21 @@ contains
     keep_geometry = c%semi_implicit_density .or. c%shift_particles
     nearest = c%images == 0
     mirror = c%wall_rule_kind == wall_rule_mirror
-    if (nearest .and. .not. (keep_geometry .or. mirror)) then
+    if (nearest .and. .not. (keep_geometry .or. mirror .or. c%periodic_y)) then
       ! The common case, passed as constants, so that the compiler makes a
       ! copy of the pass without the branches of the others (a quarter
       ! fewer instructions: callgrind).
       !$omp parallel do schedule(static) if (n >= parallel_min_particles)
       do i = 1, c%n_fluid
         call pair_pass(c, table, list, i, particles, terms, .true., .false., .false., &
-          s%drho(i), s%ax(i), s%ay(i))
+          .false., s%drho(i), s%ax(i), s%ay(i))
       end do
       !$omp end parallel do
     else
       !$omp parallel do schedule(static) if (n >= parallel_min_particles)
       do i = 1, c%n_fluid
         call pair_pass(c, table, list, i, particles, terms, nearest, keep_geometry, mirror, &
-          s%drho(i), s%ax(i), s%ay(i))
+          c%periodic_y, s%drho(i), s%ax(i), s%ay(i))
       end do
       !$omp end parallel do
     end if
@@ -171,19 +171,20 @@ contains
   !> gets (w_i D, m_i A, m_i B), with w = m ('mass') or m / rho ('volume').
   !> With mirror (wall_rule = 'mirror') the virtual neighbours (last in the
   !> sorted list) take v_ij = beta (v_i - v_wall) instead, and keep no share.
-  !> nearest: the nearest image only (c%images = 0).
-  subroutine pair_pass(c, table, list, i, q, terms, nearest, keep_geometry, mirror, div_i, &
-      ax_i, ay_i)
+  !> nearest: the nearest image only (c%images = 0); periodic_y: the nearest
+  !> image along y too (the period along y is at least twice the support).
+  subroutine pair_pass(c, table, list, i, q, terms, nearest, keep_geometry, mirror, &
+      periodic_y, div_i, ax_i, ay_i)
     type(case_t), intent(in) :: c
     type(kernel_table_t), intent(in) :: table
     type(neighbour_list_t), intent(in) :: list
     integer, intent(in) :: i
     real(dp), contiguous, intent(in) :: q(:, :)          !< the particles (fluid_rates)
     real(dp), contiguous, intent(inout) :: terms(:, :)   !< the pairs' terms
-    logical, value :: nearest, keep_geometry, mirror
+    logical, value :: nearest, keep_geometry, mirror, periodic_y
     real(dp), intent(out) :: div_i, ax_i, ay_i
     real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, nu_s, beta, support2, period
-    real(dp) :: uij, vij, d, pa, pb, gx, gy, sum_div, sum_ax, sum_ay
+    real(dp) :: uij, vij, d, pa, pb, gx, gy, sum_div, sum_ax, sum_ay, y_ij
     integer :: j, k, kp, k_first, k_last, k_mirror
 
     k_first = list%split(i)
@@ -217,7 +218,9 @@ contains
           uij = beta * uij
           vij = beta * vij
         end if
-        call image_terms(table, nearest, period, support2, xi - q(j, col_x), yi - q(j, col_y), &
+        y_ij = yi - q(j, col_y)
+        if (periodic_y) y_ij = minimum_image(y_ij, c%period_y)
+        call image_terms(table, nearest, period, support2, xi - q(j, col_x), y_ij, &
           uij, vij, pi_i + q(j, col_p_rho2), nu_s * (inv_rho_i + q(j, col_inv_rho)), d, pa, &
           pb, gx, gy)
         if (keep_geometry) then
@@ -387,9 +390,9 @@ contains
     real(dp), intent(in) :: x(:), y(:), mass(:)
     real(dp), intent(out) :: new_rho(:)
     integer :: i, j, k, m
-    real(dp) :: w, dx0, dx, sum_m
+    real(dp) :: w, dx0, dx, dy, sum_m
 
-    !$omp parallel do schedule(static) private(j, k, m, w, dx0, dx, sum_m) &
+    !$omp parallel do schedule(static) private(j, k, m, w, dx0, dx, dy, sum_m) &
     !$omp&   if (case%n_total >= parallel_min_particles)
     do i = 1, case%n_fluid
       sum_m = mass(i) * table_value(table, 0.0_dp)
@@ -400,9 +403,11 @@ contains
       do k = list%start(i), list%start(i + 1) - 1
         j = list%index(k)
         dx0 = minimum_image(x(i) - x(j), case%period)
+        dy = y(i) - y(j)
+        if (case%periodic_y) dy = minimum_image(dy, case%period_y)
         do m = -case%images, case%images
           dx = dx0 + m * case%period
-          sum_m = sum_m + mass(j) * table_value(table, dx * dx + (y(i) - y(j))**2)
+          sum_m = sum_m + mass(j) * table_value(table, dx * dx + dy**2)
         end do
       end do
       new_rho(i) = sum_m * case%density_sum_scale

@@ -69,6 +69,14 @@ contains
       shift = .false.
       note = "shifting = 'off'"
     case default
+      if (c%n_bodies > 0) then
+        ! The growth table measured the sheared rows of the flat channel; a
+        ! body breaks the rows up, so it does not apply (docs/physics.md, "Bodies").
+        shift = .false.
+        note = "shifting off: 'auto' does not apply with a body (the growth table is" &
+          // " the flat channel's); set shifting = 'on' to shift"
+        return
+      end if
       exponent = mode_growth(c, .false.)
       shift = exponent < 0 .or. exponent > growth_allowed
       if (exponent < 0) then

@@ -1,4 +1,5 @@
-!> Neighbour lists, periodic along x, in compressed rows: the neighbours of
+!> Neighbour lists, periodic along x (and along y with a period_y > 0), in
+!> compressed rows: the neighbours of
 !> particle i are index(start(i) : start(i+1) - 1), sorted by index. A fluid
 !> particle lists every particle within `reach`; a virtual particle lists
 !> only fluid particles (all the wall rule needs).
@@ -34,8 +35,9 @@ module sph_neighbours
     integer :: n_pairs = 0               !< pairs (i, j > i)
     real(dp), allocatable :: x0(:), y0(:) !< positions at the build
     integer, allocatable :: wraps0(:)    !< periods crossed along x, at the build
+    integer, allocatable :: wraps_y0(:)  !< periods crossed along y, at the build
     integer, allocatable :: strip(:)     !< the strip of y (of strip_width) at the build
-    real(dp) :: strip_width = 0, y_low = 0
+    real(dp) :: strip_width = 0, y_low = 0, length_y = 0
     integer :: n_strips = 0
     !> The box of the displacements of each strip's particles (scratch).
     real(dp), allocatable :: box(:, :)   !< (4, n_strips): x low, x high, y low, y high
@@ -48,31 +50,34 @@ module sph_neighbours
   type :: cell_grid_t
     integer :: ncx = 1, ncy = 1
     real(dp) :: cell_w = 0, cell_h = 0, y_min = 0
+    logical :: wrap_y = .false.          !< the rows of cells wrap along y
     integer, allocatable :: cell_of(:), cell_start(:), cell_members(:)
   end type cell_grid_t
 
 contains
 
 
-  !> Builds the lists for the positions x, y (x in [0, length)).
+  !> Builds the lists for the positions x, y (x in [0, length); y in
+  !> [0, length_y) when length_y > 0, the period along y, else not periodic).
   !> all_pair selects the paper's O(N^2) search.
-  !> wraps: the periods each particle has crossed (sph_periodic), so that
+  !> wraps, wraps_y: the periods each particle has crossed (sph_periodic), so that
   !> displacements since the build are known however far a row travels;
   !> strip_width: the width of the strips of y the rebuild test bins the
   !> particles in (the lattice spacing: a lattice row a strip).
-  subroutine build_neighbour_list(all_pair, length, reach, x, y, kind, wraps, strip_width, &
-      list)
+  subroutine build_neighbour_list(all_pair, length, length_y, reach, x, y, kind, wraps, &
+      wraps_y, strip_width, list)
     logical, intent(in) :: all_pair
-    real(dp), intent(in) :: length, reach, strip_width
+    real(dp), intent(in) :: length, length_y, reach, strip_width
     real(dp), intent(in) :: x(:), y(:)
-    integer, intent(in) :: kind(:), wraps(:)
+    integer, intent(in) :: kind(:), wraps(:), wraps_y(:)
     type(neighbour_list_t), intent(inout) :: list
     type(cell_grid_t) :: grid
     integer, allocatable :: counts(:)
     integer :: n, i
 
     n = size(x)
-    if (.not. all_pair) call bin_particles(length, reach, x, y, grid)
+    list%length_y = length_y
+    if (.not. all_pair) call bin_particles(length, length_y, reach, x, y, grid)
     ! Count, lay out the rows, then fill and sort them. Each particle's row
     ! is written by one thread.
     allocate (counts(n))
@@ -93,10 +98,18 @@ contains
     list%x0 = x
     list%y0 = y
     list%wraps0 = wraps
+    list%wraps_y0 = wraps_y
     list%strip_width = strip_width
     list%y_low = minval(y)
+    if (length_y > 0) list%y_low = 0
     list%strip = 1 + int((y - list%y_low) / strip_width)
     list%n_strips = maxval(list%strip)
+    if (length_y > 0) then
+      ! Strips of a whole number spanning the period, so that they wrap.
+      list%n_strips = max(1, int(length_y / strip_width))
+      list%strip_width = length_y / list%n_strips
+      list%strip = min(list%n_strips, 1 + int(y / list%strip_width))
+    end if
     if (allocated(list%box)) then
       if (size(list%box, 2) /= list%n_strips) deallocate (list%box)
     end if
@@ -106,8 +119,8 @@ contains
 
   !> The cells, at least reach wide, each particle is in, and the members of
   !> each cell in index order.
-  subroutine bin_particles(length, reach, x, y, grid)
-    real(dp), intent(in) :: length, reach
+  subroutine bin_particles(length, length_y, reach, x, y, grid)
+    real(dp), intent(in) :: length, length_y, reach
     real(dp), intent(in) :: x(:), y(:)
     type(cell_grid_t), intent(out) :: grid
     integer :: k, c, cx, cy, n
@@ -117,9 +130,16 @@ contains
     associate (ncx => grid%ncx, ncy => grid%ncy)
       ncx = max(1, int(length / reach))
       grid%cell_w = length / ncx
-      grid%y_min = minval(y)
-      ncy = max(1, int((maxval(y) - grid%y_min) / reach) + 1)
-      grid%cell_h = reach
+      grid%wrap_y = length_y > 0
+      if (grid%wrap_y) then
+        grid%y_min = 0
+        ncy = max(1, int(length_y / reach))
+        grid%cell_h = length_y / ncy
+      else
+        grid%y_min = minval(y)
+        ncy = max(1, int((maxval(y) - grid%y_min) / reach) + 1)
+        grid%cell_h = reach
+      end if
       allocate (grid%cell_of(n), grid%cell_start(ncx * ncy + 1), fill(ncx * ncy))
       fill = 0
       do k = 1, n
@@ -151,8 +171,8 @@ contains
     real(dp), intent(in) :: length, reach, x(:), y(:)
     integer, intent(in) :: kind(:)
     type(neighbour_list_t), intent(inout) :: list
-    integer :: j, m, cx, cy, ox, oy, ccx, ccy, cell
-    integer :: columns(3), n_columns
+    integer :: j, m, r, cx, cy, ox, oy, ccx, ccy, cell
+    integer :: columns(3), n_columns, rows(3), n_rows
 
     found = 0
     if (all_pair) then
@@ -171,9 +191,21 @@ contains
       n_columns = n_columns + 1
       columns(n_columns) = ccx
     end do
+    ! Distinct neighbouring rows: clipped at the ends, or wrapped with periodic y.
+    n_rows = 0
     do oy = -1, 1
       ccy = cy + oy
-      if (ccy < 0 .or. ccy >= grid%ncy) cycle
+      if (grid%wrap_y) then
+        ccy = modulo(ccy, grid%ncy)
+      else if (ccy < 0 .or. ccy >= grid%ncy) then
+        cycle
+      end if
+      if (any(rows(:n_rows) == ccy)) cycle
+      n_rows = n_rows + 1
+      rows(n_rows) = ccy
+    end do
+    do r = 1, n_rows
+      ccy = rows(r)
       do m = 1, n_columns
         cell = 1 + columns(m) + grid%ncx * ccy
         do j = grid%cell_start(cell), grid%cell_start(cell + 1) - 1
@@ -193,6 +225,7 @@ contains
       if (kind(i) /= fluid .and. kind(j) /= fluid) return
       dx = minimum_image(x(i) - x(j), length)
       dy = y(i) - y(j)
+      if (list%length_y > 0) dy = minimum_image(dy, list%length_y)
       if (dx * dx + dy * dy >= reach * reach) return
       found = found + 1
       if (fill) list%index(list%start(i) + found - 1) = j
@@ -291,13 +324,14 @@ contains
   !> displacement of their particles. In a shear flow the rows move as
   !> wholes, each strip's box stays small, and the bound is the sliding of
   !> rows a support apart, not the rows' own travel.
-  real(dp) function relative_displacement(list, length, cutoff, x, y, wraps) result(d)
+  real(dp) function relative_displacement(list, length, cutoff, x, y, wraps, wraps_y) &
+      result(d)
     type(neighbour_list_t), intent(inout) :: list
     real(dp), intent(in) :: length, cutoff
     real(dp), intent(in) :: x(:), y(:)
-    integer, intent(in) :: wraps(:)
+    integer, intent(in) :: wraps(:), wraps_y(:)
     real(dp) :: dx, dy, dy_max, ex, ey, d2
-    integer :: i, s, t, reach_strips
+    integer :: i, s, t, k, reach_strips, last
 
     associate (box => list%box)
       box(1, :) = huge(1.0_dp); box(2, :) = -huge(1.0_dp)
@@ -305,7 +339,7 @@ contains
       dy_max = 0
       do i = 1, size(x)
         dx = (x(i) - list%x0(i)) + (wraps(i) - list%wraps0(i)) * length
-        dy = y(i) - list%y0(i)
+        dy = (y(i) - list%y0(i)) + (wraps_y(i) - list%wraps_y0(i)) * list%length_y
         s = list%strip(i)
         box(1, s) = min(box(1, s), dx); box(2, s) = max(box(2, s), dx)
         box(3, s) = min(box(3, s), dy); box(4, s) = max(box(4, s), dy)
@@ -315,7 +349,12 @@ contains
       d2 = 0
       do s = 1, list%n_strips
         if (box(1, s) > box(2, s)) cycle               ! an empty strip
-        do t = s, min(list%n_strips, s + reach_strips)
+        ! The strips above s within reach; with periodic y they wrap round
+        ! (every pair of strips once at most, all of them when few).
+        last = min(list%n_strips, s + reach_strips)
+        if (list%length_y > 0) last = s + min(reach_strips, list%n_strips - 1)
+        do k = s, last
+          t = modulo(k - 1, list%n_strips) + 1
           if (box(1, t) > box(2, t)) cycle
           ex = max(box(2, s) - box(1, t), box(2, t) - box(1, s))
           ey = max(box(4, s) - box(3, t), box(4, t) - box(3, s))

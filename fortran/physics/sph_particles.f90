@@ -2,21 +2,25 @@
 !> fluid particles at ((i - 1/2) dx, (j - 1/2) dx), i = 1..columns,
 !> j = 1..ny, stored first, row by row; then the virtual particles of the
 !> bottom wall at y = -(k - 1/2) dx and of the top wall at y = L + (k - 1/2) dx,
-!> k = 1..layers, in the same columns. Every particle has mass rho0 dx^2.
+!> k = 1..layers, in the same columns; then the particles of the bodies,
+!> body by body, row by row (sph_bodies: a lattice point inside a body
+!> holds no fluid particle). Every particle has mass rho0 dx^2.
 !> columns is nx, or 1 when the run steps one column for the whole lattice
-!> (sph_reduction).
+!> (sph_reduction). With periodic_y there are no walls (layers = 0).
 module sph_particles
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_periodic, only: wrap_periodic
+  use sph_bodies, only: body_at
   implicit none
   private
-  public :: fluid, bottom_wall, top_wall, state_t, initial_state, copy_state
+  public :: fluid, bottom_wall, top_wall, body, state_t, initial_state, copy_state
 
   !> Particle kinds (also the `kind` field of the VTK output).
   integer, parameter :: fluid = 0
   integer, parameter :: bottom_wall = 1
   integer, parameter :: top_wall = 2
+  integer, parameter :: body = 3          !< a particle of a cylinder (sph_bodies)
 
   real(dp), parameter :: pi = 3.14159265358979323846_dp
 
@@ -28,6 +32,7 @@ module sph_particles
     real(dp), allocatable :: drho(:), ax(:), ay(:)
     integer, allocatable :: kind(:)
     integer, allocatable :: wraps(:)   !< periods crossed along x (sph_periodic)
+    integer, allocatable :: wraps_y(:) !< periods crossed along y (periodic_y)
   end type state_t
 
 contains
@@ -38,18 +43,20 @@ contains
   subroutine initial_state(case, state)
     type(case_t), intent(in) :: case
     type(state_t), intent(out) :: state
-    integer :: i, j, k, n
+    integer :: i, j, k, n, owner
     integer(8) :: random_state
+    real(dp) :: depth
 
     associate (nt => case%n_total)
       allocate (state%x(nt), state%y(nt), state%u(nt), state%v(nt), state%rho(nt), &
         state%p(nt), state%mass(nt), state%drho(nt), state%ax(nt), state%ay(nt), &
-        state%kind(nt), state%wraps(nt))
+        state%kind(nt), state%wraps(nt), state%wraps_y(nt))
     end associate
     state%drho = 0
     state%ax = 0
     state%ay = 0
     state%wraps = 0
+    state%wraps_y = 0
     state%step = 0
     associate (x => state%x, y => state%y, u => state%u, v => state%v, &
         rho => state%rho, p => state%p, mass => state%mass, kind => state%kind)
@@ -57,10 +64,15 @@ contains
       n = 0
       do j = 1, case%ny
         do i = 1, case%columns
+          if (case%n_bodies > 0) then
+            call body_at(case, (i - 0.5_dp) * case%dx, (j - 0.5_dp) * case%dx, owner, depth)
+            if (owner > 0) cycle
+          end if
           n = n + 1
           x(n) = (i - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
           y(n) = (j - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
           call wrap_periodic(x(n), case%period, state%wraps(n))
+          if (case%periodic_y) call wrap_periodic(y(n), case%height, state%wraps_y(n))
           kind(n) = fluid
         end do
       end do
@@ -78,6 +90,18 @@ contains
           x(n) = (i - 0.5_dp) * case%dx
           y(n) = case%height + (k - 0.5_dp) * case%dx
           kind(n) = top_wall
+        end do
+      end do
+      do k = 1, case%n_bodies
+        do j = 1, case%ny
+          do i = 1, case%columns
+            call body_at(case, (i - 0.5_dp) * case%dx, (j - 0.5_dp) * case%dx, owner, depth)
+            if (owner /= k .or. depth >= case%cutoff) cycle
+            n = n + 1
+            x(n) = (i - 0.5_dp) * case%dx
+            y(n) = (j - 0.5_dp) * case%dx
+            kind(n) = body
+          end do
         end do
       end do
       ! The fluid at rest, the walls at their speeds at t = 0 (sph_drive:
@@ -125,7 +149,7 @@ contains
     to%x(:) = from%x; to%y(:) = from%y; to%u(:) = from%u; to%v(:) = from%v
     to%rho(:) = from%rho; to%p(:) = from%p; to%mass(:) = from%mass
     to%drho(:) = from%drho; to%ax(:) = from%ax; to%ay(:) = from%ay
-    to%kind(:) = from%kind; to%wraps(:) = from%wraps
+    to%kind(:) = from%kind; to%wraps(:) = from%wraps; to%wraps_y(:) = from%wraps_y
   end subroutine copy_state
 
 end module sph_particles

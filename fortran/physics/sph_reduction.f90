@@ -38,6 +38,9 @@ contains
     reduce = .false.
     if (c%reduction_kind == reduction_none) then
       note = "reduction = 'none'"
+    else if (c%n_bodies > 0) then
+      note = 'not invariant along x: ' // trim(merge('a body   ', 'bodies   ', c%n_bodies == 1)) &
+        // ' in the flow'
     else if (c%jitter > 0) then
       note = "not invariant along x: jitter = " // number_text(c%jitter)
     else if (c%perturbation_amplitude > 0) then

@@ -84,8 +84,8 @@ contains
     work%all_pair = case%neighbour_search_kind == neighbour_search_all_pair
     work%reach = case%cutoff
     if (.not. work%all_pair) work%reach = case%cutoff + case%skin
-    call build_neighbour_list(work%all_pair, case%period, work%reach, state%x, state%y, &
-      state%kind, state%wraps, case%dx, work%list)
+    call build_neighbour_list(work%all_pair, case%period, case%period_y, work%reach, state%x, &
+      state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
     call build_kernel_table(case%kernel_kind, case%h, (case%eta_factor * case%h)**2, &
       work%table)
     associate (nf => case%n_fluid)
@@ -128,12 +128,12 @@ contains
       ! density re-initialisation and the next step (the all-pair search,
       ! with no skin, is only valid where it was built).
       if (work%all_pair) then
-        call build_neighbour_list(.true., case%period, work%reach, state%x, state%y, &
-          state%kind, state%wraps, case%dx, work%list)
+        call build_neighbour_list(.true., case%period, case%period_y, work%reach, state%x, &
+          state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
       else if (relative_displacement(work%list, case%period, case%cutoff, state%x, state%y, &
-          state%wraps) > case%skin) then
-        call build_neighbour_list(.false., case%period, work%reach, state%x, state%y, &
-          state%kind, state%wraps, case%dx, work%list)
+          state%wraps, state%wraps_y) > case%skin) then
+        call build_neighbour_list(.false., case%period, case%period_y, work%reach, state%x, &
+          state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
       end if
       if (case%reinit_interval > 0) then
         if (mod(state%step, case%reinit_interval) == 0) call reinitialise_density(case, state, work)
@@ -210,6 +210,7 @@ contains
         x(i) = x(i) + dt * u(i)
         call wrap_periodic(x(i), case%period, state%wraps(i))
         y(i) = y(i) + dt * v(i)
+        if (case%periodic_y) call wrap_periodic(y(i), case%period_y, state%wraps_y(i))
         rho(i) = rho(i) + dt * drho(i)
         p(i) = pressure_of_density(rho(i), case%rho0, case%c)
       end do
@@ -252,6 +253,7 @@ contains
       state%x(i) = state%x(i) - step * work%grad_cx(i)
       call wrap_periodic(state%x(i), case%period, state%wraps(i))
       state%y(i) = state%y(i) - step * work%grad_cy(i)
+      if (case%periodic_y) call wrap_periodic(state%y(i), case%period_y, state%wraps_y(i))
     end do
   end subroutine shift_particles
 
@@ -276,6 +278,7 @@ contains
         x(i) = x(i) + dt * u_half(i)
         call wrap_periodic(x(i), case%period, state%wraps(i))
         y(i) = y(i) + dt * v_half(i)
+        if (case%periodic_y) call wrap_periodic(y(i), case%period_y, state%wraps_y(i))
         ! Predicted end-of-step values, for the rates only.
         u(i) = u_half(i) + 0.5_dp * dt * ax(i)
         v(i) = v_half(i) + 0.5_dp * dt * ay(i)

@@ -7,7 +7,9 @@
 !>   P_a = sum_f (P_f + rho_f (F - a_w) (x_a - x_f)) W_af V_f / sum_f W_af V_f
 !> (Adami, Hu & Adams 2012, Eq. 27: the body force F(t) less the wall's
 !> acceleration a_w(t), both along x), and the density of the inverse
-!> equation of state. A virtual
+!> equation of state. The particles of a body take the same rule with
+!> v_wall = 0 and a_w = 0, x_a - x_f in both x and y being the
+!> generalised wall condition of Adami et al. for a wall of any shape. A virtual
 !> particle with no fluid neighbour (the outer layers) keeps the wall's
 !> speed and rho0: a Shepard average over nothing is 0/0.
 !>
@@ -20,7 +22,7 @@ module sph_walls
   use sph_settings, only: wall_rule_shepard
   use sph_kernels, only: kernel_table_t, table_value
   use sph_neighbours, only: neighbour_list_t
-  use sph_particles, only: bottom_wall, top_wall
+  use sph_particles, only: bottom_wall, top_wall, body
   use sph_drive, only: body_force_at, wall_speed_at, wall_acceleration_at, &
     wall_displacement, walls_move
   use sph_periodic, only: minimum_image, wrap_periodic
@@ -42,26 +44,29 @@ contains
     real(dp), intent(in) :: x(:), y(:), mass(:)
     real(dp), intent(inout) :: u(:), v(:), rho(:), p(:)
     integer, intent(in) :: kind(:)
-    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx0, dx, r2, vw, wall_u, force
-    real(dp) :: speed(bottom_wall:top_wall), relative_force(bottom_wall:top_wall)
+    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx0, dx, dy, r2, vw, wall_u, force
+    real(dp) :: speed(bottom_wall:body), relative_force(bottom_wall:body)
     integer :: a, j, k, m, w
 
-    do w = bottom_wall, top_wall
+    ! A body is held at rest: u = 0, a_w = 0 (wall_speed_at is 0 for it).
+    do w = bottom_wall, body
       speed(w) = wall_speed_at(case, w, t)
       relative_force(w) = body_force_at(case, t) - wall_acceleration_at(case, w, t)
     end do
     !$omp parallel do schedule(static) private(sum_w, sum_u, sum_v, sum_p, &
-    !$omp&   dx0, dx, r2, vw, wall_u, force, j, k, m) if (case%n_total >= parallel_min_particles)
+    !$omp&   dx0, dx, dy, r2, vw, wall_u, force, j, k, m) if (case%n_total >= parallel_min_particles)
     do a = case%n_fluid + 1, case%n_total
       force = relative_force(kind(a))
       sum_w = 0; sum_u = 0; sum_v = 0; sum_p = 0
       do k = list%start(a), list%start(a + 1) - 1
         j = list%index(k)
         dx0 = minimum_image(x(a) - x(j), case%period)
+        dy = y(a) - y(j)
+        if (case%periodic_y) dy = minimum_image(dy, case%period_y)
         ! Every periodic image of j within the support (sph_equations).
         do m = -case%images, case%images
           dx = dx0 + m * case%period
-          r2 = dx * dx + (y(a) - y(j))**2
+          r2 = dx * dx + dy**2
           ! W_aj V_j
           vw = table_value(table, r2) * mass(j) / rho(j)
           sum_w = sum_w + vw
@@ -115,10 +120,10 @@ contains
     integer, intent(in) :: kind(:)
     integer, intent(inout) :: wraps(:)
     integer :: a, w
-    real(dp) :: distance(bottom_wall:top_wall)
+    real(dp) :: distance(bottom_wall:body)
 
     if (.not. walls_move(case)) return
-    do w = bottom_wall, top_wall
+    do w = bottom_wall, body
       distance(w) = wall_displacement(case, w, t, dt)
     end do
     do a = case%n_fluid + 1, case%n_total

@@ -12,6 +12,10 @@ module sph_measures
   use sph_exact, only: velocity_errors, exact_wall_shear, exact_flow_rate
   use sph_flow_measures, only: wall_shear_estimate, flow_rate_estimate, kinetic_energy
   use sph_stability, only: row_spread
+  use sph_kernels, only: kernel_table_t
+  use sph_neighbours, only: neighbour_list_t
+  use sph_body_forces, only: body_forces
+  use, intrinsic :: ieee_arithmetic, only: ieee_value, ieee_quiet_nan
   implicit none
   private
   public :: measure_snapshot
@@ -19,14 +23,20 @@ module sph_measures
 contains
 
   !> The measures of the state at its step; u_last, v_last: the fluid's
-  !> velocities at the snapshot before (for the change), t_output: the
-  !> output time asked for.
-  function measure_snapshot(c, s, u_last, v_last, t_output) result(r)
+  !> velocities at the snapshot before (for the change), last: the record
+  !> of that snapshot (with a body, for the change; absent at the first),
+  !> t_output: the output time asked for; table and list: the run's kernel
+  !> table and neighbour list (for the body forces).
+  function measure_snapshot(c, s, u_last, v_last, t_output, table, list, last) result(r)
     type(case_t), intent(in) :: c
     type(state_t), intent(in) :: s
     real(dp), intent(in) :: u_last(:), v_last(:), t_output
+    type(kernel_table_t), intent(in) :: table
+    type(neighbour_list_t), intent(in) :: list
+    type(snapshot_record_t), intent(in), optional :: last
     type(snapshot_record_t) :: r
-    integer :: nf
+    integer :: nf, k
+    real(dp) :: nan
 
     nf = c%n_fluid
     r%t = s%step * c%dt_used
@@ -45,6 +55,41 @@ contains
       abs(r%tau_top - r%tau_top_exact)) / c%wall_shear_scale
     r%flow_rate_error = abs(r%flow_rate - r%flow_rate_exact) / c%flow_rate_scale
     r%kinetic_energy = kinetic_energy(c, s%u(:nf), s%v(:nf), s%mass(:nf))
+    allocate (r%body_forces(2, c%n_bodies))
+    r%drag_coefficient = ieee_value(1.0_dp, ieee_quiet_nan)
+    if (c%exact_known) return
+    ! A body: no exact solution, and no flat profile at the walls (docs/physics.md, "Bodies").
+    nan = ieee_value(1.0_dp, ieee_quiet_nan)
+    r%l2 = nan; r%linf = nan
+    r%tau_bottom = nan; r%tau_top = nan; r%tau_bottom_exact = nan; r%tau_top_exact = nan
+    r%flow_rate_exact = nan; r%tau_error = nan; r%flow_rate_error = nan
+    call body_forces(c, table, list, r%t, s, r%body_forces)
+    if (c%periodic_y .and. .not. c%oscillating) &
+      r%drag_coefficient = c%body_force * c%length * c%height**2 / (c%nu * r%flow_rate)
+    ! The change: the largest relative change of the flow rate and of each
+    ! body's force over the interval (a particle's own speed keeps changing
+    ! along a streamline).
+    r%change = 1       ! from rest: the flow rate and the forces were 0
+    if (present(last)) then
+      r%change = relative_change(r%flow_rate, last%flow_rate)
+      do k = 1, c%n_bodies
+        if (norm2(r%body_forces(:, k)) > 0) then
+          r%change = max(r%change, norm2(r%body_forces(:, k) - last%body_forces(:, k)) &
+            / norm2(r%body_forces(:, k)))
+        else
+          r%change = huge(1.0_dp)
+        end if
+      end do
+    end if
+
+  contains
+
+    !> |a - b| / |a| (huge for a = 0).
+    pure real(dp) function relative_change(a, b) result(change)
+      real(dp), intent(in) :: a, b
+      change = huge(1.0_dp)
+      if (abs(a) > 0) change = abs(a - b) / abs(a)
+    end function relative_change
   end function measure_snapshot
 
 end module sph_measures

@@ -28,7 +28,7 @@ module sph_run
   use sph_measures, only: measure_snapshot
   use sph_checkpoint, only: checkpoint_t, read_checkpoint
   use sph_files, only: discard_output, write_line, folder_of
-  use sph_output, only: profile_header
+  use sph_output, only: profile_header_of
   use sph_threads, only: most_used_threads
   use sph_run_state, only: run_t, add_warning, clock, seconds_since
   use sph_restart, only: restart_case, check_restart, keep_scheduled
@@ -117,7 +117,7 @@ contains
     if (len(restart) > 0) then
       call continue_record(run, folder_of(restart), status, message)
     else if (case%write_profiles) then
-      call write_line(run%profiles, profile_header)
+      call write_line(run%profiles, profile_header_of(run%case%exact_known))
     end if
     if (status == 0 .and. case%write_vtk .and. len(restart) == 0) &
       call write_series_file(run, status, message)
@@ -263,12 +263,18 @@ contains
     nf = run%case%n_fluid
     run%n_done = run%n_done + 1
     run%next_out = run%next_out + 1
-    run%records(run%n_done) = measure_snapshot(run%case, run%state, run%u_last, run%v_last, &
-      run%out_times(run%next_out - 1))
+    if (run%n_done > 1) then
+      run%records(run%n_done) = measure_snapshot(run%case, run%state, run%u_last, &
+        run%v_last, run%out_times(run%next_out - 1), run%work%table, run%work%list, &
+        run%records(run%n_done - 1))
+    else
+      run%records(run%n_done) = measure_snapshot(run%case, run%state, run%u_last, &
+        run%v_last, run%out_times(run%next_out - 1), run%work%table, run%work%list)
+    end if
     associate (record => run%records(run%n_done))
       run%u_last = run%state%u(:nf)
       run%v_last = run%state%v(:nf)
-      run%line = snapshot_line(record)
+      run%line = snapshot_line(run%case, record)
       ! Steady: the velocity changed by less than steady_tol V_ref over the
       ! interval (not at the last snapshot: the run ends there anyway).
       run%steady = run%case%steady_tol > 0 .and. record%change < run%case%steady_tol &
@@ -281,12 +287,30 @@ contains
 
 
 
-  !> The line both front ends print for a snapshot.
-  function snapshot_line(record) result(line)
+  !> The line both front ends print for a snapshot: the errors against the
+  !> exact solution or, with a body (no exact solution), the flow rate, K of
+  !> an array and the force on each body.
+  function snapshot_line(c, record) result(line)
+    type(case_t), intent(in) :: c
     type(snapshot_record_t), intent(in) :: record
     character(len=:), allocatable :: line, step
+    integer :: k
     step = int_text(record%step)
     if (len(step) < 8) step = repeat(' ', 8 - len(step)) // step
+    if (.not. c%exact_known) then
+      line = 't = ' // column(record%t, 10, 5) // ' s  step ' // step // '  Q = ' &
+        // sci(record%flow_rate) // ' m^2/s'
+      if (record%drag_coefficient == record%drag_coefficient) &
+        line = line // '  K = ' // column(record%drag_coefficient, 10, 6)
+      do k = 1, size(record%body_forces, 2)
+        line = line // '  F'
+        if (size(record%body_forces, 2) > 1) line = line // int_text(k)
+        line = line // ' = (' // sci(record%body_forces(1, k)) // ', ' &
+          // sci(record%body_forces(2, k)) // ') N/m'
+      end do
+      line = line // '  change ' // change_text(record%change)
+      return
+    end if
     line = 't = ' // column(record%t, 10, 5) // ' s  step ' // step &
       // '  L2 = ' // column(100 * record%l2, 9, 5) // ' %  Linf = ' &
       // column(100 * record%linf, 9, 5) // ' %  change ' // change_text(record%change) &

@@ -7,7 +7,7 @@
 module sph_run_files
   use sph_kinds, only: dp
   use sph_case, only: case_text
-  use sph_output, only: profile_header, write_profile_rows, write_state_file, &
+  use sph_output, only: profile_header_of, write_profile_rows, write_state_file, &
     write_text_file, summary_json, diagnosis_json, run_summary_t
   use sph_vtk, only: write_vtu, write_pvd, vtu_name
   use sph_checkpoint, only: checkpoint_t, write_checkpoint
@@ -119,7 +119,7 @@ contains
         missing = run%n_done > 0
         call discard_output(run%profiles)
         call open_output(run%profiles, run%out_dir // '/profiles.csv', .false.)
-        call write_line(run%profiles, profile_header)
+        call write_line(run%profiles, profile_header_of(run%case%exact_known))
       end if
       if (.not. run%profiles%ok) then
         status = 2

@@ -68,7 +68,7 @@ contains
 
   !> The particles every output shows: the case's nx columns, the fluid's
   !> (n = n_fluid_out) or all (n = n_total_out), with the exact u at each
-  !> (for a virtual particle, its wall's speed).
+  !> (for a virtual particle, its wall's speed; none for a scene with a body).
   subroutine output_particles(run, n, x, y, u, v, rho, p, kind, u_exact)
     type(run_t), intent(in) :: run
     integer, intent(in) :: n
@@ -77,8 +77,13 @@ contains
     integer :: nf, a
     real(dp) :: t
 
-    allocate (x(n), y(n), u(n), v(n), rho(n), p(n), u_exact(n), kind(n))
+    allocate (x(n), y(n), u(n), v(n), rho(n), p(n), kind(n))
     call expand_particles(run%case, run%state, n, x, y, u, v, rho, p, kind)
+    if (.not. run%case%exact_known) then
+      allocate (u_exact(0))     ! no exact solution: no such column
+      return
+    end if
+    allocate (u_exact(n))
     associate (c => run%case)
       nf = min(n, c%n_fluid_out)
       t = run%state%step * c%dt_used

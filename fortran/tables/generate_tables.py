@@ -64,7 +64,7 @@ def main(argv: list[str]) -> int:
                                       {"type", "unit", "meaning", "json"})
             text, schema_text = generate_derived(entries, table.name), derived_schema(entries)
         else:
-            entries, top = load_entries(table, ("real", "integer"),
+            entries, top = load_entries(table, ("real", "integer", "forces"),
                                         {"type", "unit", "meaning", "nullable"})
             check_measures(entries, top, table)
             text = generate_measures(entries, table.name)

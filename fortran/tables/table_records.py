@@ -21,6 +21,7 @@ FORTRAN_TYPES = {
     "integer": ("integer :: {name} = 0", "int_text"),
     "logical": ("logical :: {name} = .false.", "logical_json"),
     "text": ("character(len=:), allocatable :: {name}", "json_string"),
+    "forces": ("real(dp), allocatable :: {name}(:, :)", "vectors_json"),
 }
 
 
@@ -128,19 +129,25 @@ def check_measures(entries: list[dict], top: dict, path: Path) -> None:
 
 def generate_measures(entries: list[dict], source: str) -> str:
     """sph_record: snapshot_record_t, record_json, and its numbers in table
-    order for checkpoints (record_values, record_of)."""
-    n = len(entries)
+    order for checkpoints (record_values, record_of). A 'forces' measure
+    (one vector of 2 numbers per body) comes after the fixed numbers, in
+    the JSON too."""
+    scalars = [e for e in entries if e["type"] != "forces"]
+    vectors = [e for e in entries if e["type"] == "forces"]
+    if len(vectors) > 1:
+        raise TableError("measures.toml: at most one 'forces' measure")
+    n = len(scalars)
     out = [f"!> GENERATED from {source} by generate_tables.py at build time: do not edit.",
            "!> The measures of one snapshot (declared in measures.toml, computed by",
            "!> sph_measures): the record, its JSON, and its numbers in a fixed order.",
            "module sph_record",
            "  use sph_kinds, only: dp",
-           "  use sph_json, only: json_object_t",
+           "  use sph_json, only: json_object_t, vectors_json",
            "  implicit none",
            "  private",
            "  public :: snapshot_record_t, record_json, record_values, record_of, record_fields",
            "",
-           "  !> The numbers of a record (record_values).",
+           "  !> The fixed numbers of a record (record_values; the forces follow them).",
            f"  integer, parameter :: record_fields = {n}", "",
            "  !> One snapshot's measures; a measure without a value in a scene (no",
            "  !> exact solution) holds NaN, written as null.",
@@ -154,22 +161,36 @@ def generate_measures(entries: list[dict], source: str) -> str:
             "    type(snapshot_record_t), intent(in) :: r",
             "    character(len=:), allocatable :: json",
             "    type(json_object_t) :: j"]
-    out += [f"    call j%add('{e['name']}', r%{e['name']})" for e in entries]
+    out += [f"    call j%add('{e['name']}', r%{e['name']})" for e in scalars]
+    out += [f"    call j%add_json('{e['name']}', vectors_json(r%{e['name']}))" for e in vectors]
     out += ["    json = j%text()", "  end function record_json", "",
-            "  !> The record's numbers in the table's order (integers exact as doubles).",
+            "  !> The record's numbers in the table's order (integers exact as doubles),",
+            "  !> then those of its forces, body by body.",
             "  pure function record_values(r) result(values)",
             "    type(snapshot_record_t), intent(in) :: r",
-            "    real(dp) :: values(record_fields)"]
-    for k, e in enumerate(entries, start=1):
+            "    real(dp), allocatable :: values(:)",
+            "    integer :: extra",
+            "    extra = 0"]
+    for e in vectors:
+        out.append(f"    if (allocated(r%{e['name']})) extra = size(r%{e['name']})")
+    out.append("    allocate (values(record_fields + extra))")
+    for k, e in enumerate(scalars, start=1):
         value = f"real(r%{e['name']}, dp)" if e["type"] == "integer" else f"r%{e['name']}"
         out.append(f"    values({k}) = {value}")
+    for e in vectors:
+        out.append(f"    if (extra > 0) values(record_fields + 1:) = "
+                   f"reshape(r%{e['name']}, [extra])")
     out += ["  end function record_values", "",
+            "  !> The record of values(record_fields + 2 n_bodies) (record_values).",
             "  pure function record_of(values) result(r)",
-            "    real(dp), intent(in) :: values(record_fields)",
+            "    real(dp), intent(in) :: values(:)",
             "    type(snapshot_record_t) :: r"]
-    for k, e in enumerate(entries, start=1):
+    for k, e in enumerate(scalars, start=1):
         value = f"nint(values({k}))" if e["type"] == "integer" else f"values({k})"
         out.append(f"    r%{e['name']} = {value}")
+    for e in vectors:
+        out.append(f"    r%{e['name']} = reshape(values(record_fields + 1:), "
+                   "[2, (size(values) - record_fields) / 2])")
     out += ["  end function record_of", "", "end module sph_record", ""]
     return check_lines("\n".join(out))
 

@@ -23,17 +23,21 @@ class OutputFolderError(ValueError):
     message names the file and says what is wrong."""
 
 
+#: profiles.csv's columns (u_exact only where the scene has an exact solution).
 PROFILE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p", "u_exact")
 STATE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p")
 
 
 def read_profiles(path: Path) -> dict[float, dict[str, np.ndarray]]:
-    """profiles.csv (from either front end) as {t: {column: array}}."""
+    """profiles.csv (from either front end) as {t: {column: array}}, with
+    the columns its header names (no u_exact for a scene with a body)."""
+    with open(path, encoding="utf-8") as stream:
+        columns = stream.readline().strip().split(",")
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     out = {}
-    for t in np.unique(data[:, 0]):
+    for t in np.unique(data[:, 0]) if data.size else []:
         rows = data[data[:, 0] == t]
-        out[float(t)] = {name: rows[:, k] for k, name in enumerate(PROFILE_COLUMNS)}
+        out[float(t)] = {name: rows[:, k] for k, name in enumerate(columns)}
     return out
 
 
@@ -42,8 +46,8 @@ _VTK_TYPES = {"Float64": "<f8", "Int64": "<i8", "Int32": "<i4", "UInt8": "u1"}
 
 def read_vtu(path: Path) -> dict[str, Any]:
     """A particles_NNNN.vtu of sphchannel's (appended raw data, UInt64
-    headers) as {"t", "x", "y", "velocity", "density", "pressure", "u_exact",
-    "kind"}."""
+    headers) as {"t", "x", "y", "velocity", "density", "pressure", "u_exact"
+    (where the scene has an exact solution), "kind"}."""
     raw = Path(path).read_bytes()
     marker = raw.index(b'<AppendedData encoding="raw">')
     start = raw.index(b"_", marker) + 1
@@ -75,7 +79,7 @@ def read_pvd(path: Path) -> list[tuple[float, Path]]:
 
 def read_checkpoint(path: Path) -> dict[str, Any]:
     """checkpoint.sphc as {"version", "text", "step", "x", "y", "u", "v",
-    "rho", "p", "mass", "drho", "ax", "ay", "kind", "wraps", "u_last",
+    "rho", "p", "mass", "drho", "ax", "ay", "kind", "wraps", "wraps_y", "u_last",
     "v_last", "series_times", "source", "records", "warnings", "watch"} (of
     the particles stepped; records: one row of numbers a snapshot), after
     checking its CRC-32 (layout: ``fortran/output/sph_checkpoint.f90``)."""
@@ -108,6 +112,7 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
         out[name] = np.frombuffer(take("d", n), dtype="<f8")
     out["kind"] = np.frombuffer(take("i", n), dtype="<i4")
     out["wraps"] = np.frombuffer(take("i", n), dtype="<i4")
+    out["wraps_y"] = np.frombuffer(take("i", n), dtype="<i4")
     out["u_last"] = np.frombuffer(take("d", n_fluid), dtype="<f8")
     out["v_last"] = np.frombuffer(take("d", n_fluid), dtype="<f8")
     out["series_times"] = np.frombuffer(take("d", n_series), dtype="<f8")

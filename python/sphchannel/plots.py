@@ -87,9 +87,10 @@ def plot_profiles(result: Result, path: Path) -> None:
 
 
 #: Colours of the particle kinds in particles.png (sph_particles: fluid 0,
-#: bottom wall 1, top wall 2).
-KIND_COLOURS = {0: "0.55", 1: "C0", 2: "C3"}
-KIND_NAMES = {0: "fluid", 1: "bottom wall (virtual)", 2: "top wall (virtual)"}
+#: bottom wall 1, top wall 2, body 3).
+KIND_COLOURS = {0: "0.55", 1: "C0", 2: "C3", 3: "C1"}
+KIND_NAMES = {0: "fluid", 1: "bottom wall (virtual)", 2: "top wall (virtual)",
+              3: "body (virtual)"}
 
 
 def plot_particles(first: dict, last: dict, result: Result, path: Path) -> None:
@@ -124,8 +125,13 @@ def plot_particles(first: dict, last: dict, result: Result, path: Path) -> None:
     axes[1].set_title(f"t = {last['t']:g} s, coloured by u (squares: virtual particles)",
                       fontsize=9)
     for ax in axes:
-        for wall in (0.0, 1e3 * height):
-            ax.axhline(wall, color="k", lw=0.8)
+        if not case.settings["periodic_y"]:
+            for wall in (0.0, 1e3 * height):
+                ax.axhline(wall, color="k", lw=0.8)
+        for x, y, a in zip(case.settings["body_x"], case.settings["body_y"],
+                           case.settings["body_radius"]):
+            ax.add_patch(plt.Circle((1e3 * x, 1e3 * y), 1e3 * a, fill=False, color="k",
+                                    lw=0.8))
         ax.set_xlabel("x [mm]")
         ax.set_aspect("equal")
     axes[0].set_ylabel("y [mm]")
@@ -210,7 +216,34 @@ def plot_history(result: Result, path: Path) -> None:
 
 #: Every figure a run's folder may hold (the core removes them before a new
 #: run of the folder: ``figure_names`` in fortran/run/sph_run.f90).
-FIGURES = ("profiles.png", "errors.png", "history.png", "particles.png")
+def plot_forces(result: Result, path: Path) -> None:
+    """A scene with bodies (no exact solution): against time, the flow rate,
+    the drag coefficient K of an array, and each body's force."""
+    plt = _pyplot()
+    t = np.array([e["t"] for e in result.errors])
+    k = np.array([np.nan if e["drag_coefficient"] is None else e["drag_coefficient"]
+                  for e in result.errors])
+    forces = np.array([e["body_forces"] for e in result.errors])    # (times, bodies, 2)
+    panels = 3 if np.any(np.isfinite(k)) else 2
+    fig, axes = plt.subplots(1, panels, figsize=(4 * panels, 3.6))
+    axes[0].plot(t, [e["flow_rate"] for e in result.errors], "o-", ms=3)
+    axes[0].set_ylabel("flow rate Q [m^2/s]")
+    for body in range(forces.shape[1]):
+        axes[1].plot(t, forces[:, body, 0], "o-", ms=3, label=f"F_x, body {body + 1}")
+        axes[1].plot(t, forces[:, body, 1], "s--", ms=3, label=f"F_y, body {body + 1}")
+    axes[1].set_ylabel("force on the body [N/m]")
+    axes[1].legend(fontsize=7)
+    if panels == 3:
+        axes[2].plot(t, k, "o-", ms=3)
+        axes[2].set_ylabel("K = F length height / (nu U)")
+    for ax in axes:
+        ax.set_xlabel("t [s]")
+    fig.suptitle(f"{result.case.name}: flow rate and forces (no exact solution)", fontsize=10)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+FIGURES = ("profiles.png", "errors.png", "history.png", "particles.png", "forces.png")
 
 
 def plot(source: Result | str | Path, out: str | Path | None = None) -> list[Path]:
@@ -258,13 +291,17 @@ def plot_all(result: Result, folder: Path, series_folder: Path | None = None) ->
 
     series_folder = folder if series_folder is None else series_folder
     written = []
-    if result.snapshots and result.case.settings["write_profiles"]:
+    bodies = result.case.derived["n_bodies"] > 0
+    if bodies and result.errors:
+        plot_forces(result, folder / "forces.png")
+        written.append("forces.png")
+    elif result.snapshots and result.case.settings["write_profiles"]:
         plot_profiles(result, folder / "profiles.png")
         written.append("profiles.png")
-    if result.errors:
+    if result.errors and not bodies:
         plot_errors(result, folder / "errors.png")
         written.append("errors.png")
-    if len(result.errors) >= 2:
+    if len(result.errors) >= 2 and not bodies:
         plot_history(result, folder / "history.png")
         written.append("history.png")
     pvd = series_folder / "particles.pvd"

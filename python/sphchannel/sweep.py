@@ -174,7 +174,12 @@ def _row(point: Point, reply: dict) -> dict[str, Any]:
             values = [s[measure] for s in snaps if s.get(measure) is not None]
             if not values:
                 continue                 # null in every snapshot: an empty cell
-            row[column] = max(values) if aggregate == "max" else snaps[-1][measure]
+            value = max(values) if aggregate == "max" else snaps[-1][measure]
+            if isinstance(value, list):
+                if not value:
+                    continue             # the body forces of a scene without a body
+                value = json.dumps(value)    # [[F_x, F_y], ...] in one cell
+            row[column] = value
         for s in snaps:   # by the output time asked for (t is the step's)
             for measure in measures_schema()["sweep_at"]:
                 row[f"{measure}_at_{s['t_output']:g}"] = s[measure]
