@@ -48,7 +48,7 @@ contains
       return
     end if
     cells = support_cells(c)
-    if (c%wall_layers > 0 .and. c%layers < cells - 1.0e-9_dp) then
+    if (c%wall_layers > 0 .and. c%layers < cells - 1.0e-9_dp .and. .not. c%periodic_y) then
       call refuse('wall_layers', int_text(c%wall_layers), 'at least ' &
         // int_text(ceiling(cells - 1.0e-9_dp)) // ' layers: wall_layers dx must reach' &
         // ' the ' // c%kernel // ' kernel support ' // number_text(cells) // ' dx')

@@ -97,6 +97,7 @@ contains
       c%c = morris_sound_speed(c%v_ref, c%nu, c%height, c%force_peak)
     end if
     c%mach = c%v_ref / c%c
+    c%watch_mach = c%n_bodies > 0 .or. c%reference_speed > 0
 
     ! Time-step limits (Morris 1997; docs/physics.md, "Time-step limits").
     c%dt_acoustic = 0.25_dp * c%h / c%c

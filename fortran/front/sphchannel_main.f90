@@ -154,7 +154,8 @@ contains
       '  -h, --help       print this help and exit', &
       '', &
       'Writes summary.json, profiles.csv (t,x,y,u,v,rho,p,u_exact per fluid', &
-      'particle and output time), particles_NNNN.vtu and particles.pvd (ParaView),', &
+      'particle and output time; no u_exact with a body, whose forces are in', &
+      'summary.json), particles_NNNN.vtu and particles.pvd (ParaView),', &
       'checkpoint.sphc (every checkpoint_interval and at the end); on a blow-up', &
       'also diagnosis.json and last_good_state.csv. Every setting, its default', &
       'and its meaning: `sphchannel settings`.', &

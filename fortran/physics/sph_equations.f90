@@ -137,6 +137,14 @@ contains
           .false., s%drho(i), s%ax(i), s%ay(i))
       end do
       !$omp end parallel do
+    else if (nearest .and. .not. (keep_geometry .or. mirror)) then
+      ! An array of bodies (periodic across y): its own copy likewise.
+      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
+      do i = 1, c%n_fluid
+        call pair_pass(c, table, list, i, particles, terms, .true., .false., .false., &
+          .true., s%drho(i), s%ax(i), s%ay(i))
+      end do
+      !$omp end parallel do
     else
       !$omp parallel do schedule(static) if (n >= parallel_min_particles)
       do i = 1, c%n_fluid
@@ -145,6 +153,8 @@ contains
       end do
       !$omp end parallel do
     end if
+
+    if (c%n_body > 0) call body_continuity(c, table, list, particles, s%drho)
 
     !$omp parallel do schedule(static) private(k, sum_div, sum_ax, sum_ay) &
     !$omp&   if (n >= parallel_min_particles)
@@ -242,6 +252,44 @@ contains
     ax_i = sum_ax
     ay_i = sum_ay
   end subroutine pair_pass
+
+  !> The continuity rate of the fluid next to a body with the body's own
+  !> velocity (at rest) in place of the wall rule's, Adami, Hu & Adams
+  !> (2012, Sec. 2.3): the wall rule's velocity 2 v_body - v~ makes the
+  !> no-slip of the viscous term; in the continuity equation it would make
+  !> a divergence that the body does not have. Pass 1 added
+  !> w_j (v_i - v_j) . x_ij F for each body particle j; this adds
+  !> w_j v_j . x_ij F, leaving w_j v_i . x_ij F. The body particles are the
+  !> last in every sorted list. (The flat walls keep the paper's rule, the
+  !> virtual velocity in both terms: along a row-invariant flow it adds no
+  !> divergence.)
+  subroutine body_continuity(c, table, list, q, drho)
+    type(case_t), intent(in) :: c
+    type(kernel_table_t), intent(in) :: table
+    type(neighbour_list_t), intent(in) :: list
+    real(dp), contiguous, intent(in) :: q(:, :)     !< the particles (fluid_rates)
+    real(dp), intent(inout) :: drho(:)
+    integer :: i, j, k, first_body
+    real(dp) :: dx, dy, f, g, sum_div
+
+    first_body = c%n_total - c%n_body + 1
+    !$omp parallel do schedule(static) private(j, k, dx, dy, f, g, sum_div) &
+    !$omp&   if (c%n_total >= parallel_min_particles)
+    do i = 1, c%n_fluid
+      sum_div = 0
+      do k = list%start(i + 1) - 1, list%split(i), -1
+        j = list%index(k)
+        if (j < first_body) exit
+        dx = minimum_image(q(i, col_x) - q(j, col_x), c%period)
+        dy = q(i, col_y) - q(j, col_y)
+        if (c%periodic_y) dy = minimum_image(dy, c%period_y)
+        call table_force(table, dx * dx + dy * dy, f, g)
+        sum_div = sum_div + q(j, col_weight) * (q(j, col_u) * dx + q(j, col_v) * dy) * f
+      end do
+      drho(i) = drho(i) + sum_div
+    end do
+    !$omp end parallel do
+  end subroutine body_continuity
 
   !> The terms of one pair from its distance along x (before the periodic
   !> wrap, x_i - x_j) and y: D = v_ij . grad_i W_ij and A, B (pair_pass),

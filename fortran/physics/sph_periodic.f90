@@ -1,5 +1,6 @@
-!> The channel is periodic along x with period `length`: positions are kept
-!> in [0, length) and separations are taken to the nearest image.
+!> The channel is periodic along x with period `length` (and, with
+!> periodic_y, along y with period height): positions are kept in
+!> [0, length) and separations are taken to the nearest image.
 module sph_periodic
   use sph_kinds, only: dp
   implicit none

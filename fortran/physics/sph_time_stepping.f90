@@ -34,6 +34,7 @@ module sph_time_stepping
   use sph_kernels, only: kernel_table_t, build_kernel_table
   use sph_periodic, only: wrap_periodic
   use sph_stability, only: find_blow_up, diagnosis_t, row_watch_t, watch_rows
+  use sph_text, only: number_text
   implicit none
   private
   public :: stepper_t, start_stepper, advance
@@ -67,6 +68,10 @@ module sph_time_stepping
     type(thread_tuner_t) :: tuner              !< the thread count (sph_threads)
     logical :: all_pair = .false.
     real(dp) :: reach = 0
+    !> The Mach watch (case%watch_mach): V_ref was given or estimated, so the
+    !> fluid's largest speed is checked against 0.1 c at every blow-up check.
+    logical :: mach_warned = .false.
+    character(len=:), allocatable :: mach_message
   end type stepper_t
 
 contains
@@ -146,6 +151,10 @@ contains
           exit
         end if
         call copy_state(state, work%good)
+        if (case%watch_mach .and. .not. work%mach_warned) then
+          call watch_mach(case, state, work)
+          if (work%mach_warned) exit
+        end if
         if (case%watch_rows .and. .not. work%watch%warned) then
           call watch_rows(case, work%watch, state%step * case%dt_used, state%u(:case%n_fluid))
           ! Back to the driver, which reports the warning at once.
@@ -160,6 +169,24 @@ contains
     end do
     call tuner_leave(work%tuner)
   end subroutine advance
+
+  !> Warns once if the fluid moves faster than 0.1 c: V_ref (and c with it)
+  !> was an estimate or a setting, and the weakly compressible bound no
+  !> longer holds (the density varies by more than about 1 %).
+  subroutine watch_mach(case, state, work)
+    type(case_t), intent(in) :: case
+    type(state_t), intent(in) :: state
+    type(stepper_t), intent(inout) :: work
+    real(dp) :: speed
+    speed = sqrt(maxval(state%u(:case%n_fluid)**2 + state%v(:case%n_fluid)**2))
+    if (.not. (speed > 0.1_dp * case%c)) return
+    work%mach_warned = .true.
+    work%mach_message = 'warning: the fluid reaches Mach ' // number_text(speed / case%c) &
+      // ' (' // number_text(speed) // ' m/s against c = ' // number_text(case%c) &
+      // ' m/s) at t = ' // number_text(state%step * case%dt_used) // ' s: V_ref = ' &
+      // number_text(case%v_ref) // ' m/s (' // case%v_ref_of // ') is too low; set' &
+      // ' reference_speed to the largest speed, or sound_speed'
+  end subroutine watch_mach
 
   !> Virtual particles from the fluid, then the rates of the fluid, at time t.
   subroutine evaluate_rates(case, t, state, work)

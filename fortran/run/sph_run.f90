@@ -181,6 +181,10 @@ contains
     call advance(run%case, run%state, run%work, target, deadline, status, run%diagnosis)
     run%wall_seconds = run%wall_seconds + seconds_since(t0)
     run%threads = most_used_threads(run%work%tuner)
+    if (run%work%mach_warned .and. .not. run%mach_reported) then
+      run%mach_reported = .true.
+      call add_warning(run, run%work%mach_message)
+    end if
     if (run%work%watch%warned .and. .not. run%watch_reported) then
       run%watch_reported = .true.
       call add_warning(run, run%work%watch%message)
@@ -342,9 +346,12 @@ contains
     call close_record(run, event)
     if (event == event_failed) return
     run%line = timing_line(run)
-    if (outcome == 'steady') run%line = 'steady: the velocity changed by less than ' &
-      // number_text(run%case%steady_tol) // ' V_ref over the last output interval' &
-      // achar(10) // run%line
+    if (outcome == 'steady' .and. run%case%exact_known) run%line = 'steady: the velocity' &
+      // ' changed by less than ' // number_text(run%case%steady_tol) // ' V_ref over the' &
+      // ' last output interval' // achar(10) // run%line
+    if (outcome == 'steady' .and. .not. run%case%exact_known) run%line = 'steady: the flow' &
+      // ' rate and the body forces changed by less than ' // number_text(run%case%steady_tol) &
+      // ' (relative) over the last output interval' // achar(10) // run%line
   end subroutine finish
 
   !> The end of a run that stops in good order (finished, interrupted): with

@@ -38,6 +38,7 @@ module sph_run_state
     logical :: warning_shown = .false.           !< a step_run has returned run%warning
                                                  !< (those of start_run wait for the first)
     logical :: watch_reported = .false.          !< the early warning is in warnings
+    logical :: mach_reported = .false.           !< the Mach warning is in warnings
     character(len=:), allocatable :: warnings    !< every warning of the run, as JSON strings
     logical :: files = .false.
     character(len=:), allocatable :: out_dir, front_end, restarted_from, checkpoint

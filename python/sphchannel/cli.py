@@ -64,13 +64,15 @@ writes to DIR (default: output_dir of the case, else output/<case name>; with
 --restart and no case, the checkpoint's folder):
   summary.json         settings, derived numbers, outcome, timing, and per output
                        time the errors (fractions of V_ref: 0.001 = 0.1 %), wall
-                       shear stresses and flow rate
+                       shear stresses and flow rate; with a body, the force on
+                       each body and K of an array (no exact solution: no errors)
   profiles.csv         t,x,y,u,v,rho,p,u_exact for every fluid particle and time
+                       (no u_exact with a body)
   particles_NNNN.vtu   every particle at t = 0 and each output time (ParaView),
   particles.pvd        listed with their times: open particles.pvd in ParaView
   checkpoint.sphc      every checkpoint_interval and at the end; --restart it
-  profiles.png, errors.png, history.png, particles.png
-                       the figures (sphchannel plot DIR redraws them)
+  profiles.png, errors.png, history.png, particles.png (with a body: forces.png,
+  particles.png)       the figures (sphchannel plot DIR redraws them)
   on a blow-up also diagnosis.json and last_good_state.csv.
 
 stopping: Ctrl-C, SIGTERM (a batch scheduler, `timeout`) or SIGHUP stop the

@@ -248,7 +248,8 @@ FIGURES = ("profiles.png", "errors.png", "history.png", "particles.png", "forces
 
 def plot(source: Result | str | Path, out: str | Path | None = None) -> list[Path]:
     """Draw the figures the command line writes for a run: profiles.png,
-    errors.png, history.png and particles.png, as far as the record allows.
+    errors.png, history.png and particles.png, as far as the record allows
+    (with a body, no exact solution: forces.png and particles.png).
 
     Parameters
     ----------

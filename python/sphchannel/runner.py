@@ -46,7 +46,9 @@ class Result:
     (``sphchannel.settings.measures_schema()`` lists them with units and meanings): t, t_output,
     step, l2, linf (relative to V_ref, docs/physics.md), change, spread,
     the wall shear stresses and the flow rate with their exact values and
-    errors, the kinetic energy. ``outcome`` is 'completed' or 'steady'
+    errors, the kinetic energy; with a body, ``body_forces`` ([F_x, F_y] a
+    body, N/m) and ``drag_coefficient`` (K of a periodic array), the errors
+    None (no exact solution). ``outcome`` is 'completed' or 'steady'
     ('unstable' on the result an :class:`UnstableRun` carries).
     ``wall_seconds`` counts the stepping, ``write_seconds`` the files,
     ``neighbour_builds`` the builds of the neighbour list (this run's);

@@ -1,0 +1,208 @@
+"""Bodies in the flow: a cylinder held in a square periodic cell (periodic
+across y too), driven by a body force. Each refusal of the bodies' settings;
+the force balance at steady state; the drag coefficient K at a coarse
+resolution against Sangani & Acrivos; the outputs of a scene with no exact
+solution; both front ends' bytes; a restart with a body, bit for bit."""
+
+import json
+import math
+import sys
+
+import numpy as np
+import pytest
+import sphchannel
+from conftest import CASES, fortran_executable, run_command
+from sphchannel.output import read_checkpoint, read_profiles, read_vtu
+
+ARRAY = CASES / "cylinder_array.nml"
+#: phi = 0.1 on a 28 x 28 lattice: a = 5.0 dx, 784 particles, steady by
+#: t = 0.5 s (about 2500 steps, a second or two).
+PHI = 0.1
+RADIUS = 1.0e-3 * math.sqrt(PHI / math.pi)
+SMALL = {"nx": 28, "ny": 28, "body_radius": [RADIUS], "t_end": 0.8}
+SMALL_SETS = ["nx=28", "ny=28", f"body_radius={RADIUS!r}"]
+#: Sangani & Acrivos (1982), square array, phi = 0.1.
+K_TABLE = 24.83
+
+
+def small_case(**overrides):
+    return sphchannel.load_case(ARRAY, **(SMALL | overrides))
+
+
+@pytest.fixture(scope="module")
+def steady(tmp_path_factory):
+    out = tmp_path_factory.mktemp("array")
+    return sphchannel.run(small_case(), out=out), out
+
+
+#: overrides: (the setting named, words of the message)
+REFUSALS = {
+    "lists of different lengths": ({"body_y": [5e-4, 2e-4]}, "body_y", ["2 values", "1 values"]),
+    "periodic y without a body": ({"body_x": [], "body_y": [], "body_radius": []},
+                                  "periodic_y", ["without a body", "accelerates"]),
+    "periodic y with a moving wall": ({"u_top": 1e-5}, "u_top", ["no walls"]),
+    "periodic y with wall layers": ({"wall_layers": 4}, "wall_layers", ["no walls"]),
+    "mirror rule with a body": ({"wall_rule": "mirror"}, "wall_rule", ["'shepard'"]),
+    "too thin for the support": ({"body_radius": [3e-5]}, "body_radius",
+                                 ["kernel support", "dx", "body 1"]),
+    "overlaps its own image": ({"body_radius": [5.5e-4]}, "body_radius",
+                               ["own periodic image", "body 1"]),
+    "centre outside the cell": ({"body_x": [1.2e-3]}, "body_x", ["[0, length", "body 1"]),
+    "overlaps another body": ({"body_x": [3e-4, 5e-4], "body_y": [5e-4, 5e-4],
+                               "body_radius": [1.5e-4, 1.5e-4]}, "body_x",
+                              ["overlaps body 1", "body 2"]),
+    "overlaps a wall": ({"periodic_y": False, "body_y": [1.2e-4]}, "body_y",
+                        ["from each wall", "body 1"]),
+}
+
+
+@pytest.mark.parametrize("label", REFUSALS)
+def test_each_body_setting_is_refused_in_one_line_naming_the_body(label):
+    overrides, name, words = REFUSALS[label]
+    with pytest.raises(sphchannel.CaseError) as error:
+        small_case(**overrides)
+    message = str(error.value)
+    assert len(message.splitlines()) == 1, message
+    assert name in message, message
+    for word in words:
+        assert word in message, (word, message)
+
+
+def test_both_front_ends_refuse_a_body_with_exit_2_and_write_nothing(tmp_path):
+    out = tmp_path / "out"
+    for head in ([fortran_executable(), str(ARRAY)],
+                 [sys.executable, "-m", "sphchannel", "run", str(ARRAY)]):
+        done = run_command(head + ["--set", "body_radius=3e-5", "--out", str(out)])
+        assert done.returncode == 2, done.stderr
+        assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+        assert "body_radius" in done.stderr and "Traceback" not in done.stderr
+        assert not out.exists()
+
+
+def test_the_body_force_on_the_fluid_balances_the_drag_at_steady_state(steady):
+    """At steady state the fluid's momentum stops changing, so F times its
+    mass equals the force on the body: the pair forces are antisymmetric and
+    the same sums make both. 0.5 %: the steady stop leaves changes below
+    1e-4 over 0.1 s, so the balance holds to about that."""
+    result, _ = steady
+    assert result.outcome == "steady"
+    d = result.case.derived
+    drive = result.case.settings["body_force"] * d["n_fluid"] * result.case.settings["rho0"] \
+        * d["dx"] ** 2
+    fx, fy = result.errors[-1]["body_forces"][0]
+    assert fx == pytest.approx(drive, rel=5e-3)
+    # The cell is symmetric about the flow's axis: no lift.
+    assert abs(fy) < 1e-6 * fx
+
+
+def test_k_at_a_coarse_resolution_is_within_2_percent_of_sangani_acrivos(steady):
+    """phi = 0.1, a = 5.0 dx: measured K = 24.81 (-0.07 %). The tolerance,
+    2 %, is the scatter of K with the lattice's staircase at this
+    resolution (-3.8 % at 30 x 30, where a = 5.35 dx; benchmarks/bodies.py);
+    an error in the wall rule or the forces moves K by far more (the
+    virtual velocity in the continuity equation: +1 % at 40 x 40, a missing pressure
+    term: tens of %)."""
+    result, _ = steady
+    k = result.errors[-1]["drag_coefficient"]
+    q = result.errors[-1]["flow_rate"]
+    case = result.case
+    assert k == pytest.approx(case.settings["body_force"] * 1e-9 / (case.settings["nu"] * q))
+    assert k == pytest.approx(K_TABLE, rel=0.02)
+
+
+def test_a_scene_without_exact_solution_writes_no_errors_and_no_u_exact(steady):
+    result, out = steady
+    summary = json.loads((out / "summary.json").read_text())
+    for snapshot in summary["snapshots"]:
+        for key in ("l2", "linf", "tau_bottom", "tau_top", "tau_error", "flow_rate_exact",
+                    "flow_rate_error"):
+            assert snapshot[key] is None, key
+        assert len(snapshot["body_forces"]) == 1
+    assert summary["derived"]["reduction"].startswith("not invariant along x: a body")
+    header = (out / "profiles.csv").read_text().splitlines()[0]
+    assert header == "t,x,y,u,v,rho,p"
+    profiles = read_profiles(out / "profiles.csv")
+    assert all(p["x"].size == result.case.derived["n_fluid"] for p in profiles.values())
+    vtu = read_vtu(out / "particles_0000.vtu")
+    assert "u_exact" not in vtu
+    assert np.count_nonzero(vtu["kind"] == 3) == result.case.derived["n_body"]
+    # Every body particle is inside the cylinder, every fluid particle outside.
+    r = np.hypot(vtu["x"] - 5e-4, vtu["y"] - 5e-4)
+    assert np.all(r[vtu["kind"] == 3] < RADIUS) and np.all(r[vtu["kind"] == 0] >= RADIUS)
+    written = sphchannel.plot(out)
+    assert {p.name for p in written} == {"forces.png", "particles.png"}
+
+
+def test_both_front_ends_give_the_same_bytes_with_a_body(tmp_path):
+    outs = {}
+    for front in ("python", "fortran"):
+        outs[front] = tmp_path / front
+        head = ([fortran_executable(), str(ARRAY)] if front == "fortran"
+                else [sys.executable, "-m", "sphchannel", "run", str(ARRAY)])
+        sets = SMALL_SETS + ["t_end=0.02", "output_interval=0.01"]
+        done = run_command(head + [a for s in sets for a in ("--set", s)]
+                           + ["--out", str(outs[front])])
+        assert done.returncode == 0, done.stderr
+        assert "no exact solution" in done.stdout and "K =" in done.stdout
+    assert (outs["python"] / "profiles.csv").read_bytes() == \
+        (outs["fortran"] / "profiles.csv").read_bytes()
+    summaries = [json.loads((outs[f] / "summary.json").read_text()) for f in outs]
+    for s in summaries:
+        for key in ("front_end", "wall_seconds", "write_seconds", "particle_steps_per_second",
+                    "checkpoint", "build", "threads"):
+            s.pop(key)
+    assert summaries[0] == summaries[1]
+
+
+def test_a_checkpoint_with_a_body_restarts_bit_for_bit(tmp_path):
+    """The y-wraps and the body forces travel in the checkpoint: the run
+    continued from t = 0.01 s ends with the particles and the record of the
+    run from rest to 0.02 s."""
+    common = SMALL_SETS + ["output_interval=0.005"]
+
+    def run(out, t_end, restart=None):
+        args = [fortran_executable(), str(ARRAY), "--out", str(out)]
+        args += [a for s in common + [f"t_end={t_end}"] for a in ("--set", s)]
+        if restart:
+            args += ["--restart", str(restart)]
+        done = run_command(args)
+        assert done.returncode == 0, done.stderr
+
+    run(tmp_path / "whole", 0.02)
+    run(tmp_path / "first", 0.01)
+    run(tmp_path / "second", 0.02, restart=tmp_path / "first" / "checkpoint.sphc")
+    whole = read_checkpoint(tmp_path / "whole" / "checkpoint.sphc")
+    second = read_checkpoint(tmp_path / "second" / "checkpoint.sphc")
+    for name in ("x", "y", "u", "v", "rho", "p", "drho", "ax", "ay", "kind", "wraps",
+                 "wraps_y", "records"):
+        np.testing.assert_array_equal(whole[name], second[name], err_msg=name)
+    # Each record: the measures, then [F_x, F_y] of the one body.
+    fields = len(sphchannel.settings.measure_names()) - 1
+    assert whole["records"].shape[1] == fields + 2
+
+
+def test_the_estimated_reference_speed_bounds_the_flow_and_says_what_it_is(steady):
+    """With a body V_ref is estimated from the dilute series (an
+    overestimate of the mean speed) and the squeeze across the cell: at
+    least the fluid's largest speed, within a factor of a few."""
+    result, out = steady
+    derived = result.case.derived
+    assert derived["v_ref_of"].startswith("estimate: 1.5 U height")
+    snap = result.snapshots[-1]
+    fastest = float(np.max(np.hypot(snap.u, snap.v)))
+    assert fastest < derived["v_ref"] < 5 * fastest
+    assert sphchannel.load_case(ARRAY, reference_speed=1e-4).derived["v_ref"] == 1e-4
+
+
+def test_a_reference_speed_below_the_flow_warns_of_the_mach_number(tmp_path):
+    """The fluid passing 0.1 c is told once, with the speed and what to set;
+    the run goes on."""
+    case = small_case(reference_speed=2e-6, sound_speed=2e-4, t_end=0.05,
+                      output_interval=0.05)
+    warnings = []
+    result = sphchannel.run(case, out=tmp_path, warning=warnings.append)
+    assert result.outcome == "completed"
+    mach = [w for w in warnings if "Mach" in w]
+    assert len(mach) == 1 and "reference_speed" in mach[0], warnings
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert any("Mach" in w for w in summary["warnings"])
