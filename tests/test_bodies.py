@@ -185,7 +185,7 @@ def test_the_estimated_reference_speed_bounds_the_flow_and_says_what_it_is(stead
     """With a body V_ref is estimated from the dilute series (an
     overestimate of the mean speed) and the squeeze across the cell: at
     least the fluid's largest speed, within a factor of a few."""
-    result, out = steady
+    result, _out = steady
     derived = result.case.derived
     assert derived["v_ref_of"].startswith("estimate: 1.5 U height")
     snap = result.snapshots[-1]
