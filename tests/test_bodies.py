@@ -47,6 +47,8 @@ REFUSALS = {
                                  ["kernel support", "dx", "body 1"]),
     "overlaps its own image": ({"body_radius": [5.5e-4]}, "body_radius",
                                ["own periodic image", "body 1"]),
+    "no fluid between it and its image": ({"body_radius": [4.9e-4]}, "body_radius",
+                                          ["length - dx", "no fluid between"]),
     "centre outside the cell": ({"body_x": [1.2e-3]}, "body_x", ["[0, length", "body 1"]),
     "overlaps another body": ({"body_x": [3e-4, 5e-4], "body_y": [5e-4, 5e-4],
                                "body_radius": [1.5e-4, 1.5e-4]}, "body_x",
@@ -206,3 +208,11 @@ def test_a_reference_speed_below_the_flow_warns_of_the_mach_number(tmp_path):
     assert len(mach) == 1 and "reference_speed" in mach[0], warnings
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert any("Mach" in w for w in summary["warnings"])
+
+
+def test_an_oscillating_drive_with_a_body_has_a_reference_speed():
+    """V_ref of a body's scene comes from the largest force, so a drive that
+    only oscillates is not taken for no drive."""
+    case = small_case(body_force=0.0, body_force_amplitude=5e-4, oscillation_frequency=2.0)
+    steady = small_case()
+    assert case.derived["v_ref"] == pytest.approx(steady.derived["v_ref"])

@@ -6,7 +6,7 @@
 module sph_case_checks
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
-  use sph_case_derive, only: support_cells
+  use sph_case_derive, only: support_cells, max_particles
   use sph_schedule, only: max_steps, max_output_times
   use sph_text, only: number_text, int_text
   use sph_periodic, only: minimum_image
@@ -18,8 +18,6 @@ module sph_case_checks
   character(len=*), parameter :: lower_dt = 'lower it, use dt = 0 for the largest' &
     // ' stable step'
 
-  !> Particles a case may hold (memory: about 1 kB a particle with the list).
-  real(dp), parameter :: max_particles = 1.0e7_dp
 
 contains
 
@@ -197,14 +195,14 @@ contains
               // number_text(c%cutoff) // ' m = ' // number_text(support_cells(c)) &
               // ' dx (body ' // int_text(k) // ' is ' // number_text(a / c%dx) &
               // ' dx: too thin for the support; raise nx and ny)')
-          else if (2 * a >= c%length) then
-            call refuse('body_radius', number_text(a), 'a diameter below length = ' &
-              // number_text(c%length) // ' m (body ' // int_text(k) &
-              // ' overlaps its own periodic image along x)')
-          else if (c%periodic_y .and. 2 * a >= c%height) then
-            call refuse('body_radius', number_text(a), 'a diameter below height = ' &
-              // number_text(c%height) // ' m (body ' // int_text(k) &
-              // ' overlaps its own periodic image along y)')
+          else if (2 * a > c%length - c%dx) then
+            call refuse('body_radius', number_text(a), 'a diameter at most length - dx = ' &
+              // number_text(c%length - c%dx) // ' m (body ' // int_text(k) &
+              // ' overlaps its own periodic image along x or leaves no fluid between)')
+          else if (c%periodic_y .and. 2 * a > c%height - c%dx) then
+            call refuse('body_radius', number_text(a), 'a diameter at most height - dx = ' &
+              // number_text(c%height - c%dx) // ' m (body ' // int_text(k) &
+              // ' overlaps its own periodic image along y or leaves no fluid between)')
           else if (.not. c%periodic_y .and. (y - a < c%dx .or. y + a > c%height - c%dx)) then
             call refuse('body_y', number_text(y), 'a centre at least radius + dx = ' &
               // number_text(a + c%dx) // ' m from each wall (body ' // int_text(k) &

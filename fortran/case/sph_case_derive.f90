@@ -20,7 +20,11 @@ module sph_case_derive
   use sph_bodies, only: count_lattice, estimated_reference_speed
   implicit none
   private
-  public :: derive_case, support_cells, morris_sound_speed
+  public :: derive_case, support_cells, morris_sound_speed, max_particles
+
+  !> Particles a case may hold (memory: about 1 kB a particle with the list);
+  !> sph_case_checks refuses more.
+  real(dp), parameter :: max_particles = 1.0e7_dp
 
   !> The fewest steps in a period of an oscillating drive when dt = 0.
   real(dp), parameter :: steps_per_period = 100
@@ -55,10 +59,13 @@ contains
     c%exact_known = c%n_bodies == 0
     c%solid_fraction = pi * sum(c%body_radius(:c%n_bodies)**2) / (c%length * c%height)
     particles = real(c%nx, dp) * (real(c%ny, dp) + 2 * real(c%layers, dp))
-    n_lattice_fluid = c%nx * c%ny
+    n_lattice_fluid = huge(1)
     n_body = 0
     if (particles < huge(1)) then
-      if (c%n_bodies > 0) call count_lattice(c, n_lattice_fluid, n_body)
+      n_lattice_fluid = c%nx * c%ny
+      ! (Above max_particles the checks refuse the case: no lattice to count.)
+      if (c%n_bodies > 0 .and. particles <= max_particles) &
+        call count_lattice(c, n_lattice_fluid, n_body)
       c%n_fluid_out = n_lattice_fluid
       c%n_total_out = c%n_fluid_out + 2 * c%layers * c%nx + n_body
     else
@@ -66,7 +73,9 @@ contains
     end if
     c%n_wall_out = c%n_total_out - c%n_fluid_out
     c%n_body_out = n_body
-    c%solid_fraction_effective = 1 - real(c%n_fluid_out, dp) * c%dx**2 / (c%length * c%height)
+    c%solid_fraction_effective = 0
+    if (c%n_bodies > 0) c%solid_fraction_effective = 1 - real(c%n_fluid_out, dp) * c%dx**2 &
+      / (c%length * c%height)
 
     ! Flow (docs/physics.md, "Reference speed and sound speed", and
     ! "Oscillating drive": V_ref is the periodic state's largest |u|).

@@ -18,8 +18,9 @@
 !>              records so far (n_fields each: record_fields, then 2 a
 !>              body for the body forces; sph_record), int64
 !>              length + the run's warnings (JSON strings), and the early
-!>              warning's state: int32 decades, warned, float64 crossed(3),
-!>              rate, int64 length + its message
+!>              warning's state: int32 decades, warned, float64 crossed(4),
+!>              rate, int64 length + its message; int32 the Mach warning
+!>              given (1) or not (0)
 !>   int64      CRC-32 of the payload (zlib's), so a corrupted file is refused
 !>
 !> A restart continues the record from these: the summary holds every
@@ -50,6 +51,7 @@ module sph_checkpoint
     type(snapshot_record_t), allocatable :: records(:)   !< every snapshot so far
     character(len=:), allocatable :: warnings  !< JSON strings, comma-separated
     type(row_watch_t) :: watch
+    logical :: mach_warned = .false.           !< the Mach watch has warned
   end type checkpoint_t
 
 contains
@@ -88,6 +90,7 @@ contains
       else
         payload = payload // text8('')
       end if
+      payload = payload // i4(merge(1, 0, checkpoint%mach_warned))
     end associate
     call open_output(file, path, .true.)
     call write_bytes(file, magic // i4(format_version) // i8(int(len(payload), 8)) &
@@ -178,6 +181,11 @@ contains
       watch%rate = transfer(take(8_8), 1.0_dp)
       if (.not. get_text(watch%message)) return
     end associate
+    if (at + 4 - 1 > 20 + payload_bytes) then
+      call refuse('is damaged (it ends before the Mach watch''s state)')
+      return
+    end if
+    checkpoint%mach_warned = get_i4() == 1
     if (at /= 21 + payload_bytes) then
       call refuse('is damaged (its parts do not add up to its length)')
       return

@@ -61,7 +61,9 @@ contains
   !> A conservative estimate of the largest |u| of a steady scene with
   !> bodies, and what it is (docs/physics.md, "Bodies"). Between walls, the
   !> channel's own steady speed F L^2 / (8 nu) plus the walls' speeds: bodies
-  !> only add drag. Periodic across y (an array): the mean speed of the
+  !> only add drag. F is the largest |F(t)| and each wall's speed its largest
+  !> (with an oscillating drive, the steady flow of the peaks: an
+  !> overestimate). Periodic across y (an array): the mean speed of the
   !> dilute series U = F length height / (nu K(phi)), an overestimate,
   !> times the squeeze of the cylinders across the period, height / (height -
   !> sum 2 a), times 1.5 (a parabolic gap profile's peak over its mean).
@@ -72,11 +74,12 @@ contains
     real(dp) :: mean_speed, open_width
 
     if (.not. c%periodic_y) then
-      v_ref = abs(c%body_force) * c%height**2 / (8 * c%nu) + max(abs(c%u_bottom), abs(c%u_top))
+      v_ref = c%force_peak * c%height**2 / (8 * c%nu) + max(abs(c%u_bottom) &
+        + abs(c%u_bottom_amplitude), abs(c%u_top) + abs(c%u_top_amplitude))
       note = 'estimate: the channel without bodies, |F| height^2 / (8 nu) + |u_wall|'
       return
     end if
-    mean_speed = abs(c%body_force) * c%length * c%height &
+    mean_speed = c%force_peak * c%length * c%height &
       / (c%nu * dilute_array_drag(max(c%solid_fraction, 1.0e-6_dp)))
     open_width = max(0.1_dp * c%height, c%height - 2 * sum(c%body_radius))
     v_ref = 1.5_dp * mean_speed * c%height / open_width

@@ -46,6 +46,8 @@ contains
     integer :: i, j, k, n, owner
     integer(8) :: random_state
     real(dp) :: depth
+    integer, allocatable :: owner_of(:, :)     !< the body of each lattice point, 0 for none
+    real(dp), allocatable :: depth_of(:, :)    !< how deep inside it
 
     associate (nt => case%n_total)
       allocate (state%x(nt), state%y(nt), state%u(nt), state%v(nt), state%rho(nt), &
@@ -61,13 +63,22 @@ contains
     associate (x => state%x, y => state%y, u => state%u, v => state%v, &
         rho => state%rho, p => state%p, mass => state%mass, kind => state%kind)
       random_state = 88172645463325252_8 + case%seed
+      allocate (owner_of(case%columns, case%ny), depth_of(case%columns, case%ny))
+      owner_of = 0
+      depth_of = 0
+      if (case%n_bodies > 0) then
+        do j = 1, case%ny
+          do i = 1, case%columns
+            call body_at(case, (i - 0.5_dp) * case%dx, (j - 0.5_dp) * case%dx, owner, depth)
+            owner_of(i, j) = owner
+            depth_of(i, j) = depth
+          end do
+        end do
+      end if
       n = 0
       do j = 1, case%ny
         do i = 1, case%columns
-          if (case%n_bodies > 0) then
-            call body_at(case, (i - 0.5_dp) * case%dx, (j - 0.5_dp) * case%dx, owner, depth)
-            if (owner > 0) cycle
-          end if
+          if (owner_of(i, j) > 0) cycle
           n = n + 1
           x(n) = (i - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
           y(n) = (j - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
@@ -95,8 +106,7 @@ contains
       do k = 1, case%n_bodies
         do j = 1, case%ny
           do i = 1, case%columns
-            call body_at(case, (i - 0.5_dp) * case%dx, (j - 0.5_dp) * case%dx, owner, depth)
-            if (owner /= k .or. depth >= case%cutoff) cycle
+            if (owner_of(i, j) /= k .or. depth_of(i, j) >= case%cutoff) cycle
             n = n + 1
             x(n) = (i - 0.5_dp) * case%dx
             y(n) = (j - 0.5_dp) * case%dx

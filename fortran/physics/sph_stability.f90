@@ -10,6 +10,7 @@ module sph_stability
   use sph_case_type, only: case_t
   use sph_reduction, only: output_index
   use sph_text, only: number_text, int_text
+  use sph_bodies, only: body_at
   implicit none
   private
   public :: find_blow_up, diagnosis_t, row_spread, row_watch_t, watch_rows, watch_spread
@@ -18,7 +19,7 @@ module sph_stability
   !> there, and a paragraph for people (message). Written as diagnosis.json
   !> (sph_output).
   type :: diagnosis_t
-    character(len=:), allocatable :: criterion   !< non-finite, density, outside, speed
+    character(len=:), allocatable :: criterion   !< non-finite, density, outside, inside body, speed
     integer :: step = 0
     real(dp) :: time = 0
     integer :: particle = 0      !< 1-based, among the fluid particles of the nx columns
@@ -112,8 +113,8 @@ contains
     real(dp), intent(in) :: x(:), y(:), u(:), v(:), rho(:), p(:)
     integer, intent(out) :: status
     type(diagnosis_t), intent(out) :: diagnosis
-    integer :: i, worst
-    real(dp) :: value, threshold, speed_limit
+    integer :: i, worst, body
+    real(dp) :: value, threshold, speed_limit, depth
     character(len=16) :: criterion
     character(len=1024) :: text
 
@@ -153,6 +154,22 @@ contains
             text = 'a fluid particle crossed a wall (y outside [0, height]): the' &
               // ' wall did not hold it, the step is far too large or the' &
               // ' particle distribution broke down'
+            exit
+          end if
+        end do
+      end if
+      if (worst == 0 .and. case%n_bodies > 0) then
+        do i = 1, n
+          call body_at(case, x(i), y(i), body, depth)
+          if (depth > 0.5_dp * case%cutoff) then
+            worst = i
+            criterion = 'inside body'
+            value = depth
+            threshold = 0.5_dp * case%cutoff
+            text = 'a fluid particle is ' // trim(number_text(depth / case%dx)) &
+              // ' dx inside body ' // trim(int_text(body)) // ', past half the kernel' &
+              // ' support: the body''s particles did not hold it (the step is far too' &
+              // ' large, or the particle distribution broke down)'
             exit
           end if
         end do

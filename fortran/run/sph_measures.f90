@@ -44,7 +44,8 @@ contains
     r%step = s%step
     call velocity_errors(drive_of(c), c%v_ref, s%y(:nf), s%u(:nf), r%t, r%l2, r%linf)
     r%change = sqrt(maxval((s%u(:nf) - u_last)**2 + (s%v(:nf) - v_last)**2)) / c%v_ref
-    r%spread = row_spread(c, s%u(:nf))
+    r%spread = 0
+    if (c%exact_known) r%spread = row_spread(c, s%u(:nf))   ! (with a body the rows are not full)
     call wall_shear_estimate(c, r%t, s%y(:nf), s%u(:nf), r%tau_bottom, r%tau_top)
     call exact_wall_shear(drive_of(c), r%t, r%tau_bottom_exact, r%tau_top_exact)
     r%tau_bottom_exact = c%rho0 * r%tau_bottom_exact
@@ -62,9 +63,9 @@ contains
     nan = ieee_value(1.0_dp, ieee_quiet_nan)
     r%l2 = nan; r%linf = nan
     r%tau_bottom = nan; r%tau_top = nan; r%tau_bottom_exact = nan; r%tau_top_exact = nan
-    r%flow_rate_exact = nan; r%tau_error = nan; r%flow_rate_error = nan
+    r%flow_rate_exact = nan; r%tau_error = nan; r%flow_rate_error = nan; r%spread = nan
     call body_forces(c, table, list, r%t, s, r%body_forces)
-    if (c%periodic_y .and. .not. c%oscillating) &
+    if (c%periodic_y .and. c%n_bodies == 1 .and. .not. c%oscillating) &
       r%drag_coefficient = c%body_force * c%length * c%height**2 / (c%nu * r%flow_rate)
     ! The change: the largest relative change of the flow rate and of each
     ! body's force over the interval (a particle's own speed keeps changing

@@ -110,7 +110,11 @@ contains
     run%next_out = 1 + count(run%out_steps <= run%state%step)
     call schedule_checkpoint(run)
     call start_stepper(case, run%state, run%work, rates_known=len(restart) > 0)
-    if (len(restart) > 0) run%work%watch = checkpoint%watch
+    if (len(restart) > 0) then
+      run%work%watch = checkpoint%watch
+      run%work%mach_warned = checkpoint%mach_warned
+      run%mach_reported = checkpoint%mach_warned
+    end if
     run%threads = most_used_threads(run%work%tuner)
     run%wall_seconds = seconds_since(t0)
     if (.not. files) return

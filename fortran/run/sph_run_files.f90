@@ -256,6 +256,7 @@ contains
     checkpoint%records = run%records(:run%n_done)
     checkpoint%warnings = run%warnings
     checkpoint%watch = run%work%watch
+    checkpoint%mach_warned = run%work%mach_warned
     call write_checkpoint(run%checkpoint, build_version, checkpoint, ok, message)
     run%write_seconds = run%write_seconds + seconds_since(t0)
     status = merge(0, 2, ok)

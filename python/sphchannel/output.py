@@ -26,6 +26,8 @@ class OutputFolderError(ValueError):
 #: profiles.csv's columns (u_exact only where the scene has an exact solution).
 PROFILE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p", "u_exact")
 STATE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p")
+#: The checkpoint layout read_checkpoint reads (fortran/output/sph_checkpoint.f90).
+CHECKPOINT_FORMAT = 3
 
 
 def read_profiles(path: Path) -> dict[float, dict[str, np.ndarray]]:
@@ -80,13 +82,17 @@ def read_pvd(path: Path) -> list[tuple[float, Path]]:
 def read_checkpoint(path: Path) -> dict[str, Any]:
     """checkpoint.sphc as {"version", "text", "step", "x", "y", "u", "v",
     "rho", "p", "mass", "drho", "ax", "ay", "kind", "wraps", "wraps_y", "u_last",
-    "v_last", "series_times", "source", "records", "warnings", "watch"} (of
+    "v_last", "series_times", "source", "records", "warnings", "watch",
+    "mach_warned"} (of
     the particles stepped; records: one row of numbers a snapshot), after
     checking its CRC-32 (layout: ``fortran/output/sph_checkpoint.f90``)."""
     raw = Path(path).read_bytes()
     if raw[:8] != b"SPHCHKPT":
         raise ValueError(f"{path} is not a sphchannel checkpoint")
     version, payload_bytes = struct.unpack("<iq", raw[8:20])
+    if version != CHECKPOINT_FORMAT:
+        raise ValueError(f"{path} has format version {version}; this reader reads version "
+                         f"{CHECKPOINT_FORMAT}")
     if payload_bytes < 0 or len(raw) != 28 + payload_bytes:
         raise ValueError(f"{path} is truncated or damaged")
     payload = raw[20:20 + payload_bytes]
@@ -129,6 +135,7 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
     (length,) = struct.unpack("<q", take("q"))
     out["watch"] = {"decades": decades, "warned": bool(warned), "crossed": crossed,
                     "rate": rate, "message": take("c", length).decode()}
+    (out["mach_warned"],) = struct.unpack("<i", take("i"))
     if at != len(payload):
         raise ValueError(f"{path}: {len(payload) - at} bytes left over after its last part")
     return out

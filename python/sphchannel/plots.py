@@ -125,11 +125,11 @@ def plot_particles(first: dict, last: dict, result: Result, path: Path) -> None:
     axes[1].set_title(f"t = {last['t']:g} s, coloured by u (squares: virtual particles)",
                       fontsize=9)
     for ax in axes:
-        if not case.settings["periodic_y"]:
+        if not case.settings.get("periodic_y", False):
             for wall in (0.0, 1e3 * height):
                 ax.axhline(wall, color="k", lw=0.8)
-        for x, y, a in zip(case.settings["body_x"], case.settings["body_y"],
-                           case.settings["body_radius"]):
+        for x, y, a in zip(case.settings.get("body_x", []), case.settings.get("body_y", []),
+                           case.settings.get("body_radius", [])):
             ax.add_patch(plt.Circle((1e3 * x, 1e3 * y), 1e3 * a, fill=False, color="k",
                                     lw=0.8))
         ax.set_xlabel("x [mm]")
@@ -292,10 +292,11 @@ def plot_all(result: Result, folder: Path, series_folder: Path | None = None) ->
 
     series_folder = folder if series_folder is None else series_folder
     written = []
-    bodies = result.case.derived["n_bodies"] > 0
-    if bodies and result.errors:
-        plot_forces(result, folder / "forces.png")
-        written.append("forces.png")
+    bodies = result.case.derived.get("n_bodies", 0) > 0   # (0 in runs before bodies)
+    if bodies:
+        if result.errors:
+            plot_forces(result, folder / "forces.png")
+            written.append("forces.png")
     elif result.snapshots and result.case.settings["write_profiles"]:
         plot_profiles(result, folder / "profiles.png")
         written.append("profiles.png")
