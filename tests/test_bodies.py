@@ -216,3 +216,46 @@ def test_an_oscillating_drive_with_a_body_has_a_reference_speed():
     case = small_case(body_force=0.0, body_force_amplitude=5e-4, oscillation_frequency=2.0)
     steady = small_case()
     assert case.derived["v_ref"] == pytest.approx(steady.derived["v_ref"])
+
+
+#: A cylinder between the channel's walls: the finite-element reference's
+#: geometries (benchmarks/fem_reference.py; H = 1 mm, period 1.5 mm), Stokes.
+FEM = json.loads((CASES.parent / "benchmarks" / "results" / "fem_reference.json")
+                 .read_text())["channel"]
+
+
+def channel_case(geometry, **overrides):
+    g = FEM["geometries"][geometry]
+    text = ("&domain\n length = 1.5e-3\n height = 1.0e-3\n nx = 60\n ny = 40\n/\n"
+            "&fluid\n nu = 1.0e-6\n body_force = 1.0e-3\n/\n"
+            f"&bodies\n body_x = 7.5e-4\n body_y = {g['y_c']!r}\n body_radius = {g['a']!r}\n/\n"
+            "&numerics\n t_end = 1.5\n steady_tol = 2.0e-4\n/\n&output\n output_interval = 0.1\n/\n")
+    return text, g["stokes"]["levels"][-1]
+
+
+@pytest.mark.parametrize("geometry", ["C", "D"])
+def test_a_cylinder_between_the_walls_matches_the_finite_element_stokes_flow(tmp_path,
+                                                                             geometry):
+    """60 x 40 particles (a = 5 dx), Stokes flow to the steady stop: the mean
+    speed and the drag against the converged finite-element values per unit
+    F. Measured: C (centred, blockage 0.25) U +0.38 %, drag -0.02 %; D (off
+    centre) U +0.28 %, drag -0.03 %. Tolerance 1 %: the bar of Stokes flow,
+    three times the mean speed's error here. The lift of the centred
+    cylinder is zero by symmetry, to rounding; off centre the exact lift of
+    Stokes flow past a fixed cylinder is zero too, and SPH gives 1.9e-3 of
+    the drag (held below 3e-3)."""
+    text, reference = channel_case(geometry)
+    path = tmp_path / "case.nml"
+    path.write_text(text)
+    result = sphchannel.run(sphchannel.load_case(path), out=tmp_path / "out")
+    assert result.outcome == "steady"
+    last = result.errors[-1]
+    force = 1.0e-3
+    assert last["flow_rate"] / 1.0e-3 == pytest.approx(reference["U_per_F"] * force, rel=0.01)
+    drag, lift = last["body_forces"][0]
+    assert drag == pytest.approx(reference["drag_per_F"] * force, rel=0.01)
+    assert last["drag_coefficient"] is None     # not an array
+    if geometry == "C":
+        assert abs(lift) < 1e-10 * drag
+    else:
+        assert abs(lift) < 3e-3 * drag
