@@ -56,11 +56,11 @@ SANGANI_ACRIVOS = {0.05: 15.56, 0.1: 24.83, 0.2: 51.53, 0.3: 102.9, 0.4: 217.89,
 PHIS = (0.1, 0.2, 0.3, 0.4)
 #: Particles across the cell at each phi: resolutions at which the radius is
 #: a whole number of dx to within 1 % (a/dx = 5, 10, 15 at phi = 0.1; 10, 15,
-#: 20 at 0.2; 13, 17, 21 at 0.3; 15, 20, 25 at 0.4), so that the staircase of
+#: 20, 25 at 0.2; 13, 17, 21 at 0.3; 15, 20, 25 at 0.4), so that the staircase of
 #: lattice points inside the cylinder keeps its shape (the outermost points
 #: on the axes half a dx inside the surface) and the error falls steadily.
 #: Between them K scatters by about 1 % with the staircase (SCATTER).
-RESOLUTIONS = {0.1: (28, 56, 84), 0.2: (40, 60, 80), 0.3: (42, 55, 68), 0.4: (42, 56, 70)}
+RESOLUTIONS = {0.1: (28, 56, 84), 0.2: (40, 60, 80, 100), 0.3: (42, 55, 68), 0.4: (42, 56, 70)}
 #: phi = 0.2 at resolutions between those: a/dx = 12.6 and 17.7, the points
 #: on the axes 0.1 and 0.2 dx inside the surface.
 SCATTER = (50, 70)
