@@ -255,6 +255,15 @@ def test_a_cylinder_between_the_walls_matches_the_finite_element_stokes_flow(tmp
     drag, lift = last["body_forces"][0]
     assert drag == pytest.approx(reference["drag_per_F"] * force, rel=0.01)
     assert last["drag_coefficient"] is None     # not an array
+    # The walls' friction (measured D: bottom -0.12 %, top -0.06 %) and the
+    # force balance: F times the fluid's mass = drag + the walls' friction
+    # (measured 3e-5; the bar 0.5 %).
+    walls = [last["wall_friction_bottom"], last["wall_friction_top"]]
+    assert walls == pytest.approx([reference["wall_bottom_x_per_F"] * force,
+                                   reference["wall_top_x_per_F"] * force], rel=0.01)
+    pushed = force * result.case.settings["rho0"] * result.case.derived["n_fluid"] \
+        * result.case.derived["dx"] ** 2
+    assert drag + sum(walls) == pytest.approx(pushed, rel=5e-3)
     if geometry == "C":
         assert abs(lift) < 1e-10 * drag
     else:

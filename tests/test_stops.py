@@ -21,10 +21,12 @@ from conftest import CASES, fortran_executable, run_command
 
 PAPER = CASES / "poiseuille_re0.1.nml"
 # The full lattice of 20 x 40 (one column would be over before a signal):
-# 1500 steps, two seconds or so, three snapshots and a VTK file each.
-SETTINGS = ["nx=20", "ny=40", "reduction=none", "dt=2e-5", "t_end=0.03",
-            "output_times=0.002, 0.01, 0.03"]
-STEPS = 1500
+# 10000 steps, about 1.3 s with the native build on 2 quiet cores (the signal
+# comes 0.05 s after the first snapshot, at step 100), three snapshots and a
+# VTK file each.
+SETTINGS = ["nx=20", "ny=40", "reduction=none", "dt=2e-5", "t_end=0.2",
+            "output_times=0.002, 0.01, 0.2"]
+STEPS = 10000
 RECORD = ["profiles.csv", "particles.pvd", "particles_0000.vtu", "particles_0001.vtu",
           "particles_0002.vtu", "particles_0003.vtu"]
 #: Summary fields that time the run, or say where it restarted: the only
@@ -136,7 +138,7 @@ def test_a_restart_into_another_folder_copies_the_earlier_record(tmp_path):
         assert (tmp_path / "out" / figure).exists()
     # Whole record: every output time in the summary and in the error figure's data.
     result = sphchannel.load_output(tmp_path / "out")
-    assert [e["t_output"] for e in result.errors] == [0.002, 0.01, 0.03]
+    assert [e["t_output"] for e in result.errors] == [0.002, 0.01, 0.2]
     assert len(result.snapshots) == 3
 
 
@@ -155,7 +157,7 @@ def test_a_restart_says_when_the_earlier_record_is_missing(tmp_path):
     assert "are not all in" in done.stderr
     # The summary still holds every snapshot (the checkpoint carries them);
     # profiles.csv starts at the restart.
-    assert [s["t_output"] for s in summary["snapshots"]] == [0.002, 0.01, 0.03]
+    assert [s["t_output"] for s in summary["snapshots"]] == [0.002, 0.01, 0.2]
     with open(tmp_path / "out" / "profiles.csv") as stream:
         times = {row["t"] for row in csv.DictReader(stream)}
     assert min(float(t) for t in times) > 0.002

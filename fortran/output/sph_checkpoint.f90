@@ -39,7 +39,7 @@ module sph_checkpoint
   public :: checkpoint_t, write_checkpoint, read_checkpoint, format_version
 
   character(len=*), parameter :: magic = 'SPHCHKPT'
-  integer, parameter :: format_version = 3
+  integer, parameter :: format_version = 4
 
   type :: checkpoint_t
     character(len=:), allocatable :: version   !< sphchannel version that wrote it

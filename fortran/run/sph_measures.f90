@@ -14,7 +14,7 @@ module sph_measures
   use sph_stability, only: row_spread
   use sph_kernels, only: kernel_table_t
   use sph_neighbours, only: neighbour_list_t
-  use sph_body_forces, only: body_forces
+  use sph_body_forces, only: solid_forces
   use, intrinsic :: ieee_arithmetic, only: ieee_value, ieee_quiet_nan
   implicit none
   private
@@ -36,7 +36,7 @@ contains
     type(snapshot_record_t), intent(in), optional :: last
     type(snapshot_record_t) :: r
     integer :: nf, k
-    real(dp) :: nan
+    real(dp) :: nan, on_walls(2, 2)
 
     nf = c%n_fluid
     r%t = s%step * c%dt_used
@@ -58,13 +58,18 @@ contains
     r%kinetic_energy = kinetic_energy(c, s%u(:nf), s%v(:nf), s%mass(:nf))
     allocate (r%body_forces(2, c%n_bodies))
     r%drag_coefficient = ieee_value(1.0_dp, ieee_quiet_nan)
+    r%wall_friction_bottom = r%drag_coefficient; r%wall_friction_top = r%drag_coefficient
     if (c%exact_known) return
     ! A body: no exact solution, and no flat profile at the walls (docs/physics.md, "Bodies").
     nan = ieee_value(1.0_dp, ieee_quiet_nan)
     r%l2 = nan; r%linf = nan
     r%tau_bottom = nan; r%tau_top = nan; r%tau_bottom_exact = nan; r%tau_top_exact = nan
     r%flow_rate_exact = nan; r%tau_error = nan; r%flow_rate_error = nan; r%spread = nan
-    call body_forces(c, table, list, r%t, s, r%body_forces)
+    call solid_forces(c, table, list, r%t, s, r%body_forces, on_walls)
+    if (.not. c%periodic_y) then
+      r%wall_friction_bottom = on_walls(1, 1)
+      r%wall_friction_top = on_walls(1, 2)
+    end if
     if (c%periodic_y .and. c%n_bodies == 1 .and. .not. c%oscillating) &
       r%drag_coefficient = c%body_force * c%length * c%height**2 / (c%nu * r%flow_rate)
     ! The change: the largest relative change of the flow rate and of each

@@ -316,6 +316,9 @@ contains
         line = line // ' = (' // sci(record%body_forces(1, k)) // ', ' &
           // sci(record%body_forces(2, k)) // ') N/m'
       end do
+      if (record%wall_friction_bottom == record%wall_friction_bottom) &
+        line = line // '  walls x ' // sci(record%wall_friction_bottom) // ', ' &
+          // sci(record%wall_friction_top) // ' N/m'
       line = line // '  change ' // change_text(record%change)
       return
     end if

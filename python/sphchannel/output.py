@@ -27,7 +27,7 @@ class OutputFolderError(ValueError):
 PROFILE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p", "u_exact")
 STATE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p")
 #: The checkpoint layout read_checkpoint reads (fortran/output/sph_checkpoint.f90).
-CHECKPOINT_FORMAT = 3
+CHECKPOINT_FORMAT = 4
 
 
 def read_profiles(path: Path) -> dict[float, dict[str, np.ndarray]]:

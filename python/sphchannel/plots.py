@@ -231,7 +231,12 @@ def plot_forces(result: Result, path: Path) -> None:
     for body in range(forces.shape[1]):
         axes[1].plot(t, forces[:, body, 0], "o-", ms=3, label=f"F_x, body {body + 1}")
         axes[1].plot(t, forces[:, body, 1], "s--", ms=3, label=f"F_y, body {body + 1}")
-    axes[1].set_ylabel("force on the body [N/m]")
+    walls = np.array([[np.nan if e[k] is None else e[k] for k in
+                       ("wall_friction_bottom", "wall_friction_top")] for e in result.errors])
+    if np.any(np.isfinite(walls)):
+        axes[1].plot(t, walls[:, 0], "v:", ms=3, label="F_x, bottom wall")
+        axes[1].plot(t, walls[:, 1], "^:", ms=3, label="F_x, top wall")
+    axes[1].set_ylabel("force on the body (walls) [N/m]")
     axes[1].legend(fontsize=7)
     if panels == 3:
         axes[2].plot(t, k, "o-", ms=3)

@@ -47,7 +47,8 @@ class Result:
     step, l2, linf (relative to V_ref, docs/physics.md), change, spread,
     the wall shear stresses and the flow rate with their exact values and
     errors, the kinetic energy; with a body, ``body_forces`` ([F_x, F_y] a
-    body, N/m) and ``drag_coefficient`` (K of a periodic array), the errors
+    body, N/m), ``drag_coefficient`` (K of a periodic array) and, between
+    walls, ``wall_friction_bottom`` and ``wall_friction_top`` (N/m), the errors
     None (no exact solution). ``outcome`` is 'completed' or 'steady'
     ('unstable' on the result an :class:`UnstableRun` carries).
     ``wall_seconds`` counts the stepping, ``write_seconds`` the files,
