@@ -21,6 +21,11 @@ Parts (--only picks one):
 - ``cost``: the cost per particle-step of the array at phi = 0.2 (50 x 50)
   against the plain periodic channel of the same lattice, full lattice,
   2000 steps each, interleaved, median of 3.
+- ``channel``: a cylinder between the channel walls against the
+  finite-element reference, Stokes flow at three resolutions in four
+  geometries and Re 10 off centre, and u along two lines behind the
+  cylinder (benchmarks/bodies_channel.py says what is run; it writes
+  bodies_channel.{csv,md,png}, bodies_channel_lines.{json,png}).
 
 Writes bodies.csv, bodies.md and bodies.png (K against phi with the table;
 the error against resolution and against wall time) to benchmarks/results.
@@ -39,6 +44,7 @@ import time
 
 import numpy as np
 import sphchannel
+from bodies_channel import run_channel, write_channel
 from common import (
     CASES,
     RESULTS,
@@ -292,7 +298,7 @@ def replot(folder) -> int:
 
 def main() -> int:
     cli = parser(__doc__)
-    cli.add_argument("--only", choices=("array", "pysph", "cost"), default=None)
+    cli.add_argument("--only", choices=("array", "pysph", "cost", "channel"), default=None)
     cli.add_argument("--replot", action="store_true",
                      help="redraw bodies.png and bodies.md from bodies.csv (no runs)")
     args = cli.parse_args()
@@ -321,6 +327,8 @@ def main() -> int:
         cost = run_cost(args.quick)
         print(f"cost: {cost}", file=sys.stderr)
     names = []
+    if args.only in (None, "channel"):
+        names += write_channel(folder, run_channel(args.quick), info)
     if rows:
         write_csv(folder / "bodies.csv", rows, info)
         plot(folder / "bodies.png", rows, info)

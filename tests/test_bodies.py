@@ -268,3 +268,54 @@ def test_a_cylinder_between_the_walls_matches_the_finite_element_stokes_flow(tmp
         assert abs(lift) < 1e-10 * drag
     else:
         assert abs(lift) < 3e-3 * drag
+
+
+def test_the_shipped_channel_case_matches_the_finite_element_stokes_flow(tmp_path):
+    """cases/cylinder_channel.nml (geometry B: blockage 0.5, off centre),
+    60 x 40, to the steady stop. Measured: U +0.34 %, drag +0.05 %, the
+    walls' friction -0.46 % and -0.25 %. Tolerance 1 %, the bar of Stokes
+    flow."""
+    case = sphchannel.load_case(CASES / "cylinder_channel.nml", write_vtk=False)
+    result = sphchannel.run(case, out=tmp_path / "out")
+    assert result.outcome == "steady"
+    last = result.errors[-1]
+    reference = FEM["geometries"]["B"]["stokes"]["reference"]["at_F=1e-3"]
+    assert last["flow_rate"] / 1.0e-3 == pytest.approx(reference["U"], rel=0.01)
+    assert last["body_forces"][0][0] == pytest.approx(reference["drag"], rel=0.01)
+    assert [last["wall_friction_bottom"], last["wall_friction_top"]] == pytest.approx(
+        [reference["wall_bottom_x"], reference["wall_top_x"]], rel=0.01)
+
+
+def re1_case(tmp_path, **overrides):
+    """Geometry B at Re = U 2a / nu = 1 (the reference's F), 60 x 40."""
+    reference = FEM["geometries"]["B"]["re1"]["reference"]
+    text, _ = channel_case("B")
+    path = tmp_path / "re1.nml"
+    path.write_text(text.replace("body_force = 1.0e-3", f"body_force = {reference['F']!r}"))
+    return sphchannel.load_case(path, write_vtk=False, reference_speed=0.008, **overrides), \
+        reference
+
+
+def test_an_unshifted_body_scene_that_breaks_up_says_to_shift(tmp_path):
+    """At Re 1 the unshifted particles streaming past the cylinder lose
+    their order within 0.1 s (measured: the density bound at t = 0.075 s);
+    the diagnosis names the settings that hold them."""
+    case, _ = re1_case(tmp_path, shifting="off")
+    with pytest.raises(sphchannel.UnstableRun) as caught:
+        sphchannel.run(case, out=tmp_path / "out")
+    assert "shifting = 'on', shifting_coefficient = 5, density_reinit = 1" in str(caught.value)
+
+
+@pytest.mark.slow
+def test_fluid_streaming_past_a_body_is_held_by_strong_shifting(tmp_path):
+    """Re 1, geometry B, 60 x 40, shifting on with beta = 5 and the density
+    re-initialised every step, to t = 0.6 s: the mean speed and the drag
+    against the finite-element Navier-Stokes values. Measured at 0.2-0.6 s:
+    Q and the drag within 0.3 % (a snapshot's drag wanders by about 0.3 %
+    with the pressure noise). Tolerance 2 %, the bar at Re 10."""
+    case, reference = re1_case(tmp_path, shifting="on", shifting_coefficient=5.0,
+                               density_reinit=1, t_end=0.6, steady_tol=0.0)
+    result = sphchannel.run(case, out=tmp_path / "out")
+    last = result.errors[-1]
+    assert last["flow_rate"] / 1.0e-3 == pytest.approx(reference["U"], rel=0.02)
+    assert last["body_forces"][0][0] == pytest.approx(reference["drag"], rel=0.02)

@@ -198,6 +198,11 @@ contains
       // '. dt = ' // trim(number_text(case%dt_used)) // ' s is ' &
       // trim(number_text(case%dt_used / case%dt_viscous)) // ' of the viscous and ' &
       // trim(number_text(case%dt_used / case%dt_acoustic)) // ' of the acoustic limit.'
+    ! Particles streaming past a body lose their arrangement within a few
+    ! dx travelled unless shifted (docs/physics.md, "Bodies").
+    if (case%n_bodies > 0 .and. .not. case%shift_particles) text = trim(text) &
+      // ' With a body, fluid streaming past it needs shifting: shifting = ''on'',' &
+      // ' shifting_coefficient = 5, density_reinit = 1 (docs/physics.md, "Bodies").'
     ! Member by member: gfortran garbles deferred-length texts in a
     ! structure constructor.
     diagnosis%criterion = trim(criterion)
