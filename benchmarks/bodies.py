@@ -48,10 +48,12 @@ from bodies_channel import run_channel, write_channel
 from common import (
     CASES,
     RESULTS,
+    body_force_on_fluid,
     done,
     parser,
     provenance,
     provenance_line,
+    pyplot,
     results_folder,
     sign_figure,
     write_csv,
@@ -106,7 +108,7 @@ def run_array(phi: float, n: int, quick: bool) -> dict:
     last = result.errors[-1]
     d = case.derived
     k = last["drag_coefficient"]
-    drive = case.settings["body_force"] * d["n_fluid"] * case.settings["rho0"] * d["dx"] ** 2
+    drive = body_force_on_fluid(case)
     row = {"phi": phi, "n": n, "a_over_dx": overrides["body_radius"][0] / d["dx"],
            "phi_eff": d["solid_fraction_effective"], "t": last["t"], "outcome": result.outcome,
            "K": k, "K_table": SANGANI_ACRIVOS[phi], "K_fem_at_phi_eff": fem_k(
@@ -140,8 +142,7 @@ def run_pysph(quick: bool) -> list[dict]:
                 result = error.result
                 note = f"blew up at t = {error.diagnosis['time']:.0f} s ({error.diagnosis['criterion']})"
         last = result.errors[-1] if result.errors else {"drag_coefficient": float("nan"), "t": 0.0}
-        drive = case.settings["body_force"] * case.derived["n_fluid"] * case.settings["rho0"] \
-            * case.derived["dx"] ** 2
+        drive = body_force_on_fluid(case)
         forces = [e["body_forces"][0][0] / drive - 1 for e in result.errors[-5:]]
         rows.append({"variant": label, "K": last["drag_coefficient"], "K_fem": reference,
                      "t": last["t"], "error": last["drag_coefficient"] / reference - 1,
@@ -234,10 +235,7 @@ def write_markdown(path, rows, pysph, cost, info) -> None:
 
 
 def plot(path, rows, info) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
     table_phi = sorted(SANGANI_ACRIVOS)

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 import sphchannel
-from common import RESULTS, provenance_line, sign_figure, write_csv
+from common import RESULTS, body_force_on_fluid, provenance_line, pyplot, sign_figure, write_csv
 
 FEM = json.loads((RESULTS / "fem_reference.json").read_text())["channel"]
 STOKES_FORCE = 1.0e-3
@@ -94,7 +94,7 @@ def run_point(geometry: str, flow: str, nx: int, ny: int, quick: bool,
     (q, q_sd), (drag, drag_sd), (lift, lift_sd) = (
         mean("flow_rate"), mean("body_forces", 0), mean("body_forces", 1))
     (bottom, _), (top, _) = mean("wall_friction_bottom"), mean("wall_friction_top")
-    pushed = force * case.settings["rho0"] * d["n_fluid"] * d["dx"] ** 2
+    pushed = body_force_on_fluid(case)
     row = {"geometry": geometry, "flow": flow, "nx": nx, "ny": ny,
            "a_over_dx": g["a"] / d["dx"], "outcome": result.outcome, "t": result.errors[-1]["t"],
            "samples": len(window), "U": q / 1.0e-3, "U_ref": reference["U"],
@@ -172,12 +172,8 @@ def write_channel_markdown(path: Path, rows: list[dict], info: dict) -> None:
              "| balance | n | wall [s] |"),
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        spread = ""
-        if r["samples"] > 1:
-            spread = (f" ({100 * r['U_sd'] / r['U']:.1f} %)",
-                      f" ({100 * r['drag_sd'] / r['drag']:.1f} %)")
-        else:
-            spread = ("", "")
+        spread = ((f" ({100 * r['U_sd'] / r['U']:.1f} %)",
+                   f" ({100 * r['drag_sd'] / r['drag']:.1f} %)") if r["samples"] > 1 else ("", ""))
         lift = (f"{100 * r['lift_error']:+.2f} %" if r["flow"] == "re10" and r["geometry"] in "BD"
                 else f"{r['lift_error']:+.1e} of drag")
         lines.append(
@@ -189,10 +185,7 @@ def write_channel_markdown(path: Path, rows: list[dict], info: dict) -> None:
 
 
 def plot_channel(path: Path, rows: list[dict], info: dict) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
     for geometry, marker in zip("ABCD", "osv^"):
@@ -218,10 +211,7 @@ def plot_channel(path: Path, rows: list[dict], info: dict) -> None:
 
 
 def plot_lines(path: Path, rows: list[dict], info: dict) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     g = FEM["geometries"][LINE_GEOMETRY]
     y_ref = np.array(g["profile_y"])

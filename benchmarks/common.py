@@ -81,3 +81,20 @@ def sign_figure(fig, info: dict) -> None:
 def done(folder: Path, names: list[str]) -> int:
     print("wrote " + ", ".join(str(folder / n) for n in names), file=sys.stderr)
     return 0
+
+
+def pyplot():
+    """matplotlib.pyplot on the file-only Agg backend (no screen here)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def body_force_on_fluid(case) -> float:
+    """F times the fluid's mass per unit depth [N/m], which the forces on
+    the bodies (and the walls) balance at steady state."""
+    d = case.derived
+    return case.settings["body_force"] * case.settings["rho0"] * d["n_fluid"] * d["dx"] ** 2

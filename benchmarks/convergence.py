@@ -39,6 +39,7 @@ from common import (
     parser,
     provenance,
     provenance_line,
+    pyplot,
     results_folder,
     run_sweep,
     sign_figure,
@@ -129,10 +130,7 @@ def markdown(rows: list[dict]) -> str:
 
 
 def plot(rows: list[dict], path, info: dict) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     import matplotlib.ticker
 
     fig, axes = plt.subplots(1, len(FLOWS), figsize=(4 * len(FLOWS), 4.2), sharey=True)

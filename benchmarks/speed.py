@@ -45,6 +45,7 @@ from common import (
     parser,
     provenance,
     provenance_line,
+    pyplot,
     results_folder,
     run_sweep,
     sign_figure,
@@ -324,10 +325,7 @@ def shared_cores_lines(rows: list[dict]) -> str:
 
 
 def plot(rows: list[dict], path: Path, info: dict) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     # One scene, so that the errors compare: the Poiseuille case.
     pts = [r for r in rows if r["part"] == "time-vs-error" and r["scene"] == "poiseuille"

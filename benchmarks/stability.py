@@ -36,6 +36,7 @@ from common import (
     parser,
     provenance,
     provenance_line,
+    pyplot,
     results_folder,
     sign_figure,
     write_csv,
@@ -132,10 +133,7 @@ def run_point(job: tuple) -> dict:
 
 
 def plot(rows: list[dict], path, info: dict) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(8, 5.5))
     styles = {("poiseuille", "off"): ("C3", "o", "-"), ("poiseuille", "on"): ("C2", "o", "--"),

@@ -38,6 +38,7 @@ from common import (
     parser,
     provenance,
     provenance_line,
+    pyplot,
     results_folder,
     run_sweep,
     sign_figure,
@@ -140,10 +141,7 @@ def predicted_limits() -> dict[str, float]:
 
 
 def stability_map(rows: list[dict], path: Path, info: dict) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     from matplotlib.colors import LogNorm
 
     sweeps = sorted({r["sweep"] for r in rows} - {"f: long run"})

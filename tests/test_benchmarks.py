@@ -22,7 +22,11 @@ SCRIPTS = {
     "speed.py": ["speed.csv", "speed.md", "speed.png", "reynolds.csv", "reynolds.md"],
     "stress.py": ["stress.csv", "stress.md", "stability_map.png"],
     "stability.py": ["stability.csv", "stability.md", "growth_rates.png"],
+    "bodies.py": ["bodies.csv", "bodies.md", "bodies.png", "bodies_channel.csv",
+                  "bodies_channel.md", "bodies_channel.png", "bodies_channel_lines.png"],
 }
+#: Scripts of scenes without an exact solution: no l2 or linf columns.
+NO_EXACT = {"bodies.py"}
 
 
 @pytest.mark.slow
@@ -60,8 +64,11 @@ def test_benchmark_runs_quickly_and_records_its_provenance(script, tmp_path):
             errors = [float(value) for row in rows for key, value in row.items()
                       if value and (key in ("l2", "linf") or key.startswith(("l2_", "linf_")))]
             finite = [e for e in errors if math.isfinite(e)]
-            assert finite and min(finite) >= 0, name
-            assert not bounded or max(finite) < 1, (name, max(finite))
+            if script in NO_EXACT:
+                assert not errors, name
+            else:
+                assert finite and min(finite) >= 0, name
+                assert not bounded or max(finite) < 1, (name, max(finite))
             for row in rows:
                 for key, value in row.items():
                     if value and key in ("wall_seconds", "seconds"):

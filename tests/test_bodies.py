@@ -25,6 +25,12 @@ SMALL_SETS = ["nx=28", "ny=28", f"body_radius={RADIUS!r}"]
 K_TABLE = 24.83
 
 
+def body_force_on_fluid(case):
+    """F times the fluid's mass per unit depth [N/m]."""
+    d = case.derived
+    return case.settings["body_force"] * case.settings["rho0"] * d["n_fluid"] * d["dx"] ** 2
+
+
 def small_case(**overrides):
     return sphchannel.load_case(ARRAY, **(SMALL | overrides))
 
@@ -88,9 +94,7 @@ def test_the_body_force_on_the_fluid_balances_the_drag_at_steady_state(steady):
     1e-4 over 0.1 s, so the balance holds to about that."""
     result, _ = steady
     assert result.outcome == "steady"
-    d = result.case.derived
-    drive = result.case.settings["body_force"] * d["n_fluid"] * result.case.settings["rho0"] \
-        * d["dx"] ** 2
+    drive = body_force_on_fluid(result.case)
     fx, fy = result.errors[-1]["body_forces"][0]
     assert fx == pytest.approx(drive, rel=5e-3)
     # The cell is symmetric about the flow's axis: no lift.
@@ -261,9 +265,7 @@ def test_a_cylinder_between_the_walls_matches_the_finite_element_stokes_flow(tmp
     walls = [last["wall_friction_bottom"], last["wall_friction_top"]]
     assert walls == pytest.approx([reference["wall_bottom_x_per_F"] * force,
                                    reference["wall_top_x_per_F"] * force], rel=0.01)
-    pushed = force * result.case.settings["rho0"] * result.case.derived["n_fluid"] \
-        * result.case.derived["dx"] ** 2
-    assert drag + sum(walls) == pytest.approx(pushed, rel=5e-3)
+    assert drag + sum(walls) == pytest.approx(body_force_on_fluid(result.case), rel=5e-3)
     if geometry == "C":
         assert abs(lift) < 1e-10 * drag
     else:

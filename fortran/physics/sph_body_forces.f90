@@ -14,7 +14,7 @@ module sph_body_forces
   use sph_case_type, only: case_t
   use sph_kernels, only: kernel_table_t, table_force
   use sph_neighbours, only: neighbour_list_t
-  use sph_particles, only: state_t, body, bottom_wall, top_wall
+  use sph_particles, only: state_t, body, bottom_wall
   use sph_walls, only: update_virtual_particles
   use sph_bodies, only: body_at
   use sph_periodic, only: minimum_image
@@ -34,16 +34,26 @@ contains
     real(dp), intent(in) :: t
     type(state_t), intent(in) :: s
     real(dp), intent(out) :: on_bodies(:, :), on_walls(2, 2)
-    real(dp), allocatable :: u(:), v(:), rho(:), p(:)
-    real(dp) :: dx, dy, f, g, p_sum, visc, depth, pair(2)
-    integer :: b, j, k, owner
+    real(dp), allocatable :: u(:), v(:), rho(:), p(:), sums(:, :)
+    real(dp) :: dx, dy, f, g, p_sum, visc, depth
+    integer :: b, j, k, solid, n
 
-    on_bodies = 0
-    on_walls = 0
+    ! sums(:, k): body k; then the bottom and the top wall. Each pair adds
+    ! to its solid's sum directly (the order of the sums of a body is that
+    ! of the pairs, as when only the bodies were summed).
+    n = size(on_bodies, 2)
+    allocate (sums(2, n + 2), source=0.0_dp)
     u = s%u; v = s%v; rho = s%rho; p = s%p
     call update_virtual_particles(c, table, list, t, s%x, s%y, u, v, rho, p, s%mass, s%kind)
     do b = c%n_fluid + 1, c%n_total
-      pair = 0
+      select case (s%kind(b))
+      case (body)
+        call body_at(c, s%x(b), s%y(b), solid, depth)
+      case (bottom_wall)
+        solid = n + 1
+      case default
+        solid = n + 2
+      end select
       do k = list%start(b), list%start(b + 1) - 1
         j = list%index(k)        ! a fluid particle (virtual particles list only those)
         ! x_fb, v_fb: from the virtual particle b to the fluid particle j.
@@ -53,19 +63,14 @@ contains
         call table_force(table, dx * dx + dy * dy, f, g)
         p_sum = p(j) / rho(j)**2 + p(b) / rho(b)**2
         visc = c%nu * c%viscous_scale * (1 / rho(j) + 1 / rho(b))
-        pair(1) = pair(1) + s%mass(b) * s%mass(j) * (p_sum * f * dx - visc * g * (u(j) - u(b)))
-        pair(2) = pair(2) + s%mass(b) * s%mass(j) * (p_sum * f * dy - visc * g * (v(j) - v(b)))
+        sums(1, solid) = sums(1, solid) + s%mass(b) * s%mass(j) &
+          * (p_sum * f * dx - visc * g * (u(j) - u(b)))
+        sums(2, solid) = sums(2, solid) + s%mass(b) * s%mass(j) &
+          * (p_sum * f * dy - visc * g * (v(j) - v(b)))
       end do
-      select case (s%kind(b))
-      case (body)
-        call body_at(c, s%x(b), s%y(b), owner, depth)
-        on_bodies(:, owner) = on_bodies(:, owner) + pair
-      case (bottom_wall)
-        on_walls(:, 1) = on_walls(:, 1) + pair
-      case (top_wall)
-        on_walls(:, 2) = on_walls(:, 2) + pair
-      end select
     end do
+    on_bodies = sums(:, :n)
+    on_walls = sums(:, n + 1:)
   end subroutine solid_forces
 
 end module sph_body_forces

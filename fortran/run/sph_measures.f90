@@ -57,11 +57,10 @@ contains
     r%flow_rate_error = abs(r%flow_rate - r%flow_rate_exact) / c%flow_rate_scale
     r%kinetic_energy = kinetic_energy(c, s%u(:nf), s%v(:nf), s%mass(:nf))
     allocate (r%body_forces(2, c%n_bodies))
-    r%drag_coefficient = ieee_value(1.0_dp, ieee_quiet_nan)
-    r%wall_friction_bottom = r%drag_coefficient; r%wall_friction_top = r%drag_coefficient
+    nan = ieee_value(1.0_dp, ieee_quiet_nan)
+    r%drag_coefficient = nan; r%wall_friction_bottom = nan; r%wall_friction_top = nan
     if (c%exact_known) return
     ! A body: no exact solution, and no flat profile at the walls (docs/physics.md, "Bodies").
-    nan = ieee_value(1.0_dp, ieee_quiet_nan)
     r%l2 = nan; r%linf = nan
     r%tau_bottom = nan; r%tau_top = nan; r%tau_bottom_exact = nan; r%tau_top_exact = nan
     r%flow_rate_exact = nan; r%tau_error = nan; r%flow_rate_error = nan; r%spread = nan

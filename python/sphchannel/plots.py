@@ -214,15 +214,17 @@ def plot_history(result: Result, path: Path) -> None:
     _save(fig, path)
 
 
-#: Every figure a run's folder may hold (the core removes them before a new
-#: run of the folder: ``figure_names`` in fortran/run/sph_run.f90).
+def _measure(result: Result, name: str) -> np.ndarray:
+    """A nullable measure at every snapshot, NaN where it is null."""
+    return np.array([np.nan if e[name] is None else e[name] for e in result.errors], dtype=float)
+
+
 def plot_forces(result: Result, path: Path) -> None:
     """A scene with bodies (no exact solution): against time, the flow rate,
     the drag coefficient K of an array, and each body's force."""
     plt = _pyplot()
     t = np.array([e["t"] for e in result.errors])
-    k = np.array([np.nan if e["drag_coefficient"] is None else e["drag_coefficient"]
-                  for e in result.errors])
+    k = _measure(result, "drag_coefficient")
     forces = np.array([e["body_forces"] for e in result.errors])    # (times, bodies, 2)
     panels = 3 if np.any(np.isfinite(k)) else 2
     fig, axes = plt.subplots(1, panels, figsize=(4 * panels, 3.6))
@@ -231,11 +233,10 @@ def plot_forces(result: Result, path: Path) -> None:
     for body in range(forces.shape[1]):
         axes[1].plot(t, forces[:, body, 0], "o-", ms=3, label=f"F_x, body {body + 1}")
         axes[1].plot(t, forces[:, body, 1], "s--", ms=3, label=f"F_y, body {body + 1}")
-    walls = np.array([[np.nan if e[k] is None else e[k] for k in
-                       ("wall_friction_bottom", "wall_friction_top")] for e in result.errors])
-    if np.any(np.isfinite(walls)):
-        axes[1].plot(t, walls[:, 0], "v:", ms=3, label="F_x, bottom wall")
-        axes[1].plot(t, walls[:, 1], "^:", ms=3, label="F_x, top wall")
+    for wall, marker in (("bottom", "v:"), ("top", "^:")):
+        friction = _measure(result, f"wall_friction_{wall}")
+        if np.any(np.isfinite(friction)):
+            axes[1].plot(t, friction, marker, ms=3, label=f"F_x, {wall} wall")
     axes[1].set_ylabel("force on the body (walls) [N/m]")
     axes[1].legend(fontsize=7)
     if panels == 3:
@@ -248,6 +249,8 @@ def plot_forces(result: Result, path: Path) -> None:
     _save(fig, path)
 
 
+#: Every figure a run's folder may hold (the core removes them before a new
+#: run of the folder: ``figure_names`` in fortran/run/sph_run.f90).
 FIGURES = ("profiles.png", "errors.png", "history.png", "particles.png", "forces.png")
 
 
