@@ -4,6 +4,7 @@ neighbours, and both agree with a brute-force NumPy count, periodic in x."""
 import numpy as np
 import pytest
 import sphchannel
+from conftest import CASES
 from sphchannel import _core
 
 
@@ -99,9 +100,14 @@ def test_the_verlet_list_misses_no_neighbour_in_a_sheared_flow(scene):
     cell = sphchannel.run(case)
     truth = sphchannel.run(case.replace(neighbour_search="all-pair"))
     assert cell.steps == truth.steps > 2000
-    for a, b in zip(cell.snapshots, truth.snapshots):
-        for name in ("x", "y", "u", "v", "rho", "p"):
-            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    # The tuned skin (the default) and fixed ones, thin and wide: the skin
+    # decides when the list is rebuilt, never a number.
+    fixed = [sphchannel.run(case.replace(skin_factor=skin)) for skin in (0.02, 1.0)]
+    for run in [cell] + fixed:
+        for a, b in zip(run.snapshots, truth.snapshots):
+            for name in ("x", "y", "u", "v", "rho", "p"):
+                np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    assert fixed[0].neighbour_builds > cell.neighbour_builds > fixed[1].neighbour_builds
     # The rows travel tens of particle spacings (V_ref t_end / dx = 80 at
     # Re 100), yet the list lasts several steps: a bound on each particle's
     # own displacement (half the skin) would rebuild it every 2 steps here.
@@ -109,3 +115,23 @@ def test_the_verlet_list_misses_no_neighbour_in_a_sheared_flow(scene):
     # the relative displacement is the wall's own, and the list lasts 6.)
     assert truth.neighbour_builds == truth.steps + 1
     assert cell.neighbour_builds < cell.steps / 4, cell.neighbour_builds
+
+
+def test_a_run_going_unstable_does_not_depend_on_the_search():
+    """Past the viscous limit particles jump many periods of the one-column
+    scene in a step; they are wrapped all the way back, so the search keeps
+    its assumptions (positions within the period) and the skin or the
+    all-pair search still change no number up to the blow-up."""
+    case = sphchannel.load_case(
+        CASES / "poiseuille_re0.1.nml", nx=12, ny=24, t_end=1.0, output_times=[1.0],
+        allow_unstable=True, dt=5 * 2.6259e-4, check_interval=1,
+        max_density_deviation=1e3, max_speed_factor=1e30)
+    diagnoses = []
+    for change in ({}, {"skin_factor": 0.1}, {"skin_factor": 1.0},
+                   {"neighbour_search": "all-pair"}):
+        with pytest.raises(sphchannel.UnstableRun) as caught:
+            sphchannel.run(case.replace(**change))
+        diagnoses.append(caught.value.diagnosis)
+    assert diagnoses[0]["criterion"] == "outside"
+    for other in diagnoses[1:]:
+        assert other == diagnoses[0]

@@ -24,7 +24,8 @@ module sph_neighbours
   use sph_periodic, only: minimum_image
   implicit none
   private
-  public :: neighbour_list_t, build_neighbour_list, relative_displacement
+  public :: neighbour_list_t, build_neighbour_list, relative_displacement, tuned_skin
+  public :: rebuild_cost_in_steps
 
   type :: neighbour_list_t
     integer, allocatable :: start(:)     !< n + 1 offsets into index
@@ -37,6 +38,7 @@ module sph_neighbours
     integer, allocatable :: wraps0(:)    !< periods crossed along x, at the build
     integer, allocatable :: wraps_y0(:)  !< periods crossed along y, at the build
     integer, allocatable :: strip(:)     !< the strip of y (of strip_width) at the build
+    integer, allocatable :: rows(:, :)   !< scratch of the build: each particle's neighbours
     real(dp) :: strip_width = 0, y_low = 0, length_y = 0
     integer :: n_strips = 0
     !> The box of the displacements of each strip's particles (scratch).
@@ -45,13 +47,33 @@ module sph_neighbours
     integer :: builds = 0                !< builds since the list was made
   end type neighbour_list_t
 
-  !> The cell grid of a build: ncx x ncy cells at least reach wide, the
+  !> A build of the list costs about this many steps' pair passes
+  !> (benchmarks/speed.py measures it: 1.6-3.5 over the schemes of Re 0.1
+  !> and Re 100); tuned_skin weighs the rebuilds with it.
+  real(dp), parameter :: rebuild_cost_in_steps = 2.5_dp
+
+  !> The cells of the search are at least reach / cells_along_x wide and
+  !> reach / cells_along_y high, and a particle's neighbours lie in the
+  !> (2 cells_along_x + 1) x (2 cells_along_y + 1) cells around its own:
+  !> small cells fit the circle of reach closer, and rows of cells lower
+  !> than half the lattice spacing (reach is about 3.4 dx) hold one lattice
+  !> row at most, so that the neighbours come out nearly in index order (the
+  !> lattice is numbered row by row) and their sort has little to do. On a
+  !> sheared 20 x 40 lattice a build costs a third of what cells reach wide
+  !> did (benchmarks/speed.py).
+  integer, parameter :: cells_along_x = 2, cells_along_y = 6
+
+  !> The cell grid of a build: ncx x ncy cells (at least reach / cells_along_x by reach / cells_along_y), the
   !> cell of each particle and each cell's members.
   type :: cell_grid_t
     integer :: ncx = 1, ncy = 1
     real(dp) :: cell_w = 0, cell_h = 0, y_min = 0
     logical :: wrap_y = .false.          !< the rows of cells wrap along y
     integer, allocatable :: cell_of(:), cell_start(:), cell_members(:)
+    !> The members' positions and whether they are fluid, in the members'
+    !> order: a row of cells is then one stretch of memory.
+    real(dp), allocatable :: member_x(:), member_y(:)
+    logical, allocatable :: member_fluid(:)
   end type cell_grid_t
 
 contains
@@ -73,28 +95,44 @@ contains
     type(neighbour_list_t), intent(inout) :: list
     type(cell_grid_t) :: grid
     integer, allocatable :: counts(:)
-    integer :: n, i
+    integer :: n, i, capacity
 
     n = size(x)
     list%length_y = length_y
-    if (.not. all_pair) call bin_particles(length, length_y, reach, x, y, grid)
-    ! Count, lay out the rows, then fill and sort them. Each particle's row
-    ! is written by one thread.
+    if (.not. all_pair) call bin_particles(length, length_y, reach, x, y, kind, grid)
+    ! One scan of each particle's neighbours into its own row of the
+    ! scratch (written by one thread, sorted there), then the rows packed.
+    ! The scratch keeps the room of the last build; a particle with more
+    ! neighbours than that (the first build: no room) is only counted, and
+    ! the scan repeated with room for the most found and a quarter more.
     allocate (counts(n))
-    !$omp parallel do schedule(static) if (n >= parallel_min_particles)
-    do i = 1, n
-      counts(i) = scan_particle(i, all_pair, grid, length, reach, x, y, kind, list, .false.)
+    capacity = 0
+    if (allocated(list%rows)) then
+      if (size(list%rows, 2) == n) capacity = size(list%rows, 1)
+    end if
+    do
+      if (allocated(list%rows)) then
+        if (size(list%rows, 1) /= capacity .or. size(list%rows, 2) /= n) deallocate (list%rows)
+      end if
+      if (.not. allocated(list%rows)) allocate (list%rows(capacity, n))
+      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
+      do i = 1, n
+        counts(i) = scan_particle(i, all_pair, grid, length, reach, x, y, kind, list%length_y, &
+          list%rows(:, i))
+        if (counts(i) <= capacity) call sort_ints(list%rows(:counts(i), i))
+      end do
+      !$omp end parallel do
+      if (maxval(counts) <= capacity) exit
+      capacity = maxval(counts) + maxval(counts) / 4
     end do
-    !$omp end parallel do
     call lay_out_rows(counts, list)
     !$omp parallel do schedule(static) if (n >= parallel_min_particles)
     do i = 1, n
-      counts(i) = scan_particle(i, all_pair, grid, length, reach, x, y, kind, list, .true.)
-      call sort_ints(list%index(list%start(i):list%start(i + 1) - 1))
+      list%index(list%start(i):list%start(i + 1) - 1) = list%rows(:counts(i), i)
     end do
     !$omp end parallel do
     call find_pair_partners(list)
-    list%longest = maxval(list%start(2:) - list%start(:n))
+    list%longest = maxval(counts)
     list%x0 = x
     list%y0 = y
     list%wraps0 = wraps
@@ -119,26 +157,27 @@ contains
 
   !> The cells, at least reach wide, each particle is in, and the members of
   !> each cell in index order.
-  subroutine bin_particles(length, length_y, reach, x, y, grid)
+  subroutine bin_particles(length, length_y, reach, x, y, kind, grid)
     real(dp), intent(in) :: length, length_y, reach
     real(dp), intent(in) :: x(:), y(:)
+    integer, intent(in) :: kind(:)
     type(cell_grid_t), intent(out) :: grid
     integer :: k, c, cx, cy, n
     integer, allocatable :: fill(:)
 
     n = size(x)
     associate (ncx => grid%ncx, ncy => grid%ncy)
-      ncx = max(1, int(length / reach))
+      ncx = max(1, int(cells_along_x * length / reach))
       grid%cell_w = length / ncx
       grid%wrap_y = length_y > 0
       if (grid%wrap_y) then
         grid%y_min = 0
-        ncy = max(1, int(length_y / reach))
+        ncy = max(1, int(cells_along_y * length_y / reach))
         grid%cell_h = length_y / ncy
       else
         grid%y_min = minval(y)
-        ncy = max(1, int((maxval(y) - grid%y_min) / reach) + 1)
-        grid%cell_h = reach
+        grid%cell_h = reach / cells_along_y
+        ncy = max(1, int((maxval(y) - grid%y_min) / grid%cell_h) + 1)
       end if
       allocate (grid%cell_of(n), grid%cell_start(ncx * ncy + 1), fill(ncx * ncy))
       fill = 0
@@ -159,22 +198,30 @@ contains
         grid%cell_members(grid%cell_start(c) + fill(c)) = k
         fill(c) = fill(c) + 1
       end do
+      grid%member_x = x(grid%cell_members)
+      grid%member_y = y(grid%cell_members)
+      grid%member_fluid = kind(grid%cell_members) == fluid
     end associate
   end subroutine bin_particles
 
-  !> The neighbours of particle i: counted, or (fill) also stored in its row.
-  integer function scan_particle(i, all_pair, grid, length, reach, x, y, kind, list, fill) &
+  !> The neighbours of particle i: counted, the first size(row) stored in row.
+  integer function scan_particle(i, all_pair, grid, length, reach, x, y, kind, length_y, row) &
       result(found)
     integer, intent(in) :: i
-    logical, intent(in) :: all_pair, fill
+    logical, intent(in) :: all_pair
     type(cell_grid_t), intent(in) :: grid
-    real(dp), intent(in) :: length, reach, x(:), y(:)
+    real(dp), intent(in) :: length, reach, x(:), y(:), length_y
     integer, intent(in) :: kind(:)
-    type(neighbour_list_t), intent(inout) :: list
-    integer :: j, m, r, cx, cy, ox, oy, ccx, ccy, cell
-    integer :: columns(3), n_columns, rows(3), n_rows
+    integer, intent(out) :: row(:)
+    integer :: j, m, r, cx, cy, o, ccx, ccy, first, last, p
+    integer :: columns(2 * cells_along_x + 1), n_columns, rows(2 * cells_along_y + 1), n_rows
+    real(dp) :: reach2, xi, yi, dx, dy
+    logical :: fluid_i
 
     found = 0
+    reach2 = reach * reach
+    xi = x(i); yi = y(i)
+    fluid_i = kind(i) == fluid
     if (all_pair) then
       do j = 1, size(x)
         call consider(j)
@@ -183,18 +230,19 @@ contains
     end if
     cx = mod(grid%cell_of(i) - 1, grid%ncx)
     cy = (grid%cell_of(i) - 1) / grid%ncx
-    ! Distinct neighbouring columns (fewer than 3 columns wrap onto themselves).
+    ! Distinct neighbouring columns (fewer columns than the reach spans wrap
+    ! onto themselves).
     n_columns = 0
-    do ox = -1, 1
-      ccx = modulo(cx + ox, grid%ncx)
+    do o = -cells_along_x, cells_along_x
+      ccx = modulo(cx + o, grid%ncx)
       if (any(columns(:n_columns) == ccx)) cycle
       n_columns = n_columns + 1
       columns(n_columns) = ccx
     end do
     ! Distinct neighbouring rows: clipped at the ends, or wrapped with periodic y.
     n_rows = 0
-    do oy = -1, 1
-      ccy = cy + oy
+    do o = -cells_along_y, cells_along_y
+      ccy = cy + o
       if (grid%wrap_y) then
         ccy = modulo(ccy, grid%ncy)
       else if (ccy < 0 .or. ccy >= grid%ncy) then
@@ -204,12 +252,30 @@ contains
       n_rows = n_rows + 1
       rows(n_rows) = ccy
     end do
+    ! The columns in order, so that neighbouring ones make one stretch of
+    ! members (a row of cells is contiguous unless it wraps).
+    call sort_ints(columns(:n_columns))
     do r = 1, n_rows
-      ccy = rows(r)
-      do m = 1, n_columns
-        cell = 1 + columns(m) + grid%ncx * ccy
-        do j = grid%cell_start(cell), grid%cell_start(cell + 1) - 1
-          call consider(grid%cell_members(j))
+      m = 1
+      do while (m <= n_columns)
+        first = 1 + columns(m) + grid%ncx * rows(r)
+        last = first
+        do while (m < n_columns)
+          if (columns(m + 1) /= columns(m) + 1) exit
+          m = m + 1
+          last = last + 1
+        end do
+        m = m + 1
+        do p = grid%cell_start(first), grid%cell_start(last + 1) - 1
+          dx = minimum_image(xi - grid%member_x(p), length)
+          dy = yi - grid%member_y(p)
+          if (length_y > 0) dy = minimum_image(dy, length_y)
+          if (dx * dx + dy * dy >= reach2) cycle
+          if (.not. (fluid_i .or. grid%member_fluid(p))) cycle
+          j = grid%cell_members(p)
+          if (j == i) cycle
+          found = found + 1
+          if (found <= size(row)) row(found) = j
         end do
       end do
     end do
@@ -220,15 +286,14 @@ contains
     !> fluid particle.
     subroutine consider(j)
       integer, intent(in) :: j
-      real(dp) :: dx, dy
       if (j == i) return
-      if (kind(i) /= fluid .and. kind(j) /= fluid) return
-      dx = minimum_image(x(i) - x(j), length)
-      dy = y(i) - y(j)
-      if (list%length_y > 0) dy = minimum_image(dy, list%length_y)
-      if (dx * dx + dy * dy >= reach * reach) return
+      if (.not. fluid_i .and. kind(j) /= fluid) return
+      dx = minimum_image(xi - x(j), length)
+      dy = yi - y(j)
+      if (length_y > 0) dy = minimum_image(dy, length_y)
+      if (dx * dx + dy * dy >= reach2) return
       found = found + 1
-      if (fill) list%index(list%start(i) + found - 1) = j
+      if (found <= size(row)) row(found) = j
     end subroutine consider
 
   end function scan_particle
@@ -256,11 +321,12 @@ contains
     if (.not. allocated(list%index)) allocate (list%index(max(total, 1) + total / 8))
   end subroutine lay_out_rows
 
-  !> split, upper_base and partner (see the module header), by binary
-  !> search in the sorted rows.
+  !> split, upper_base and partner (see the module header), from the sorted
+  !> rows.
   subroutine find_pair_partners(list)
     type(neighbour_list_t), intent(inout) :: list
-    integer :: i, k, j, lo, hi, mid, n
+    integer :: i, k, j, n
+    integer, allocatable :: cursor(:)
 
     n = size(list%start) - 1
     if (allocated(list%split)) then
@@ -287,26 +353,17 @@ contains
       list%upper_base(i + 1) = list%upper_base(i) + list%start(i + 1) - list%split(i)
     end do
     list%n_pairs = list%upper_base(n + 1) - 1
-    !$omp parallel do schedule(static) private(k, j, lo, hi, mid) &
-    !$omp&   if (n >= parallel_min_particles)
-    do i = 1, n
-      do k = list%start(i), list%split(i) - 1
-        j = list%index(k)
-        ! i is in j's sorted row, above j: find it.
-        lo = list%split(j)
-        hi = list%start(j + 1) - 1
-        do while (lo < hi)
-          mid = (lo + hi) / 2
-          if (list%index(mid) < i) then
-            lo = mid + 1
-          else
-            hi = mid
-          end if
-        end do
-        list%partner(k) = list%upper_base(j) + lo - list%split(j)
+    ! The pairs (j, i > j) in order of j: in i's sorted row the entries
+    ! below split(i) are those j in the same order, so a cursor per row
+    ! finds each one's place (serial: the cursors are shared).
+    cursor = list%start(:n)
+    do j = 1, n
+      do k = list%split(j), list%start(j + 1) - 1
+        i = list%index(k)
+        list%partner(cursor(i)) = list%upper_base(j) + k - list%split(j)
+        cursor(i) = cursor(i) + 1
       end do
     end do
-    !$omp end parallel do
   end subroutine find_pair_partners
 
   !> A bound on how far two particles that may now be within `cutoff` of
@@ -364,6 +421,38 @@ contains
     end associate
     d = sqrt(d2)
   end function relative_displacement
+
+  !> The skin that makes a step cheapest for a relative displacement of
+  !> `rate` (m) per step, within [lowest, highest]: a larger skin lengthens
+  !> the pair passes, in proportion to the pairs within reach, (R / s)^2
+  !> with R = cutoff + skin, and is rebuilt every skin / rate steps, each
+  !> build costing rebuild_cost_in_steps steps. The cost per step
+  !>   (1 + skin / cutoff)^2 + rebuild_cost_in_steps rate / skin
+  !> is least where 2 (cutoff + skin) skin^2 = rebuild_cost_in_steps rate cutoff^2
+  !> (docs/physics.md, "Neighbour search"), found by bisection (the left
+  !> side grows with the skin).
+  pure real(dp) function tuned_skin(cutoff, rate, lowest, highest) result(skin)
+    real(dp), intent(in) :: cutoff, rate, lowest, highest
+    real(dp) :: lo, hi, target
+    integer :: k
+    target = rebuild_cost_in_steps * rate * cutoff**2
+    if (2 * (cutoff + lowest) * lowest**2 >= target) then
+      skin = lowest
+    else if (2 * (cutoff + highest) * highest**2 <= target) then
+      skin = highest
+    else
+      lo = lowest; hi = highest
+      do k = 1, 40
+        skin = 0.5_dp * (lo + hi)
+        if (2 * (cutoff + skin) * skin**2 < target) then
+          lo = skin
+        else
+          hi = skin
+        end if
+      end do
+      skin = 0.5_dp * (lo + hi)
+    end if
+  end function tuned_skin
 
   !> Insertion sort: the lists are short (tens) and mostly ordered already.
   pure subroutine sort_ints(a)

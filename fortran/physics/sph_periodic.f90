@@ -18,19 +18,22 @@ contains
       + merge(length, 0.0_dp, d < -0.5_dp * length)
   end function minimum_image
 
-  !> A position moved by less than one period, back into [0, length);
-  !> wraps counts the periods crossed (+1 forward, -1 backward), so that the
-  !> unwrapped position x + wraps length is known (sph_reduction).
+  !> A position back into [0, length); wraps counts the periods crossed
+  !> (+1 forward, -1 backward), so that the unwrapped position x + wraps
+  !> length is known (sph_reduction). A step moves a particle by less than
+  !> a period; a run going unstable may move one by many, and it is wrapped
+  !> all the way too, so that the neighbour search and the minimum image
+  !> (which take positions in [0, length)) hold until the blow-up is caught.
   pure elemental subroutine wrap_periodic(x, length, wraps)
     real(dp), intent(inout) :: x
     real(dp), intent(in) :: length
     integer, intent(inout) :: wraps
-    if (x >= length) then
-      x = x - length
-      wraps = wraps + 1
-    else if (x < 0) then
-      x = x + length
-      wraps = wraps - 1
+    real(dp) :: periods
+    if (x >= length .or. x < 0) then
+      periods = floor(x / length)
+      if (abs(periods) > huge(wraps) / 2) return   ! not finite or beyond counting
+      x = x - periods * length
+      wraps = wraps + int(periods)
     end if
   end subroutine wrap_periodic
 

@@ -25,7 +25,8 @@ module sph_time_stepping
     tuner_after_step, tuner_leave
   use sph_case_type, only: case_t
   use sph_particles, only: state_t, copy_state
-  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, relative_displacement
+  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, relative_displacement, &
+    tuned_skin
   use sph_settings, only: integrator_kdk, neighbour_search_all_pair, continuity_form_volume
   use sph_walls, only: update_virtual_particles, move_walls
   use sph_drive, only: body_force_at
@@ -45,6 +46,11 @@ module sph_time_stepping
   !> (docs/physics.md, "Time stepping": the explicit form amplifies sound
   !> waves faster than viscosity damps them from about c^2 dt / nu = 2).
   real(dp), parameter :: explicit_density_limit = 0.5_dp
+
+  !> skin_factor = 0 (auto): the first build's skin, and the range of the
+  !> tuned skin (tuned_skin), in h.
+  real(dp), parameter :: auto_skin_start = 0.1_dp, auto_skin_lowest = 0.05_dp, &
+    auto_skin_highest = 1.0_dp
 
   !> Steps between looks at the clock when advance has a deadline.
   integer, parameter :: clock_every = 8
@@ -68,6 +74,8 @@ module sph_time_stepping
     type(thread_tuner_t) :: tuner              !< the thread count (sph_threads)
     logical :: all_pair = .false.
     real(dp) :: reach = 0
+    real(dp) :: skin = 0                       !< the list's skin (m): case%skin, or tuned
+    integer :: build_step = 0                  !< the step of the list's last build
     !> The Mach watch (case%watch_mach): V_ref was given or estimated, so the
     !> fluid's largest speed is checked against 0.1 c at every blow-up check.
     logical :: mach_warned = .false.
@@ -87,8 +95,11 @@ contains
 
     call start_tuner(work%tuner, case%n_total)
     work%all_pair = case%neighbour_search_kind == neighbour_search_all_pair
-    work%reach = case%cutoff
-    if (.not. work%all_pair) work%reach = case%cutoff + case%skin
+    work%skin = 0
+    if (.not. work%all_pair) work%skin = case%skin
+    if (.not. work%all_pair .and. case%skin_factor == 0) work%skin = auto_skin_start * case%h
+    work%reach = case%cutoff + work%skin
+    work%build_step = state%step
     call build_neighbour_list(work%all_pair, case%period, case%period_y, work%reach, state%x, &
       state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
     call build_kernel_table(case%kernel_kind, case%h, (case%eta_factor * case%h)**2, &
@@ -135,10 +146,8 @@ contains
       if (work%all_pair) then
         call build_neighbour_list(.true., case%period, case%period_y, work%reach, state%x, &
           state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
-      else if (relative_displacement(work%list, case%period, case%cutoff, state%x, state%y, &
-          state%wraps, state%wraps_y) > case%skin) then
-        call build_neighbour_list(.false., case%period, case%period_y, work%reach, state%x, &
-          state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
+      else
+        call rebuild_if_moved(case, state, work)
       end if
       if (case%reinit_interval > 0) then
         if (mod(state%step, case%reinit_interval) == 0) call reinitialise_density(case, state, work)
@@ -169,6 +178,28 @@ contains
     end do
     call tuner_leave(work%tuner)
   end subroutine advance
+
+  !> Rebuilds the Verlet list once particles that may be neighbours have
+  !> moved by more than the skin relative to each other. With skin_factor
+  !> = 0 the skin of the new list is tuned to the relative displacement per
+  !> step since the last build (tuned_skin); the skin changes no number.
+  subroutine rebuild_if_moved(case, state, work)
+    type(case_t), intent(in) :: case
+    type(state_t), intent(in) :: state
+    type(stepper_t), intent(inout) :: work
+    real(dp) :: moved
+    moved = relative_displacement(work%list, case%period, case%cutoff, state%x, state%y, &
+      state%wraps, state%wraps_y)
+    if (moved <= work%skin) return
+    if (case%skin_factor == 0) then
+      work%skin = tuned_skin(case%cutoff, moved / max(1, state%step - work%build_step), &
+        auto_skin_lowest * case%h, auto_skin_highest * case%h)
+      work%reach = case%cutoff + work%skin
+    end if
+    call build_neighbour_list(.false., case%period, case%period_y, work%reach, state%x, &
+      state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
+    work%build_step = state%step
+  end subroutine rebuild_if_moved
 
   !> Warns once if the fluid moves faster than 0.1 c: V_ref (and c with it)
   !> was an estimate or a setting, and the weakly compressible bound no
