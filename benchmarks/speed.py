@@ -19,11 +19,11 @@ count against one thread, idle and with a busy neighbour (--only
 shared-cores runs just this part). Part 4: dt = 0 and steady_tol to steady
 state. Reynolds numbers (--only reynolds runs just this part): the cost
 per particle-step of Poiseuille flow at Re 0.1 and Re 100 on the full
-lattice (20 x 40) over a developed flow (from a checkpoint at t = 1 s,
-ten viscous times, to 1.2 s), with the same scheme and time step (Re 100's
-defaults: shifting, density re-initialisation, dt = 0) and with the
-defaults of each, and the neighbour-list builds per 1000 steps; median of
-3, interleaved.
+lattice (20 x 40) over a developed flow (from a checkpoint at t = 2 s to
+3 s), with the same scheme, sound speed and time step (Re 100's defaults:
+shifting, density re-initialisation, the semi-implicit density, dt = 0)
+and with the defaults of each, and the neighbour-list builds per 1000
+steps; median of 3, interleaved; then the Re 100 run from rest to 10 s.
 Writes speed.csv, speed.md and speed.png to benchmarks/results. --quick
 shortens every part to a few steps (it checks that the script runs).
 Run it alone on the machine: two OpenMP processes on 2 cores slow each
@@ -213,22 +213,25 @@ def timed_restart(checkpoint: Path, t_end: float, out: Path) -> dict:
 
 
 def part_reynolds(folder: Path, quick: bool) -> list[dict]:
-    """Re 0.1 against Re 100 per particle-step over a developed flow."""
+    """Re 0.1 against Re 100 per particle-step over a developed flow, and the
+    Re 100 run from rest to 10 s."""
     import shutil
 
     import sphchannel
 
-    t_dev, span = (0.002, 0.001) if quick else (1.0, 0.2)
+    t_dev, span, t_long = (0.002, 0.001, 0.003) if quick else (2.0, 1.0, 10.0)
     lattice = {"nx": 20, "ny": 40, "reduction": "none", "write_vtk": False,
                "write_profiles": False, "t_end": t_dev, "output_times": [t_dev]}
     path = CASES / SCENES["poiseuille"]
     re100 = sphchannel.load_case(path, **lattice, body_force=0.8, dt=0.0)
-    scheme = {"dt": re100.derived["dt"],
+    # Re 100's scheme: its dt and c (so that euler's semi-implicit density,
+    # chosen from c^2 dt / nu, is on too), shifting and re-initialisation.
+    scheme = {"dt": re100.derived["dt"], "sound_speed": re100.derived["c"],
               "shifting": "on" if re100.derived["shifting"] else "off",
               "density_reinit": re100.derived["density_reinit_interval"]}
     configs = {
         ("Re 100", "defaults (Re 100's scheme)"): {"body_force": 0.8, "dt": 0.0},
-        ("Re 0.1", "Re 100's scheme and dt"): {"body_force": 8e-4} | scheme,
+        ("Re 0.1", "Re 100's scheme, c and dt"): {"body_force": 8e-4} | scheme,
         ("Re 0.1", "defaults"): {"body_force": 8e-4, "dt": 0.0},
     }
     work = folder / "reynolds"
@@ -252,6 +255,19 @@ def part_reynolds(folder: Path, quick: bool) -> list[dict]:
                      "builds_per_1000_steps": 1000 * runs[0]["builds"] / runs[0]["steps"],
                      "threads": runs[0]["threads"], "l2": runs[0]["l2"], "runs": len(runs)})
         print(rows[-1], flush=True)
+    # The whole Re 100 run, from rest, in a fresh process.
+    start = work / "start_0" / "checkpoint.sphc"
+    first = json.loads((work / "start_0" / "summary.json").read_text())
+    run = timed_restart(start, t_long, work / "long")
+    rows.append({"part": "reynolds", "reynolds": "Re 100", "scheme": "defaults, from rest",
+                 "t_from": 0.0, "t_to": t_long, "steps": first["steps"] + run["steps"],
+                 "wall_seconds": first["wall_seconds"] + run["seconds"],
+                 "seconds_per_particle_step": (first["wall_seconds"] + run["seconds"])
+                 / ((first["steps"] + run["steps"]) * run["n_stepped"]),
+                 "builds_per_1000_steps": 1000 * (first["neighbour_builds"] + run["builds"])
+                 / (first["steps"] + run["steps"]),
+                 "threads": run["threads"], "l2": run["l2"], "runs": 1})
+    print(rows[-1], flush=True)
     shutil.rmtree(work, ignore_errors=True)
     return rows
 
@@ -265,15 +281,23 @@ def reynolds_lines(rows: list[dict]) -> str:
              ("| Re | scheme | steps | ns per particle-step | neighbour builds per 1000 steps "
               "| L2 % at the end |"), "|---|---|---|---|---|---|"]
     for r in rows:
+        if r["scheme"] == "defaults, from rest":
+            continue
         lines.append(f"| {r['reynolds']} | {r['scheme']} | {r['steps']} "
                      f"| {1e9 * r['seconds_per_particle_step']:.1f} "
                      f"| {r['builds_per_1000_steps']:.1f} | {100 * r['l2']:.3f} |")
     high = next(r for r in rows if r["reynolds"] == "Re 100")
-    same = high["seconds_per_particle_step"] / ref["Re 100's scheme and dt"][
+    same = high["seconds_per_particle_step"] / ref["Re 100's scheme, c and dt"][
         "seconds_per_particle_step"]
     own = high["seconds_per_particle_step"] / ref["defaults"]["seconds_per_particle_step"]
-    lines += ["", (f"Re 100 against Re 0.1 per particle-step: {same:.2f}x with the same scheme "
-                   f"and dt, {own:.2f}x with the defaults of each.")]
+    lines += ["", (f"Re 100 against Re 0.1 per particle-step: {same:.2f}x with the same scheme, "
+                   f"c and dt, {own:.2f}x with the defaults of each.")]
+    long = next((r for r in rows if r["scheme"] == "defaults, from rest"), None)
+    if long:
+        lines += ["", (f"Re 100 from rest to t = {long['t_to']:g} s (the rows above: from "
+                       f"{rows[0]['t_from']:g} s): {long['wall_seconds']:.0f} s wall, "
+                       f"{long['steps']} steps, {long['builds_per_1000_steps']:.1f} builds per "
+                       f"1000 steps, L2 {100 * long['l2']:.3f} % at the end.")]
     return "\n".join(lines)
 
 
