@@ -9,9 +9,10 @@ geometries A-D, H = 1 mm, period L = 1.5 mm; blockage 2a/H = 0.5 (A, B) and
   10 dx for C and D), from rest to the steady stop (2e-4 over 0.1 s): the
   mean speed U = Q / H, the drag, the lift, the two walls' friction, and
   the force balance (F times the fluid's mass against the drag and the
-  walls' friction).
+  walls' friction); U and drag also against the reference at the radius
+  the lattice represents (benchmarks/fem_radius.py).
 - Re = U 2a / nu = 10 (the F of the reference's secant iteration): the
-  off-centre B and D at 60 x 40 with the settings that hold the particles
+  off-centre B and D at 60 x 40 and 90 x 60 with the settings that hold the particles
   streaming past a body (shifting on, shifting_coefficient 5, the density
   re-initialised every step, reference_speed about 4 U and 3 U), to t = 1 s,
   snapshots every 0.02 s; the values are the means over t >= 0.5 s (a
@@ -36,6 +37,8 @@ import sphchannel
 from common import RESULTS, body_force_on_fluid, provenance_line, pyplot, sign_figure, write_csv
 
 FEM = json.loads((RESULTS / "fem_reference.json").read_text())["channel"]
+#: The Stokes reference at the radius each lattice represents (fem_radius.py).
+FEM_RADIUS = json.loads((RESULTS / "fem_radius.json").read_text())["geometries"]
 STOKES_FORCE = 1.0e-3
 RESOLUTIONS = ((60, 40), (90, 60), (120, 80))
 #: Re 10: the geometry, the reference speed (V_ref: the sound speed and the
@@ -43,6 +46,7 @@ RESOLUTIONS = ((60, 40), (90, 60), (120, 80))
 RE10 = {"B": 0.08, "D": 0.12}
 RE10_SETTINGS = {"shifting": "on", "shifting_coefficient": 5.0, "density_reinit": 1}
 RE10_START = 0.5      # the means over t >= this [s]
+RE10_RESOLUTIONS = ((60, 40), (90, 60))
 LINE_GEOMETRY = "B"
 
 
@@ -107,6 +111,15 @@ def run_point(geometry: str, flow: str, nx: int, ny: int, quick: bool,
            "wall_seconds": result.wall_seconds, "particles": d["n_stepped"]}
     for key in ("U", "drag", "wall_bottom", "wall_top"):
         row[f"{key}_error"] = row[key] / row[f"{key}_ref"] - 1
+    # Against the reference at the lattice's effective radius (Stokes; the
+    # lattice points removed for the body, counted by fem_radius.py too).
+    row["U_eff_error"] = row["drag_eff_error"] = float("nan")
+    effective = FEM_RADIUS[geometry]["resolutions"].get(f"{nx}x{ny}")
+    if flow == "stokes" and effective:
+        assert d["n_fluid"] == nx * ny - effective["N_inside"], "the lattice's body differs"
+        row["a_eff_over_a"] = effective["a_eff_over_a"]
+        row["U_eff_error"] = row["U"] / (effective["U_per_F"] * force) - 1
+        row["drag_eff_error"] = row["drag"] / (effective["drag_per_F"] * force) - 1
     # The lift: against the reference's where it is not zero by symmetry,
     # else over the drag.
     row["lift_error"] = (row["lift"] / row["lift_ref"] - 1 if abs(row["lift_ref"]) > 1e-6 * drag
@@ -133,7 +146,8 @@ def line_samples(profiles: Path, dx: float) -> dict:
 def run_channel(quick: bool) -> list[dict]:
     points = [(g, "stokes", nx, ny) for g in "ABCD"
               for nx, ny in (((60, 40),) if quick else RESOLUTIONS)]
-    points += [(g, "re10", 60, 40) for g in RE10]
+    points += [(g, "re10", nx, ny) for g in RE10
+               for nx, ny in (((60, 40),) if quick else RE10_RESOLUTIONS)]
     rows = []
     for geometry, flow, nx, ny in points:
         rows.append(run_point(geometry, flow, nx, ny, quick))
@@ -168,9 +182,16 @@ def write_channel_markdown(path: Path, rows: list[dict], info: dict) -> None:
              "steady stop's snapshot; Re 10: the mean over t >= "
              f"{RE10_START} s (n snapshots; the standard deviation of one snapshot in brackets)."),
              "",
+             ("The lattice represents a cylinder of the area-equivalent radius a_eff (the "
+              "lattice points inside it removed: results/fem_radius.md), which wanders with "
+              "a / dx; in Stokes flow the last two columns compare with the reference at "
+              "a_eff, which measures the method's error for the body it simulates, the "
+              "columns U and drag with the nominal radius, which adds the lattice's error "
+              "in the body's size."),
+             "",
              ("| geometry | flow | particles | a/dx | U | drag | lift | wall bottom | wall top "
-             "| balance | n | wall [s] |"),
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| balance | n | wall [s] | a_eff / a - 1 | U at a_eff | drag at a_eff |"),
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         spread = ((f" ({100 * r['U_sd'] / r['U']:.1f} %)",
                    f" ({100 * r['drag_sd'] / r['drag']:.1f} %)") if r["samples"] > 1 else ("", ""))
@@ -180,8 +201,17 @@ def write_channel_markdown(path: Path, rows: list[dict], info: dict) -> None:
             f"| {r['geometry']} | {r['flow']} | {r['nx']} x {r['ny']} | {r['a_over_dx']:.1f} "
             f"| {100 * r['U_error']:+.2f} %{spread[0]} | {100 * r['drag_error']:+.2f} %{spread[1]} "
             f"| {lift} | {100 * r['wall_bottom_error']:+.2f} % | {100 * r['wall_top_error']:+.2f} % "
-            f"| {r['balance']:+.1e} | {r['samples']} | {r['wall_seconds']:.0f} |")
+            f"| {r['balance']:+.1e} | {r['samples']} | {r['wall_seconds']:.0f} "
+            f"| {effective_cells(r)} |")
     path.write_text("\n".join(lines) + "\n")
+
+
+def effective_cells(r: dict) -> str:
+    """The effective radius and the errors against its reference (Stokes)."""
+    if not np.isfinite(r.get("U_eff_error", float("nan"))):
+        return "| |"
+    return (f"{100 * (r['a_eff_over_a'] - 1):+.2f} % | {100 * r['U_eff_error']:+.2f} % "
+            f"| {100 * r['drag_eff_error']:+.2f} %")
 
 
 def plot_channel(path: Path, rows: list[dict], info: dict) -> None:
@@ -193,15 +223,16 @@ def plot_channel(path: Path, rows: list[dict], info: dict) -> None:
         if not points:
             continue
         a_dx = [r["a_over_dx"] for r in points]
-        axes[0].loglog(a_dx, [abs(r["U_error"]) for r in points], marker + "-",
-                       label=f"{geometry}")
-        axes[1].loglog(a_dx, [abs(r["drag_error"]) for r in points], marker + "-",
-                       label=f"{geometry}")
+        for ax, key in zip(axes, ("U", "drag")):
+            line, = ax.loglog(a_dx, [abs(r[f"{key}_error"]) for r in points], marker + ":",
+                              mfc="none", label=f"{geometry}, nominal a")
+            ax.loglog(a_dx, [abs(r[f"{key}_eff_error"]) for r in points], marker + "-",
+                      color=line.get_color(), label=f"{geometry}, a_eff")
     for ax, name in zip(axes, ("mean speed U", "drag")):
         ax.set_xlabel("a / dx")
         ax.set_ylabel(f"|error| of the {name}")
         ax.axhline(0.01, color="0.6", ls=":", lw=1)
-        ax.legend(fontsize=8, title="Stokes", title_fontsize=8)
+        ax.legend(fontsize=7, title="Stokes", title_fontsize=8, ncol=2)
     fig.suptitle("A cylinder between the walls: SPH against the finite-element reference",
                  fontsize=10)
     fig.tight_layout(rect=(0, 0.03, 1, 1))
