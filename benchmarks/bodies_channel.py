@@ -12,7 +12,7 @@ geometries A-D, H = 1 mm, period L = 1.5 mm; blockage 2a/H = 0.5 (A, B) and
   walls' friction); U and drag also against the reference at the radius
   the lattice represents (benchmarks/fem_radius.py).
 - Re = U 2a / nu = 10 (the F of the reference's secant iteration): the
-  off-centre B and D at 60 x 40 and 90 x 60 with the settings that hold the particles
+  off-centre B (at 60 x 40 and 90 x 60) and D (60 x 40) with the settings that hold the particles
   streaming past a body (shifting on, shifting_coefficient 5, the density
   re-initialised every step, reference_speed about 4 U and 3 U), to t = 1 s,
   snapshots every 0.02 s; the values are the means over t >= 0.5 s (a
@@ -46,7 +46,8 @@ RESOLUTIONS = ((60, 40), (90, 60), (120, 80))
 RE10 = {"B": 0.08, "D": 0.12}
 RE10_SETTINGS = {"shifting": "on", "shifting_coefficient": 5.0, "density_reinit": 1}
 RE10_START = 0.5      # the means over t >= this [s]
-RE10_RESOLUTIONS = ((60, 40), (90, 60))
+#: The resolutions of the Re 10 runs (90 x 60 takes about 20 minutes in B).
+RE10_RESOLUTIONS = {"B": ((60, 40), (90, 60)), "D": ((60, 40),)}
 LINE_GEOMETRY = "B"
 
 
@@ -113,13 +114,17 @@ def run_point(geometry: str, flow: str, nx: int, ny: int, quick: bool,
         row[f"{key}_error"] = row[key] / row[f"{key}_ref"] - 1
     # Against the reference at the lattice's effective radius (Stokes; the
     # lattice points removed for the body, counted by fem_radius.py too).
-    row["U_eff_error"] = row["drag_eff_error"] = float("nan")
+    row["U_eff_error"] = row["drag_eff_error"] = row["lift_eff_error"] = float("nan")
     effective = FEM_RADIUS[geometry]["resolutions"].get(f"{nx}x{ny}")
-    if flow == "stokes" and effective:
+    if effective:
         assert d["n_fluid"] == nx * ny - effective["N_inside"], "the lattice's body differs"
         row["a_eff_over_a"] = effective["a_eff_over_a"]
-        row["U_eff_error"] = row["U"] / (effective["U_per_F"] * force) - 1
-        row["drag_eff_error"] = row["drag"] / (effective["drag_per_F"] * force) - 1
+        if flow == "stokes":
+            row["U_eff_error"] = row["U"] / (effective["U_per_F"] * force) - 1
+            row["drag_eff_error"] = row["drag"] / (effective["drag_per_F"] * force) - 1
+        elif "re10" in effective:
+            for key in ("U", "drag", "lift"):
+                row[f"{key}_eff_error"] = row[key] / effective["re10"][key] - 1
     # The lift: against the reference's where it is not zero by symmetry,
     # else over the drag.
     row["lift_error"] = (row["lift"] / row["lift_ref"] - 1 if abs(row["lift_ref"]) > 1e-6 * drag
@@ -147,7 +152,7 @@ def run_channel(quick: bool) -> list[dict]:
     points = [(g, "stokes", nx, ny) for g in "ABCD"
               for nx, ny in (((60, 40),) if quick else RESOLUTIONS)]
     points += [(g, "re10", nx, ny) for g in RE10
-               for nx, ny in (((60, 40),) if quick else RE10_RESOLUTIONS)]
+               for nx, ny in (((60, 40),) if quick else RE10_RESOLUTIONS[g])]
     rows = []
     for geometry, flow, nx, ny in points:
         rows.append(run_point(geometry, flow, nx, ny, quick))
@@ -184,14 +189,15 @@ def write_channel_markdown(path: Path, rows: list[dict], info: dict) -> None:
              "",
              ("The lattice represents a cylinder of the area-equivalent radius a_eff (the "
               "lattice points inside it removed: results/fem_radius.md), which wanders with "
-              "a / dx; in Stokes flow the last two columns compare with the reference at "
+              "a / dx; the last columns compare with the reference at "
               "a_eff, which measures the method's error for the body it simulates, the "
               "columns U and drag with the nominal radius, which adds the lattice's error "
               "in the body's size."),
              "",
              ("| geometry | flow | particles | a/dx | U | drag | lift | wall bottom | wall top "
-              "| balance | n | wall [s] | a_eff / a - 1 | U at a_eff | drag at a_eff |"),
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| balance | n | wall [s] | a_eff / a - 1 | U at a_eff | drag at a_eff "
+              "| lift at a_eff |"),
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         spread = ((f" ({100 * r['U_sd'] / r['U']:.1f} %)",
                    f" ({100 * r['drag_sd'] / r['drag']:.1f} %)") if r["samples"] > 1 else ("", ""))
@@ -207,11 +213,13 @@ def write_channel_markdown(path: Path, rows: list[dict], info: dict) -> None:
 
 
 def effective_cells(r: dict) -> str:
-    """The effective radius and the errors against its reference (Stokes)."""
+    """The effective radius and the errors against its reference."""
     if not np.isfinite(r.get("U_eff_error", float("nan"))):
-        return "| |"
+        return "| | |"
+    lift = (f"{100 * r['lift_eff_error']:+.2f} %" if np.isfinite(r["lift_eff_error"])
+            else "")
     return (f"{100 * (r['a_eff_over_a'] - 1):+.2f} % | {100 * r['U_eff_error']:+.2f} % "
-            f"| {100 * r['drag_eff_error']:+.2f} %")
+            f"| {100 * r['drag_eff_error']:+.2f} % | {lift}")
 
 
 def plot_channel(path: Path, rows: list[dict], info: dict) -> None:

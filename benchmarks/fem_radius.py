@@ -6,7 +6,7 @@ the benchmarks)::
 
     OMP_NUM_THREADS=1 .fem-venv/bin/python benchmarks/fem_radius.py [--out DIR]
 
-About a minute on one core. Writes fem_radius.json and fem_radius.md.
+About three minutes on one core. Writes fem_radius.json and fem_radius.md.
 
 Why
 ---
@@ -26,7 +26,9 @@ against the reference at the nominal radius does not fall monotonically with
 resolution. This script solves the Stokes reference (the same solver, mesh
 rule and mesh levels as fem_reference.py, only the radius changed) at a_eff
 for each geometry and each resolution of benchmarks/bodies_channel.py,
-which reports its errors against both.
+and the steady Navier-Stokes flow at the force of the Re 10 reference for
+the off-centre geometries (B, D), which the benchmark reports its errors
+against as well as against the nominal radius.
 """
 
 from __future__ import annotations
@@ -41,12 +43,14 @@ from pathlib import Path
 
 import numpy as np
 from fem_reference import channel_quantities, channel_solver
-from fem_solver import CH_H, CH_L, CHANNEL_GEOMS, RESULTS, log, ngs, rel
+from fem_solver import CH_H, CH_L, CHANNEL_GEOMS, NU, RESULTS, log, ngs, rel
 
 #: The resolutions of benchmarks/bodies_channel.py (nx, ny: dx = L/nx = H/ny).
 RESOLUTIONS = ((60, 40), (90, 60), (120, 80))
 #: The centre along x of the benchmark's cylinder (half way along the period).
 X_CENTRE = 0.5 * CH_L
+#: The geometries of the benchmark's Re 10 runs (off centre).
+RE10_GEOMETRIES = ("B", "D")
 #: The two finest mesh levels of fem_reference.py.
 LEVELS = (1, 2)
 
@@ -69,6 +73,17 @@ def stokes(geometry: str, radius: float, level: int) -> dict:
     return {"level": level, "ndof": solver.ndof, "U_per_F": q["U"], "drag_per_F": q["drag"]}
 
 
+def navier_stokes(geometry: str, radius: float, force: float, level: int) -> dict:
+    """U, drag and lift of steady Navier-Stokes flow at the body force of the
+    Re 10 reference (fem_reference.py), with the cylinder's radius changed."""
+    g = dict(CHANNEL_GEOMS[geometry], a=radius)
+    solver, _ = channel_solver(g, level)
+    solver.solve(0.0)                       # Stokes, Newton's first iterate
+    solver.solve(force * CH_H ** 3 / NU ** 2)
+    q = channel_quantities(solver, g, force)
+    return {"level": level, "U": q["U"], "drag": q["drag"], "lift": q["lift"]}
+
+
 def main(argv=None) -> int:
     cli = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     cli.add_argument("--out", type=Path, default=RESULTS, help="results folder")
@@ -79,8 +94,10 @@ def main(argv=None) -> int:
                        "ngsolve_version": ngs.__version__, "python": platform.python_version(),
                        "threads": 1},
               "geometries": {}}
+    re10 = json.loads((RESULTS / "fem_reference.json").read_text())["channel"]["geometries"]
     for name, geometry in CHANNEL_GEOMS.items():
         a = geometry["a"]
+        force = re10[name]["re10"]["reference"]["F"]
         nominal = {level: stokes(name, a, level) for level in LEVELS}
         entry = {"a": a, "y_c": geometry["yc"],
                  "nominal": {"U_per_F": nominal[LEVELS[-1]]["U_per_F"],
@@ -102,6 +119,12 @@ def main(argv=None) -> int:
                 "U_relerr_two_finest": rel(coarse["U_per_F"], fine["U_per_F"]),
                 "drag_relerr_two_finest": rel(coarse["drag_per_F"], fine["drag_per_F"])}
             r = entry["resolutions"][f"{nx}x{ny}"]
+            # Re 10 at the reference's F (the benchmark's Re 10 runs: B, D).
+            if name in RE10_GEOMETRIES:
+                flows = [navier_stokes(name, a_eff, force, level) for level in LEVELS]
+                r["re10"] = {"F": force, **{k: flows[-1][k] for k in ("U", "drag", "lift")},
+                             "relerr_two_finest": {k: rel(flows[0][k], flows[-1][k])
+                                                   for k in ("U", "drag", "lift")}}
             log(f"{name} {nx} x {ny}: N_inside {inside}, a_eff/a - 1 = {a_eff / a - 1:+.3%}, "
                 f"U {r['U_over_nominal'] - 1:+.3%}, drag {r['drag_over_nominal'] - 1:+.3%} "
                 f"(two finest meshes {r['U_relerr_two_finest']:.1e}, "

@@ -11,7 +11,7 @@
 !> the pair (j, i).
 !>
 !> Two searches give the same lists: the paper's all-pair search, O(N^2),
-!> and a cell-linked list, O(N), with cells at least `reach` wide. The time
+!> and a cell-linked list, O(N), with cells a fraction of `reach`. The time
 !> stepping builds with reach = support + skin and rebuilds only when two
 !> particles that may be neighbours have moved by more than the skin
 !> relative to each other since (a Verlet list; relative_displacement:
@@ -48,7 +48,7 @@ module sph_neighbours
   end type neighbour_list_t
 
   !> A build of the list costs about this many steps' pair passes
-  !> (benchmarks/speed.py measures it: 1.6-3.5 over the schemes of Re 0.1
+  !> (measured with perf on the sheared 20 x 40 lattice: 1.6-3.5 over the schemes of Re 0.1
   !> and Re 100); tuned_skin weighs the rebuilds with it.
   real(dp), parameter :: rebuild_cost_in_steps = 2.5_dp
 
@@ -56,11 +56,11 @@ module sph_neighbours
   !> reach / cells_along_y high, and a particle's neighbours lie in the
   !> (2 cells_along_x + 1) x (2 cells_along_y + 1) cells around its own:
   !> small cells fit the circle of reach closer, and rows of cells lower
-  !> than half the lattice spacing (reach is about 3.4 dx) hold one lattice
+  !> than the lattice spacing (reach / 6 is about 0.57 dx) hold one lattice
   !> row at most, so that the neighbours come out nearly in index order (the
   !> lattice is numbered row by row) and their sort has little to do. On a
-  !> sheared 20 x 40 lattice a build costs a third of what cells reach wide
-  !> did (benchmarks/speed.py).
+  !> sheared 20 x 40 lattice a build costs about a third of what cells reach
+  !> wide did (docs/physics.md, "Neighbour search").
   integer, parameter :: cells_along_x = 2, cells_along_y = 6
 
   !> The cell grid of a build: ncx x ncy cells (at least reach / cells_along_x by reach / cells_along_y), the
@@ -102,35 +102,47 @@ contains
     if (.not. all_pair) call bin_particles(length, length_y, reach, x, y, kind, grid)
     ! One scan of each particle's neighbours into its own row of the
     ! scratch (written by one thread, sorted there), then the rows packed.
-    ! The scratch keeps the room of the last build; a particle with more
-    ! neighbours than that (the first build: no room) is only counted, and
-    ! the scan repeated with room for the most found and a quarter more.
+    ! The scratch keeps the room of the last build; if a particle has more
+    ! neighbours than that (the first build: no room) the scan only counted
+    ! them, and a second scan writes straight into the packed rows. The
+    ! room for the next build is then the most found and a quarter more,
+    ! unless that is far above the mean (a clump in a run going unstable):
+    ! the scratch would grow as n times the clump.
     allocate (counts(n))
     capacity = 0
     if (allocated(list%rows)) then
       if (size(list%rows, 2) == n) capacity = size(list%rows, 1)
+      if (size(list%rows, 2) /= n) deallocate (list%rows)
     end if
-    do
-      if (allocated(list%rows)) then
-        if (size(list%rows, 1) /= capacity .or. size(list%rows, 2) /= n) deallocate (list%rows)
-      end if
-      if (.not. allocated(list%rows)) allocate (list%rows(capacity, n))
-      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
-      do i = 1, n
-        counts(i) = scan_particle(i, all_pair, grid, length, reach, x, y, kind, list%length_y, &
-          list%rows(:, i))
-        if (counts(i) <= capacity) call sort_ints(list%rows(:counts(i), i))
-      end do
-      !$omp end parallel do
-      if (maxval(counts) <= capacity) exit
-      capacity = maxval(counts) + maxval(counts) / 4
-    end do
-    call lay_out_rows(counts, list)
+    if (.not. allocated(list%rows)) allocate (list%rows(capacity, n))
     !$omp parallel do schedule(static) if (n >= parallel_min_particles)
     do i = 1, n
-      list%index(list%start(i):list%start(i + 1) - 1) = list%rows(:counts(i), i)
+      counts(i) = scan_particle(i, all_pair, grid, length, reach, x, y, kind, list%length_y, &
+        list%rows(:, i))
+      if (counts(i) <= capacity) call sort_ints(list%rows(:counts(i), i))
     end do
     !$omp end parallel do
+    call lay_out_rows(counts, list)
+    if (maxval(counts) <= capacity) then
+      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
+      do i = 1, n
+        list%index(list%start(i):list%start(i + 1) - 1) = list%rows(:counts(i), i)
+      end do
+      !$omp end parallel do
+    else
+      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
+      do i = 1, n
+        counts(i) = scan_particle(i, all_pair, grid, length, reach, x, y, kind, &
+          list%length_y, list%index(list%start(i):list%start(i + 1) - 1))
+        call sort_ints(list%index(list%start(i):list%start(i + 1) - 1))
+      end do
+      !$omp end parallel do
+      deallocate (list%rows)
+      capacity = 0
+      if (maxval(counts) <= 4 * (list%start(n + 1) - 1) / n + 16) &
+        capacity = maxval(counts) + maxval(counts) / 4
+      allocate (list%rows(capacity, n))
+    end if
     call find_pair_partners(list)
     list%longest = maxval(counts)
     list%x0 = x
@@ -155,7 +167,8 @@ contains
     list%builds = list%builds + 1
   end subroutine build_neighbour_list
 
-  !> The cells, at least reach wide, each particle is in, and the members of
+  !> The cells (at least reach / cells_along_x by reach / cells_along_y) each
+  !> particle is in, and the members of
   !> each cell in index order.
   subroutine bin_particles(length, length_y, reach, x, y, kind, grid)
     real(dp), intent(in) :: length, length_y, reach
@@ -164,6 +177,7 @@ contains
     type(cell_grid_t), intent(out) :: grid
     integer :: k, c, cx, cy, n
     integer, allocatable :: fill(:)
+    real(dp) :: rows_spanned
 
     n = size(x)
     associate (ncx => grid%ncx, ncy => grid%ncy)
@@ -177,7 +191,12 @@ contains
       else
         grid%y_min = minval(y)
         grid%cell_h = reach / cells_along_y
-        ncy = max(1, int((maxval(y) - grid%y_min) / grid%cell_h) + 1)
+        ! A particle flung far across (a run going unstable) would make a
+        ! huge grid: at most 2 n + 8 rows, those beyond in the last one
+        ! (more candidates there, none missed).
+        rows_spanned = (maxval(y) - grid%y_min) / grid%cell_h
+        if (.not. (rows_spanned < 2 * n + 8)) rows_spanned = 2 * n + 7
+        ncy = int(rows_spanned) + 1
       end if
       allocate (grid%cell_of(n), grid%cell_start(ncx * ncy + 1), fill(ncx * ncy))
       fill = 0
@@ -270,7 +289,7 @@ contains
           dx = minimum_image(xi - grid%member_x(p), length)
           dy = yi - grid%member_y(p)
           if (length_y > 0) dy = minimum_image(dy, length_y)
-          if (dx * dx + dy * dy >= reach2) cycle
+          if (.not. (dx * dx + dy * dy < reach2)) cycle   ! a NaN is no neighbour
           if (.not. (fluid_i .or. grid%member_fluid(p))) cycle
           j = grid%cell_members(p)
           if (j == i) cycle
@@ -291,7 +310,7 @@ contains
       dx = minimum_image(xi - x(j), length)
       dy = yi - y(j)
       if (length_y > 0) dy = minimum_image(dy, length_y)
-      if (dx * dx + dy * dy >= reach2) return
+      if (.not. (dx * dx + dy * dy < reach2)) return   ! a NaN is no neighbour
       found = found + 1
       if (found <= size(row)) row(found) = j
     end subroutine consider

@@ -30,8 +30,11 @@ contains
     integer, intent(inout) :: wraps
     real(dp) :: periods
     if (x >= length .or. x < 0) then
-      periods = floor(x / length)
-      if (abs(periods) > huge(wraps) / 2) return   ! not finite or beyond counting
+      periods = x / length
+      ! Not finite, or beyond counting: left for the blow-up checks.
+      if (.not. (abs(periods) < 0.25_dp * huge(wraps))) return
+      if (abs(wraps) > huge(wraps) - 0.25_dp * huge(wraps)) return
+      periods = floor(periods)
       x = x - periods * length
       wraps = wraps + int(periods)
     end if
