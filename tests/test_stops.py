@@ -29,10 +29,12 @@ SETTINGS = ["nx=20", "ny=40", "reduction=none", "dt=2e-5", "t_end=0.2",
 STEPS = 10000
 RECORD = ["profiles.csv", "particles.pvd", "particles_0000.vtu", "particles_0001.vtu",
           "particles_0002.vtu", "particles_0003.vtu"]
-#: Summary fields that time the run, or say where it restarted: the only
-#: ones a stopped and restarted run may differ in.
+#: Summary fields that time the run, say where it restarted or count this
+#: run's own neighbour-list builds (a restart builds its list afresh, with
+#: the tuned skin's first value): the only ones a stopped and restarted run
+#: may differ in.
 TIMINGS = {"wall_seconds", "write_seconds", "particle_steps_per_second", "threads",
-           "restarted_from", "build"}
+           "restarted_from", "build", "neighbour_builds"}
 
 
 def front(name: str) -> list[str]:
