@@ -12,7 +12,7 @@ geometries A-D, H = 1 mm, period L = 1.5 mm; blockage 2a/H = 0.5 (A, B) and
   walls' friction); U and drag also against the reference at the radius
   the lattice represents (benchmarks/fem_radius.py).
 - Re = U 2a / nu = 10 (the F of the reference's secant iteration): the
-  off-centre B (at 60 x 40 and 90 x 60) and D (60 x 40) with the settings that hold the particles
+  off-centre B and D at 60 x 40 and 90 x 60 with the settings that hold the particles
   streaming past a body (shifting on, shifting_coefficient 5, the density
   re-initialised every step, reference_speed about 4 U and 3 U), to t = 1 s,
   snapshots every 0.02 s; the values are the means over t >= 0.5 s (a
@@ -46,8 +46,8 @@ RESOLUTIONS = ((60, 40), (90, 60), (120, 80))
 RE10 = {"B": 0.08, "D": 0.12}
 RE10_SETTINGS = {"shifting": "on", "shifting_coefficient": 5.0, "density_reinit": 1}
 RE10_START = 0.5      # the means over t >= this [s]
-#: The resolutions of the Re 10 runs (90 x 60 takes about 20 minutes in B).
-RE10_RESOLUTIONS = {"B": ((60, 40), (90, 60)), "D": ((60, 40),)}
+#: The resolutions of the Re 10 runs (90 x 60 takes 7-12 minutes).
+RE10_RESOLUTIONS = {"B": ((60, 40), (90, 60)), "D": ((60, 40), (90, 60))}
 LINE_GEOMETRY = "B"
 
 
