@@ -25,7 +25,6 @@ module sph_neighbours
   implicit none
   private
   public :: neighbour_list_t, build_neighbour_list, relative_displacement, tuned_skin
-  public :: rebuild_cost_in_steps
 
   type :: neighbour_list_t
     integer, allocatable :: start(:)     !< n + 1 offsets into index
@@ -43,7 +42,6 @@ module sph_neighbours
     integer :: n_strips = 0
     !> The box of the displacements of each strip's particles (scratch).
     real(dp), allocatable :: box(:, :)   !< (4, n_strips): x low, x high, y low, y high
-    integer :: longest = 0               !< most neighbours of one particle
     integer :: builds = 0                !< builds since the list was made
   end type neighbour_list_t
 
@@ -144,7 +142,6 @@ contains
       allocate (list%rows(capacity, n))
     end if
     call find_pair_partners(list)
-    list%longest = maxval(counts)
     list%x0 = x
     list%y0 = y
     list%wraps0 = wraps
