@@ -25,7 +25,10 @@ Parts (--only picks one):
   finite-element reference, Stokes flow at three resolutions in four
   geometries and Re 10 off centre, and u along two lines behind the
   cylinder (benchmarks/bodies_channel.py says what is run; it writes
-  bodies_channel.{csv,md,png}, bodies_channel_lines.{json,png}).
+  bodies_channel.{csv,md,png}, bodies_channel_lines.{json,png}), and the
+  lift against Re (bodies_channel_lift.csv).
+- ``lift``: the channel's lift against Re only (a minute); the channel's
+  markdown and figures are redrawn with the committed bodies_channel.csv.
 
 Writes bodies.csv, bodies.md and bodies.png (K against phi with the table;
 the error against resolution and against wall time) to benchmarks/results.
@@ -44,7 +47,7 @@ import time
 
 import numpy as np
 import sphchannel
-from bodies_channel import run_channel, write_channel
+from bodies_channel import run_channel, run_lift, write_channel
 from common import (
     CASES,
     RESULTS,
@@ -291,14 +294,18 @@ def replot(folder) -> int:
              if (folder / f"bodies_{p}.json").exists() else None for p in ("pysph", "cost")]
     plot(folder / "bodies.png", rows, info)
     write_markdown(folder / "bodies.md", rows, parts[0], parts[1], info)
-    return done(folder, ["bodies.png", "bodies.md"])
+    names = ["bodies.png", "bodies.md"]
+    if (folder / "bodies_channel.csv").exists():
+        names += write_channel(folder, None, None, info)
+    return done(folder, names)
 
 
 def main() -> int:
     cli = parser(__doc__)
-    cli.add_argument("--only", choices=("array", "pysph", "cost", "channel"), default=None)
+    cli.add_argument("--only", choices=("array", "pysph", "cost", "channel", "lift"),
+                     default=None, help="one part (lift: the channel's lift against Re only)")
     cli.add_argument("--replot", action="store_true",
-                     help="redraw bodies.png and bodies.md from bodies.csv (no runs)")
+                     help="redraw the markdown and figures from the CSV files (no runs)")
     args = cli.parse_args()
     folder = results_folder(args)
     info = provenance(threads=os.cpu_count() or 1)
@@ -326,7 +333,9 @@ def main() -> int:
         print(f"cost: {cost}", file=sys.stderr)
     names = []
     if args.only in (None, "channel"):
-        names += write_channel(folder, run_channel(args.quick), info)
+        names += write_channel(folder, run_channel(args.quick), run_lift(args.quick), info)
+    elif args.only == "lift":
+        names += write_channel(folder, None, run_lift(args.quick), info)
     if rows:
         write_csv(folder / "bodies.csv", rows, info)
         plot(folder / "bodies.png", rows, info)

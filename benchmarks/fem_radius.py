@@ -6,7 +6,7 @@ the benchmarks)::
 
     OMP_NUM_THREADS=1 .fem-venv/bin/python benchmarks/fem_radius.py [--out DIR]
 
-About three minutes on one core. Writes fem_radius.json and fem_radius.md.
+About six minutes on one core. Writes fem_radius.json and fem_radius.md.
 
 Why
 ---
@@ -51,6 +51,8 @@ RESOLUTIONS = ((60, 40), (90, 60), (120, 80))
 X_CENTRE = 0.5 * CH_L
 #: The geometries of the benchmark's Re 10 runs (off centre).
 RE10_GEOMETRIES = ("B", "D")
+#: The body forces of the lift against Re (the Stokes runs' 1e-3 among them).
+LIFT_FORCES = (1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3)
 #: The two finest mesh levels of fem_reference.py.
 LEVELS = (1, 2)
 
@@ -129,6 +131,17 @@ def main(argv=None) -> int:
                 f"U {r['U_over_nominal'] - 1:+.3%}, drag {r['drag_over_nominal'] - 1:+.3%} "
                 f"(two finest meshes {r['U_relerr_two_finest']:.1e}, "
                 f"{r['drag_relerr_two_finest']:.1e})")
+        # The inertial lift at small Re (the nominal radius): Navier-Stokes at
+        # the Stokes runs' forces.
+        entry["inertial_lift"] = []
+        for small_force in LIFT_FORCES:
+            flows = [navier_stokes(name, a, small_force, level) for level in LEVELS]
+            fine = flows[-1]
+            entry["inertial_lift"].append(
+                {"F": small_force, "U": fine["U"], "drag": fine["drag"], "lift": fine["lift"],
+                 "Re": fine["U"] * 2 * a / NU, "lift_over_drag": fine["lift"] / fine["drag"],
+                 "lift_relerr_two_finest": rel(flows[0]["lift"], fine["lift"])})
+            log(f"{name} F {small_force:g}: lift / drag {fine['lift'] / fine['drag']:+.3e}")
         result["geometries"][name] = entry
     result["meta"]["run_seconds"] = time.perf_counter() - start
     (args.out / "fem_radius.json").write_text(json.dumps(result, indent=1))
@@ -143,6 +156,17 @@ def main(argv=None) -> int:
                          f"| {100 * (r['U_over_nominal'] - 1):+.3f} % "
                          f"| {100 * (r['drag_over_nominal'] - 1):+.3f} % "
                          f"| {r['U_relerr_two_finest']:.1e}, {r['drag_relerr_two_finest']:.1e} |")
+    lines += ["", "## The inertial lift at small Reynolds numbers (nominal radius)", "",
+              ("Steady Navier-Stokes flow at small body forces: the lift over the drag "
+               "(zero in Stokes flow; in geometries A and C zero by symmetry at any Re)."), "",
+              "| geometry | F [m/s^2] | Re = U 2a / nu | lift / drag | two finest meshes (lift) |",
+              "|---|---|---|---|---|"]
+    for name, entry in result["geometries"].items():
+        if name not in RE10_GEOMETRIES:
+            continue
+        for r in entry["inertial_lift"]:
+            lines.append(f"| {name} | {r['F']:g} | {r['Re']:.4f} | {r['lift_over_drag']:+.3e} "
+                         f"| {r['lift_relerr_two_finest']:.1e} |")
     lines += ["", (f"NGSolve {ngs.__version__}, mesh levels {LEVELS[0]} and {LEVELS[-1]} of "
                    f"fem_reference.py, {result['meta']['run_seconds']:.0f} s on one core.")]
     (args.out / "fem_radius.md").write_text("\n".join(lines) + "\n")

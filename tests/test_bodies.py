@@ -226,6 +226,9 @@ def test_an_oscillating_drive_with_a_body_has_a_reference_speed():
 #: geometries (benchmarks/fem_reference.py; H = 1 mm, period 1.5 mm), Stokes.
 FEM = json.loads((CASES.parent / "benchmarks" / "results" / "fem_reference.json")
                  .read_text())["channel"]
+#: The reference at the lattice's radius, and Navier-Stokes at small forces.
+FEM_RADIUS = json.loads((CASES.parent / "benchmarks" / "results" / "fem_radius.json")
+                        .read_text())["geometries"]
 
 
 def channel_case(geometry, **overrides):
@@ -245,9 +248,11 @@ def test_a_cylinder_between_the_walls_matches_the_finite_element_stokes_flow(tmp
     F. Measured: C (centred, blockage 0.25) U +0.38 %, drag -0.02 %; D (off
     centre) U +0.28 %, drag -0.03 %. Tolerance 1 %: the bar of Stokes flow,
     three times the mean speed's error here. The lift of the centred
-    cylinder is zero by symmetry, to rounding; off centre the exact lift of
-    Stokes flow past a fixed cylinder is zero too, and SPH gives 1.9e-3 of
-    the drag (held below 3e-3)."""
+    cylinder is zero by symmetry, to rounding. Off centre, at this force
+    (Re = U 2a / nu = 0.008) the cylinder already carries an inertial lift:
+    steady Navier-Stokes flow at the same force gives 1.28e-3 of the drag
+    (benchmarks/fem_radius.py), SPH 1.9e-3; their difference (6e-4) is held
+    below 1e-3 of the drag, the bar of the lift's symmetry in Stokes flow."""
     text, reference = channel_case(geometry)
     path = tmp_path / "case.nml"
     path.write_text(text)
@@ -269,7 +274,30 @@ def test_a_cylinder_between_the_walls_matches_the_finite_element_stokes_flow(tmp
     if geometry == "C":
         assert abs(lift) < 1e-10 * drag
     else:
-        assert abs(lift) < 3e-3 * drag
+        inertial = next(r["lift_over_drag"] for r in FEM_RADIUS[geometry]["inertial_lift"]
+                        if r["F"] == force)
+        assert abs(lift / drag - inertial) < 1e-3
+
+
+@pytest.mark.slow
+def test_the_lift_off_centre_falls_with_the_force_as_the_flows_inertia_does(tmp_path):
+    """Geometry D, 60 x 40, Stokes settings at a tenth of the force (Re =
+    0.0008): the lift over the drag falls from 1.9e-3 (F = 1e-3) to 6e-4
+    (measured, at the steady stop near 2.4 s; Navier-Stokes: 1.3e-4).
+    Tolerance: below 1e-3 of the drag, the bar of the lift's symmetry in
+    Stokes flow, and within 1e-3 of the Navier-Stokes lift at this force."""
+    force = 1.0e-4
+    text, _ = channel_case("D")
+    path = tmp_path / "case.nml"
+    path.write_text(text.replace("body_force = 1.0e-3", f"body_force = {force!r}")
+                    .replace("t_end = 1.5", "t_end = 4.0"))
+    result = sphchannel.run(sphchannel.load_case(path, write_vtk=False), out=tmp_path / "out")
+    assert result.outcome == "steady"
+    drag, lift = result.errors[-1]["body_forces"][0]
+    inertial = next(r["lift_over_drag"] for r in FEM_RADIUS["D"]["inertial_lift"]
+                    if r["F"] == force)
+    assert abs(lift) < 1e-3 * drag
+    assert abs(lift / drag - inertial) < 1e-3
 
 
 def test_the_shipped_channel_case_matches_the_finite_element_stokes_flow(tmp_path):
