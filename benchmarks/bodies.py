@@ -79,9 +79,11 @@ SCATTER = (50, 70)
 #: particles streaming past the lattice of the body make K wander by about
 #: 1e-4 over 0.1 s, so 1e-4 would not stop).
 STEADY_TOL = 5.0e-4
-#: PySPH's lattice_cylinders, run to t = 2500 s on these 2 cores (its own
-#: 1000 s stops about 3 % short of steady state): K and wall time.
-PYSPH = {"K": 30.64, "wall_seconds": 486.0}
+#: PySPH's lattice_cylinders (100 x 100, transport-velocity formulation), run
+#: to t = 2500 s on 2 cores like these: K and wall time. The flow is still
+#: spinning up then (the exact K(2500 s) is 0.74 % above the steady K:
+#: fem_transient.py), so K is judged against the exact K at that time.
+PYSPH = {"K": 30.64, "t": 2500.0, "wall_seconds": 486.0}
 
 
 def fem_k(phi: float) -> float:
@@ -91,12 +93,6 @@ def fem_k(phi: float) -> float:
     phis, ks = np.array(grid["phi"]), np.log(np.array(grid["K"]))
     nearest = np.argsort(np.abs(phis - phi))[:4]
     return float(np.exp(np.polyval(np.polyfit(phis[nearest], ks[nearest], 3), phi)))
-
-
-def fem_pysph_k() -> float:
-    levels = json.loads((RESULTS / "fem_reference.json").read_text())["array"][
-        "lattice_cylinders"]["levels"]
-    return float(levels[-1]["K_navier_stokes"])
 
 
 def run_array(phi: float, n: int, quick: bool) -> dict:
@@ -124,18 +120,23 @@ def run_array(phi: float, n: int, quick: bool) -> dict:
 
 
 def run_pysph(quick: bool) -> list[dict]:
-    """The case as shipped (shifting on, twice Morris's sound speed), and
-    with the defaults for both (the density of the particles that stream
-    past the body's staircase then passes the 3 % blow-up bound)."""
-    reference = fem_pysph_k()
-    variants = {"shifting off (auto with a body), Morris's c": {"shifting": "auto",
-                                                               "sound_speed": 0.0},
-                "as shipped: shifting on, c twice Morris's": {}}
+    """The case as shipped (PySPH's 100 x 100, shifted), the same at 60 x 60,
+    at 60 x 60 on to 5000 s (the steady state), and with the shifting
+    defaults (off with a body: the particles streaming past the body's
+    staircase pack and the density passes the 3 % blow-up bound). K(t) at
+    every output time against the finite-element spin-up at the same time."""
+    exact = fem_spin_up()
+    variants = {"as shipped (100 x 100)": {},
+                "60 x 60": {"nx": 60, "ny": 60},
+                "60 x 60 to 5000 s": {"nx": 60, "ny": 60, "t_end": 5000.0},
+                "the defaults (unshifted), 100 x 100": {"shifting": "auto",
+                                                        "shifting_coefficient": 1.0,
+                                                        "density_reinit": -1}}
     rows = []
     for label, extra in variants.items():
         overrides = {"write_vtk": False, "write_profiles": False} | extra
         if quick:
-            overrides |= {"t_end": 50.0, "output_interval": 25.0, "nx": 40, "ny": 40}
+            overrides |= {"t_end": 200.0, "output_interval": 100.0, "nx": 30, "ny": 30}
         case = sphchannel.load_case(CASES / "pysph_lattice_cylinders.nml", **overrides)
         with tempfile.TemporaryDirectory() as folder:
             try:
@@ -143,15 +144,33 @@ def run_pysph(quick: bool) -> list[dict]:
                 note = ""
             except sphchannel.UnstableRun as error:
                 result = error.result
-                note = f"blew up at t = {error.diagnosis['time']:.0f} s ({error.diagnosis['criterion']})"
-        last = result.errors[-1] if result.errors else {"drag_coefficient": float("nan"), "t": 0.0}
+                note = (f"stopped at t = {error.diagnosis['time']:.0f} s "
+                        f"({error.diagnosis['criterion']})")
+        history = [{"t": e["t"], "K": e["drag_coefficient"],
+                    "K_exact": float(np.interp(e["t"], exact["t"], exact["K"]))}
+                   for e in result.errors if e["t"] >= exact["t"][0]]
+        last = history[-1] if history else {"t": 0.0, "K": float("nan"), "K_exact": float("nan")}
+        # The lattice's body has the area of phi_eff, not phi: the exact K
+        # at phi_eff, scaled by the steady Stokes K's ratio (dense grid).
+        d = case.derived
+        area_factor = fem_k(d["solid_fraction_effective"]) / fem_k(d["solid_fraction"])
         drive = body_force_on_fluid(case)
-        forces = [e["body_forces"][0][0] / drive - 1 for e in result.errors[-5:]]
-        rows.append({"variant": label, "K": last["drag_coefficient"], "K_fem": reference,
-                     "t": last["t"], "error": last["drag_coefficient"] / reference - 1,
-                     "force_balance_last5": forces, "wall_seconds": result.wall_seconds,
-                     "outcome": result.outcome, "note": note})
+        rows.append({"variant": label, "n": case.settings["nx"],
+                     "phi_eff": d["solid_fraction_effective"], "t": last["t"], "K": last["K"],
+                     "K_exact": last["K_exact"], "error": last["K"] / last["K_exact"] - 1,
+                     "error_effective": last["K"] / (last["K_exact"] * area_factor) - 1,
+                     "history": history,
+                     "force_balance_last": (result.errors[-1]["body_forces"][0][0] / drive - 1
+                                            if result.errors else float("nan")),
+                     "wall_seconds": result.wall_seconds, "outcome": result.outcome,
+                     "note": note})
     return rows
+
+
+def fem_spin_up() -> dict:
+    """K(t) of the finite-element spin-up of the case (fem_transient.py)."""
+    rows = json.loads((RESULTS / "fem_transient.json").read_text())["K_of_t"]
+    return {"t": [r["t"] for r in rows], "K": [r["K"] for r in rows]}
 
 
 def run_cost(quick: bool) -> dict:
@@ -207,19 +226,30 @@ def write_markdown(path, rows, pysph, cost, info) -> None:
                      f"{100 * r['force_balance']:+.3f} % | {r['t']:.2f} | "
                      f"{r['wall_seconds']:.1f} |")
     if pysph:
-        lines += ["", "## PySPH's lattice_cylinders (L = 0.1 m, a = 0.02 m, 100 x 100, Re 2)",
-                  "", "| code | K | error against the FE Navier-Stokes K | wall [s] | note |",
-                  "|---|---|---|---|---|"]
+        exact = fem_spin_up()
+        pysph_exact = float(np.interp(PYSPH["t"], exact["t"], exact["K"]))
+        steady = json.loads((RESULTS / "fem_transient.json").read_text())["K_steady_navier_stokes"]
+        lines += ["", "## PySPH's lattice_cylinders (L = 0.1 m, a = 0.02 m, Re 2)", "",
+                  ("`cases/pysph_lattice_cylinders.nml` from rest. The flow spins up over "
+                   "thousands of seconds (the viscous time L^2 / nu is 1e4 s): K(t) is "
+                   "compared with the finite-element spin-up at the same time "
+                   "(results/fem_transient.md; steady K "
+                   f"{steady:.4f}, at 2500 s {pysph_exact:.4f}). 'At phi_eff': against "
+                   "the exact K(t) times the steady Stokes K's ratio at phi_eff and phi (the "
+                   "lattice's body has the area of phi_eff). Figure: bodies_pysph.png."), "",
+                  ("| code | particles | t [s] | K | exact K(t) | error | at phi_eff "
+                   "| error at 1000, 2000 s | wall [s] | note |"),
+                  "|---|---|---|---|---|---|---|---|---|---|"]
         for r in pysph:
-            lines.append(f"| sphchannel, {r['variant']} (t = {r['t']:.0f} s, {r['outcome']}) | "
-                         f"{r['K']:.3f} | {100 * r['error']:+.2f} % | {r['wall_seconds']:.0f} | "
-                         f"{r['note']}; force balance over the last 5 outputs: "
-                         + ", ".join(f"{100 * f:+.1f} %" for f in r["force_balance_last5"])
-                         + " |")
-        lines += [(f"| PySPH, transport velocity (t = 2500 s) | {PYSPH['K']} | "
-                  f"{100 * (PYSPH['K'] / pysph[0]['K_fem'] - 1):+.2f} % | "
-                  f"{PYSPH['wall_seconds']:.0f} | its own measurement on these 2 cores |"),
-                  "", f"Finite-element K (Navier-Stokes, converged): {pysph[0]['K_fem']:.4f}."]
+            at = {round(h["t"]): h["K"] / h["K_exact"] - 1 for h in r["history"]}
+            middle = ", ".join(f"{100 * at[t]:+.2f} %" for t in (1000, 2000) if t in at)
+            lines.append(f"| sphchannel, {r['variant']} ({r['outcome']}) | {r['n']} x {r['n']} "
+                         f"| {r['t']:.0f} | {r['K']:.3f} | {r['K_exact']:.3f} "
+                         f"| {100 * r['error']:+.2f} % | {100 * r['error_effective']:+.2f} % "
+                         f"| {middle} | {r['wall_seconds']:.0f} | {r['note']} |")
+        lines += [(f"| PySPH, transport velocity | 100 x 100 | {PYSPH['t']:.0f} | {PYSPH['K']} "
+                   f"| {pysph_exact:.3f} | {100 * (PYSPH['K'] / pysph_exact - 1):+.2f} % | | "
+                   f"| {PYSPH['wall_seconds']:.0f} | its own run on 2 cores like these |")]
     if cost:
         lines += ["", ("## Cost per particle-step (50 x 50 lattice, full lattice, 6000 steps, "
                   "Python API, median of 3, interleaved)"), "",
@@ -235,6 +265,38 @@ def write_markdown(path, rows, pysph, cost, info) -> None:
                   f"{cost['ratio_fluid']:.2f} per fluid particle-step (the channel's 400 "
                   "wall particles cost less than fluid ones).")]
     path.write_text("\n".join(lines) + "\n")
+
+
+def plot_pysph(path, pysph, info) -> None:
+    """K(t) of the PySPH case against the finite-element spin-up, and the
+    error at every output time."""
+    plt = pyplot()
+
+    exact = fem_spin_up()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    axes[0].semilogy(exact["t"], exact["K"], "k-", label="finite elements (spin-up)")
+    for k, r in enumerate(pysph):
+        t = [h["t"] for h in r["history"]]
+        axes[0].semilogy(t, [h["K"] for h in r["history"]], "o", ms=3, mfc="none",
+                         color=f"C{k}", label=f"sphchannel, {r['variant']}")
+        axes[1].plot(t, [100 * (h["K"] / h["K_exact"] - 1) for h in r["history"]], "o-",
+                     ms=3, color=f"C{k}", label=f"sphchannel, {r['variant']}")
+    pysph_exact = float(np.interp(PYSPH["t"], exact["t"], exact["K"]))
+    for ax, value in ((axes[0], PYSPH["K"]), (axes[1], 100 * (PYSPH["K"] / pysph_exact - 1))):
+        ax.plot([PYSPH["t"]], [value], "k*", ms=10, label="PySPH (its run, 2500 s)")
+    axes[0].set_ylabel("K(t) = F L^2 / (nu U(t))")
+    axes[1].set_ylabel("K(t) / exact K(t) - 1 [%]")
+    axes[1].set_ylim(-3, 3)
+    axes[1].axhline(0, color="0.6", lw=1)
+    for ax in axes:
+        ax.set_xlabel("t [s]")
+        ax.legend(fontsize=7)
+    fig.suptitle("PySPH's lattice_cylinders from rest: K(t) against the exact spin-up",
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    sign_figure(fig, info)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
 def plot(path, rows, info) -> None:
@@ -340,6 +402,9 @@ def main() -> int:
         write_csv(folder / "bodies.csv", rows, info)
         plot(folder / "bodies.png", rows, info)
         names += ["bodies.csv", "bodies.png"]
+    if pysph is not None:
+        plot_pysph(folder / "bodies_pysph.png", pysph, info)
+        names.append("bodies_pysph.png")
     for name, part in (("pysph", pysph), ("cost", cost)):
         if part is not None:
             (folder / f"bodies_{name}.json").write_text(json.dumps(part, indent=1) + "\n")
