@@ -22,7 +22,7 @@ Parts (--only picks one):
   against the plain periodic channel of the same lattice spacing with as
   many particles stepped (fewer rows: the fixed costs of a step weigh the
   same), and against the square 50 x 50 channel, full lattice, 6000 steps
-  each, interleaved, median of 3.
+  each, interleaved, median of 5.
 - ``channel``: a cylinder between the channel walls against the
   finite-element reference, Stokes flow at three resolutions in four
   geometries and Re 10 off centre, and u along two lines behind the
@@ -77,6 +77,8 @@ RESOLUTIONS = {0.1: (28, 56, 84), 0.2: (40, 60, 80, 100), 0.3: (42, 55, 68), 0.4
 #: phi = 0.2 at resolutions between those: a/dx = 12.6 and 17.7, the points
 #: on the axes 0.1 and 0.2 dx inside the surface.
 SCATTER = (50, 70)
+#: Runs of each scene in the cost row (interleaved; the median is taken).
+REPEATS = 5
 #: The steady stop: Q and the drag change by less than this over 0.1 s (the
 #: particles streaming past the lattice of the body make K wander by about
 #: 1e-4 over 0.1 s, so 1e-4 would not stop).
@@ -197,7 +199,7 @@ def run_cost(quick: bool) -> dict:
     rows_same = round((array.derived["n_stepped"] - walls) / 50)
     cases = {"array": array, "channel": channel(rows_same), "channel_square": square}
     costs = {name: [] for name in cases}
-    for _ in range(3):
+    for _ in range(REPEATS):
         for name, case in cases.items():   # interleaved
             with tempfile.TemporaryDirectory() as folder:
                 result = sphchannel.run(case, out=folder)
@@ -275,7 +277,7 @@ def write_markdown(path, rows, pysph, cost, info) -> None:
                    f"| {PYSPH['wall_seconds']:.0f} | its own run on 2 cores like these |")]
     if cost:
         lines += ["", ("## Cost per particle-step (full lattice, dx = L / 50, 6000 steps, "
-                  "Python API, median of 3, interleaved)"), "",
+                  f"Python API, median of {REPEATS}, interleaved)"), "",
                   f"{made['cost']}.", "",
                   ("| scene | particles stepped (fluid) | ns per particle-step | "
                   "ns per fluid particle-step |"), "|---|---|---|---|"]
