@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 import sphchannel
-from common import RESULTS, body_force_on_fluid, provenance_line, pyplot, sign_figure, write_csv
+from common import RESULTS, body_force_on_fluid, provenance_line, pyplot, save_figure, write_csv
 
 FEM = json.loads((RESULTS / "fem_reference.json").read_text())["channel"]
 #: The Stokes reference at the radius each lattice represents (fem_radius.py).
@@ -404,10 +404,7 @@ def plot_channel(path: Path, rows: list[dict], lift: list[dict], info: dict) -> 
     ax.legend(fontsize=7, title="lift at small Re", title_fontsize=8)
     fig.suptitle("A cylinder between the walls: SPH against the finite-element reference",
                  fontsize=10)
-    fig.tight_layout(rect=(0, 0.03, 1, 1))
-    sign_figure(fig, info)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, info)
 
 
 def plot_lines(path: Path, rows: list[dict], info: dict) -> None:
@@ -433,7 +430,4 @@ def plot_lines(path: Path, rows: list[dict], info: dict) -> None:
         ax.set_title(f"geometry {LINE_GEOMETRY}, {flow}", fontsize=9)
         ax.legend(fontsize=7)
     fig.suptitle("u along lines across the channel behind the cylinder", fontsize=10)
-    fig.tight_layout(rect=(0, 0.03, 1, 1))
-    sign_figure(fig, info)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, info)

@@ -78,6 +78,17 @@ def sign_figure(fig, info: dict) -> None:
              va="bottom")
 
 
+def save_figure(fig, path: Path, info: dict) -> None:
+    """Lay the figure out above its provenance line, sign it, write it at
+    120 dpi and close it."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    sign_figure(fig, info)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def done(folder: Path, names: list[str]) -> int:
     print("wrote " + ", ".join(str(folder / n) for n in names), file=sys.stderr)
     return 0
