@@ -21,8 +21,13 @@ Parts (--only picks one):
 - ``cost``: the cost per particle-step of the array at phi = 0.2 (50 x 50)
   against the plain periodic channel of the same lattice spacing with as
   many particles stepped (fewer rows: the fixed costs of a step weigh the
-  same), and against the square 50 x 50 channel, full lattice, 6000 steps
-  each, interleaved, median of 5.
+  same), against the square 50 x 50 channel, and against the first channel
+  with its particles displaced at random by 0.1 dx (the flow past a body
+  disorders the lattice, and with it the kernel-table lookups, which miss
+  the first-level cache; the channel's rows stay in order), full lattice,
+  6000 steps each, interleaved: each round runs the four once, the ratios are taken
+  within a round (the machine's speed drifts between rounds) and the median
+  over the rounds is quoted with its range.
 - ``channel``: a cylinder between the channel walls against the
   finite-element reference, Stokes flow at three resolutions in four
   geometries and Re 10 off centre, and u along two lines behind the
@@ -77,8 +82,11 @@ RESOLUTIONS = {0.1: (28, 56, 84), 0.2: (40, 60, 80, 100), 0.3: (42, 55, 68), 0.4
 #: phi = 0.2 at resolutions between those: a/dx = 12.6 and 17.7, the points
 #: on the axes 0.1 and 0.2 dx inside the surface.
 SCATTER = (50, 70)
-#: Runs of each scene in the cost row (interleaved; the median is taken).
-REPEATS = 5
+#: Rounds of the cost row (the three scenes once each, interleaved; the
+#: median over the rounds is taken).
+REPEATS = 15
+#: The disordered channel of the cost row: jitter (fraction of dx).
+DISORDER = 0.1
 #: The steady stop: Q and the drag change by less than this over 0.1 s (the
 #: particles streaming past the lattice of the body make K wander by about
 #: 1e-4 over 0.1 s, so 1e-4 would not stop).
@@ -193,18 +201,22 @@ def run_cost(quick: bool) -> dict:
               "write_profiles": False, "nx": 50, "ny": 50}
     array = sphchannel.load_case(CASES / "cylinder_array.nml", steady_tol=0.0, **common)
 
-    def channel(ny: int):
+    def channel(ny: int, jitter: float = 0.0):
         """The plain channel of the array's lattice (dx), ny rows of fluid."""
         return sphchannel.load_case(CASES / "poiseuille_re0.1.nml", length=1.0e-3,
                                     height=ny * 1.0e-3 / 50, reduction="none",
-                                    body_force=5.0e-4, **(common | {"ny": ny}))
+                                    body_force=5.0e-4, jitter=jitter, **(common | {"ny": ny}))
 
     # The channel with as many particles stepped as the array (its walls
     # count), and the square channel of the same lattice.
     square = channel(50)
     walls = square.derived["n_stepped"] - square.derived["n_fluid"]
     rows_same = round((array.derived["n_stepped"] - walls) / 50)
-    cases = {"array": array, "channel": channel(rows_same), "channel_square": square}
+    # And the same channel with its particles displaced at random by up to
+    # DISORDER dx: the lattice disordered as the flow past a body disorders
+    # it, which the channel's rows never are.
+    cases = {"array": array, "channel": channel(rows_same), "channel_square": square,
+             "channel_disordered": channel(rows_same, DISORDER)}
     costs = {name: [] for name in cases}
     for _ in range(REPEATS):
         for name, case in cases.items():   # interleaved
@@ -218,10 +230,19 @@ def run_cost(quick: bool) -> dict:
         row[f"{name}_fluid"] = case.derived["n_fluid"]
         row[f"{name}_ns_per_particle_step"] = 1e9 * step / case.derived["n_stepped"]
         row[f"{name}_ns_per_fluid_step"] = 1e9 * step / case.derived["n_fluid"]
-    row["ratio"] = row["array_ns_per_particle_step"] / row["channel_ns_per_particle_step"]
-    row["ratio_fluid"] = row["array_ns_per_fluid_step"] / row["channel_ns_per_fluid_step"]
-    row["ratio_square"] = (row["array_ns_per_particle_step"]
-                           / row["channel_square_ns_per_particle_step"])
+    def ratios(other: str, per: str) -> list[float]:
+        """The array against another scene, per particle-step ('n_stepped')
+        or per fluid particle-step ('n_fluid'), round by round."""
+        scale = cases[other].derived[per] / array.derived[per]
+        return [a / b * scale for a, b in zip(costs["array"], costs[other])]
+
+    for key, other, per in (("ratio", "channel", "n_stepped"),
+                            ("ratio_fluid", "channel", "n_fluid"),
+                            ("ratio_square", "channel_square", "n_stepped"),
+                            ("ratio_disordered", "channel_disordered", "n_stepped")):
+        by_round = ratios(other, per)
+        row[key] = statistics.median(by_round)
+        row[f"{key}_range"] = [min(by_round), max(by_round)]
     return row
 
 
@@ -278,21 +299,31 @@ def write_markdown(path, rows, pysph, cost, info) -> None:
                    f"| {PYSPH['wall_seconds']:.0f} | its own run on 2 cores like these |")]
     if cost:
         lines += ["", ("## Cost per particle-step (full lattice, dx = L / 50, 6000 steps, "
-                  f"Python API, median of {REPEATS}, interleaved)"), "",
+                  f"Python API, median of {REPEATS} rounds, interleaved)"), "",
                   f"{made['cost']}.", "",
                   ("| scene | particles stepped (fluid) | ns per particle-step | "
                   "ns per fluid particle-step |"), "|---|---|---|---|"]
         for key, name in (("array", "array, phi = 0.2, 50 x 50"),
                           ("channel", "channel, as many particles stepped"),
-                          ("channel_square", "channel, 50 x 50 and its walls")):
+                          ("channel_square", "channel, 50 x 50 and its walls"),
+                          ("channel_disordered",
+                           f"channel, as many particles stepped, jitter {DISORDER} dx")):
             if f"{key}_particles" in cost:
                 lines.append(f"| {name} | {cost[f'{key}_particles']} ({cost[f'{key}_fluid']}) "
                              f"| {cost[f'{key}_ns_per_particle_step']:.0f} "
                              f"| {cost[f'{key}_ns_per_fluid_step']:.0f} |")
-        lines += ["", (f"Ratio array / channel at the same particle count: {cost['ratio']:.2f} "
-                  f"per particle-step, {cost['ratio_fluid']:.2f} per fluid particle-step"
+        def ratio(key: str) -> str:
+            spread = (f" ({cost[f'{key}_range'][0]:.2f}-{cost[f'{key}_range'][1]:.2f} "
+                      "over the rounds)" if f"{key}_range" in cost else "")
+            return f"{cost[key]:.2f}{spread}"
+
+        lines += ["", (f"Ratio array / channel at the same particle count, the median of the "
+                  f"rounds' ratios: {ratio('ratio')} per particle-step, {ratio('ratio_fluid')} "
+                  "per fluid particle-step"
                   + (f"; against the 50 x 50 channel (more particles stepped): "
-                     f"{cost['ratio_square']:.2f}" if "ratio_square" in cost else "") + ".")]
+                     f"{ratio('ratio_square')}" if "ratio_square" in cost else "")
+                  + (f"; against the disordered channel: {ratio('ratio_disordered')}"
+                     if "ratio_disordered" in cost else "") + ".")]
     path.write_text("\n".join(lines) + "\n")
 
 

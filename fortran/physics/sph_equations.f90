@@ -183,6 +183,12 @@ contains
   !> sorted list) take v_ij = beta (v_i - v_wall) instead, and keep no share.
   !> nearest: the nearest image only (c%images = 0); periodic_y: the nearest
   !> image along y too (the period along y is at least twice the support).
+  !> The separations are taken to the nearest image only for a particle i
+  !> near a periodic boundary: for the others no pair of the list straddles
+  !> it, so that x_i - x_j is the nearest image already, bit for bit (every
+  !> pair lies within reach + skin of each other, the rebuild rule, and a
+  !> stage of a step moves them by far less than h / 2). That saves the
+  !> pair loop a tenth of its instructions.
   subroutine pair_pass(c, table, list, i, q, terms, nearest, keep_geometry, mirror, &
       periodic_y, div_i, ax_i, ay_i)
     type(case_t), intent(in) :: c
@@ -194,7 +200,9 @@ contains
     logical, value :: nearest, keep_geometry, mirror, periodic_y
     real(dp), intent(out) :: div_i, ax_i, ay_i
     real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, nu_s, beta, support2, period
-    real(dp) :: uij, vij, d, pa, pb, gx, gy, sum_div, sum_ax, sum_ay, y_ij
+    real(dp) :: uij, vij, d, pa, pb, gx, gy, sum_div, sum_ax, sum_ay, x_ij, y_ij, period_y
+    real(dp) :: margin
+    logical :: wrap_x, wrap_y
     integer :: j, k, kp, k_first, k_last, k_mirror
 
     k_first = list%split(i)
@@ -206,6 +214,10 @@ contains
     nu_s = c%nu * c%viscous_scale
     support2 = c%cutoff**2
     period = c%period
+    period_y = c%period_y
+    margin = 2 * list%reach - c%cutoff + 0.5_dp * c%h    ! reach + skin + h / 2
+    wrap_x = .not. nearest .or. xi < margin .or. xi > period - margin
+    wrap_y = periodic_y .and. (yi < margin .or. yi > period_y - margin)
     k_mirror = k_last + 1
     associate (nbr => list%index)
       if (mirror) then
@@ -228,9 +240,11 @@ contains
           uij = beta * uij
           vij = beta * vij
         end if
+        x_ij = xi - q(j, col_x)
+        if (wrap_x) x_ij = minimum_image(x_ij, period)
         y_ij = yi - q(j, col_y)
-        if (periodic_y) y_ij = minimum_image(y_ij, c%period_y)
-        call image_terms(table, nearest, period, support2, xi - q(j, col_x), y_ij, &
+        if (wrap_y) y_ij = minimum_image(y_ij, period_y)
+        call image_terms(table, nearest, period, support2, x_ij, y_ij, &
           uij, vij, pi_i + q(j, col_p_rho2), nu_s * (inv_rho_i + q(j, col_inv_rho)), d, pa, &
           pb, gx, gy)
         if (keep_geometry) then
@@ -291,8 +305,8 @@ contains
     !$omp end parallel do
   end subroutine body_continuity
 
-  !> The terms of one pair from its distance along x (before the periodic
-  !> wrap, x_i - x_j) and y: D = v_ij . grad_i W_ij and A, B (pair_pass),
+  !> The terms of one pair from its distance along x (to the nearest
+  !> periodic image, x_ij) and y: D = v_ij . grad_i W_ij and A, B (pair_pass),
   !> from p_sum = P_i/rho_i^2 + P_j/rho_j^2 and visc = nu s (1/rho_i +
   !> 1/rho_j), since (mu_i + mu_j) / (rho_i rho_j) = nu (1/rho_i + 1/rho_j);
   !> and the pair geometry (gx, gy) = F x_ij. Over every periodic image
@@ -311,7 +325,7 @@ contains
     real(dp) :: frac
     integer :: m, t
 
-    dx0 = minimum_image(x_ij, period)
+    dx0 = x_ij
     if (nearest) then
       call table_force(table, dx0 * dx0 + dy * dy, f, g)
       d = (uij * dx0 + vij * dy) * f

@@ -10,12 +10,14 @@ module sph_periodic
 contains
 
   !> The separation d (|d| < length) to the nearest periodic image, in
-  !> [-length/2, length/2]. Written with merge, not if, so that loops over
-  !> pairs that call it stay branch-free.
+  !> [-length/2, length/2]: d, d - length or d + length, exactly. A branch
+  !> taken by the few pairs across the boundary costs the pair loops fewer
+  !> instructions than two merges taken by all (docs/physics.md, "Periodic
+  !> images").
   pure elemental real(dp) function minimum_image(d, length) result(nearest)
     real(dp), intent(in) :: d, length
-    nearest = d - merge(length, 0.0_dp, d > 0.5_dp * length) &
-      + merge(length, 0.0_dp, d < -0.5_dp * length)
+    nearest = d
+    if (abs(d) > 0.5_dp * length) nearest = d - sign(length, d)
   end function minimum_image
 
   !> A position back into [0, length); wraps counts the periods crossed
