@@ -139,6 +139,25 @@ def test_a_scene_without_exact_solution_writes_no_errors_and_no_u_exact(steady):
     assert {p.name for p in written} == {"forces.png", "particles.png"}
 
 
+def test_a_body_across_the_periodic_boundaries_feels_what_it_feels_at_the_centre():
+    """The cell moved by half a period in x, in y and in both, so that the
+    body straddles the boundaries: the same flow, every pair near them
+    taken to its nearest image. Fast enough (F 100 times the case's) that
+    the fluid crosses the boundaries in the run. Tolerance 1e-12 of the
+    drag: the lists' orders differ, so the sums round differently (1e-15
+    seen); a pair missed or wrapped wrongly changes the drag by far more."""
+    run = dict(SMALL, t_end=0.02, output_times=[0.01, 0.02], body_force=5.0e-2,
+               write_vtk=False, write_profiles=False)
+    centre = sphchannel.run(small_case(**run))
+    for x, y in ((5.0e-4, 0.0), (0.0, 5.0e-4), (0.0, 0.0)):
+        moved = sphchannel.run(small_case(body_x=[x], body_y=[y], **run))
+        for a, b in zip(centre.errors, moved.errors, strict=True):
+            drag = a["body_forces"][0][0]
+            np.testing.assert_allclose(b["body_forces"], a["body_forces"], rtol=0,
+                                       atol=1e-12 * drag)
+            assert b["flow_rate"] == pytest.approx(a["flow_rate"], rel=1e-12)
+
+
 def test_both_front_ends_give_the_same_bytes_with_a_body(tmp_path):
     outs = {}
     for front in ("python", "fortran"):
