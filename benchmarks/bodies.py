@@ -82,7 +82,7 @@ RESOLUTIONS = {0.1: (28, 56, 84), 0.2: (40, 60, 80, 100), 0.3: (42, 55, 68), 0.4
 #: phi = 0.2 at resolutions between those: a/dx = 12.6 and 17.7, the points
 #: on the axes 0.1 and 0.2 dx inside the surface.
 SCATTER = (50, 70)
-#: Rounds of the cost row (the three scenes once each, interleaved; the
+#: Rounds of the cost row (the four scenes once each, interleaved; the
 #: median over the rounds is taken).
 REPEATS = 15
 #: The disordered channel of the cost row: jitter (fraction of dx).

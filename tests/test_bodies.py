@@ -152,7 +152,7 @@ def test_a_body_across_the_periodic_boundaries_feels_what_it_feels_at_the_centre
     for x, y in ((5.0e-4, 0.0), (0.0, 5.0e-4), (0.0, 0.0)):
         moved = sphchannel.run(small_case(body_x=[x], body_y=[y], **run))
         for a, b in zip(centre.errors, moved.errors, strict=True):
-            drag = a["body_forces"][0][0]
+            drag = abs(a["body_forces"][0][0])
             np.testing.assert_allclose(b["body_forces"], a["body_forces"], rtol=0,
                                        atol=1e-12 * drag)
             assert b["flow_rate"] == pytest.approx(a["flow_rate"], rel=1e-12)

@@ -117,6 +117,24 @@ def test_the_verlet_list_misses_no_neighbour_in_a_sheared_flow(scene):
     assert cell.neighbour_builds < cell.steps / 4, cell.neighbour_builds
 
 
+def test_kdk_takes_its_rates_with_the_list_of_the_drifted_positions():
+    """kdk drifts the particles a whole step before it takes the rates: the
+    list must be made valid there, not only after the step, or the all-pair
+    search (no skin) misses every pair the drift brings within the support.
+    Sheared rows at Re 100 on the full lattice (the nearest image taken
+    near the periodic boundary only): the list with the tuned skin, a wide
+    fixed skin and the all-pair search give the same bits."""
+    case = sphchannel.load_case(
+        CASES / "poiseuille_re0.1.nml", nx=10, ny=20, dt=0.0, t_end=0.04,
+        output_times=[0.01, 0.04], body_force=0.8, reduction="none", integrator="kdk")
+    truth = sphchannel.run(case.replace(neighbour_search="all-pair"))
+    for run in (sphchannel.run(case), sphchannel.run(case.replace(skin_factor=1.0))):
+        assert run.steps == truth.steps > 2000
+        for a, b in zip(run.snapshots, truth.snapshots, strict=True):
+            for name in ("x", "y", "u", "v", "rho", "p"):
+                np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+
+
 def test_a_run_going_unstable_does_not_depend_on_the_search():
     """Past the viscous limit particles jump many periods of the one-column
     scene in a step; they are wrapped all the way back, so the search keeps

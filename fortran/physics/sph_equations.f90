@@ -184,11 +184,12 @@ contains
   !> nearest: the nearest image only (c%images = 0); periodic_y: the nearest
   !> image along y too (the period along y is at least twice the support).
   !> The separations are taken to the nearest image only for a particle i
-  !> near a periodic boundary: for the others no pair of the list straddles
-  !> it, so that x_i - x_j is the nearest image already, bit for bit (every
-  !> pair lies within reach + skin of each other, the rebuild rule, and a
-  !> stage of a step moves them by far less than h / 2). That saves the
-  !> pair loop a tenth of its instructions.
+  !> within the support of a periodic boundary. For the others it changes no
+  !> term: the positions lie in [0, period), so a j within the support of i
+  !> is at x_i - x_j already; a pair that the wrap would change is beyond
+  !> the support both wrapped and not (the period is at least twice the
+  !> support), and adds exact zeros either way (the table is zero there).
+  !> That saves the pair loop a tenth of its instructions.
   subroutine pair_pass(c, table, list, i, q, terms, nearest, keep_geometry, mirror, &
       periodic_y, div_i, ax_i, ay_i)
     type(case_t), intent(in) :: c
@@ -215,7 +216,7 @@ contains
     support2 = c%cutoff**2
     period = c%period
     period_y = c%period_y
-    margin = 2 * list%reach - c%cutoff + 0.5_dp * c%h    ! reach + skin + h / 2
+    margin = c%cutoff
     wrap_x = .not. nearest .or. xi < margin .or. xi > period - margin
     wrap_y = periodic_y .and. (yi < margin .or. yi > period_y - margin)
     k_mirror = k_last + 1

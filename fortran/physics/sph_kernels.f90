@@ -180,7 +180,10 @@ contains
     real(dp), intent(out) :: frac
     real(dp) :: s
     s = r2 * table%inv_step
-    t = max(0, min(int(s), table_intervals))
+    ! Clamped before the conversion: the pair loop may look up a pair far
+    ! beyond the support (its separation left unwrapped, sph_equations),
+    ! whose s would overflow the integer.
+    t = max(0, int(min(s, real(table_intervals, dp))))
     frac = s - t
   end subroutine table_interval
 

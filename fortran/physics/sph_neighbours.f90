@@ -39,7 +39,6 @@ module sph_neighbours
     integer, allocatable :: strip(:)     !< the strip of y (of strip_width) at the build
     integer, allocatable :: rows(:, :)   !< scratch of the build: each particle's neighbours
     real(dp) :: strip_width = 0, y_low = 0, length_y = 0
-    real(dp) :: reach = 0                !< the distance within which the build listed the pairs
     integer :: n_strips = 0
     !> The box of the displacements of each strip's particles (scratch).
     real(dp), allocatable :: box(:, :)   !< (4, n_strips): x low, x high, y low, y high
@@ -98,7 +97,6 @@ contains
 
     n = size(x)
     list%length_y = length_y
-    list%reach = reach
     if (.not. all_pair) call bin_particles(length, length_y, reach, x, y, kind, grid)
     ! One scan of each particle's neighbours into its own row of the
     ! scratch (written by one thread, sorted there), then the rows packed.

@@ -141,14 +141,8 @@ contains
       end if
       state%step = state%step + 1
       ! The list for the new positions before anything reads it: the
-      ! density re-initialisation and the next step (the all-pair search,
-      ! with no skin, is only valid where it was built).
-      if (work%all_pair) then
-        call build_neighbour_list(.true., case%period, case%period_y, work%reach, state%x, &
-          state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
-      else
-        call rebuild_if_moved(case, state, work)
-      end if
+      ! density re-initialisation and the next step.
+      call refresh_list(case, state, work)
       if (case%reinit_interval > 0) then
         if (mod(state%step, case%reinit_interval) == 0) call reinitialise_density(case, state, work)
       end if
@@ -178,6 +172,21 @@ contains
     end do
     call tuner_leave(work%tuner)
   end subroutine advance
+
+  !> The neighbour list made valid for the particles' present positions:
+  !> the all-pair search, with no skin, is only valid where it was built;
+  !> the Verlet list is rebuilt once they have moved too far.
+  subroutine refresh_list(case, state, work)
+    type(case_t), intent(in) :: case
+    type(state_t), intent(in) :: state
+    type(stepper_t), intent(inout) :: work
+    if (work%all_pair) then
+      call build_neighbour_list(.true., case%period, case%period_y, work%reach, state%x, &
+        state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
+    else
+      call rebuild_if_moved(case, state, work)
+    end if
+  end subroutine refresh_list
 
   !> Rebuilds the Verlet list once particles that may be neighbours have
   !> moved by more than the skin relative to each other. With skin_factor
@@ -345,7 +354,15 @@ contains
       end do
       !$omp end parallel do
       call move_walls(case, t, dt, x, state%kind, state%wraps)
-      call evaluate_rates(case, t + dt, state, work)
+    end associate
+    ! The rates at the drifted positions, with the list for them: the drift
+    ! may have brought pairs within the support (with no skin, the all-pair
+    ! search misses every one of them).
+    call refresh_list(case, state, work)
+    call evaluate_rates(case, t + dt, state, work)
+    associate (u => state%u, v => state%v, rho => state%rho, p => state%p, ax => state%ax, &
+        ay => state%ay, drho => state%drho, u_half => work%u_half, v_half => work%v_half, &
+        rho_half => work%rho_half)
       !$omp parallel do schedule(static) if (case%n_total >= parallel_min_particles)
       do i = 1, case%n_fluid
         u(i) = u_half(i) + 0.5_dp * dt * ax(i)
