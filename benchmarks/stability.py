@@ -12,7 +12,9 @@ paper's channel, 1/s).
 
 Sweeps: the Reynolds number (0.1 to 100) by the body force (Poiseuille)
 and by the top wall (Couette), 20 x 40 (and 40 x 80 at Re 1, 10, 30),
-shifting off and on (with its density re-initialisation);
+shifting off and on (with its density re-initialisation), with the
+cases' quintic at 1.1 dx, with the Wendland C2 at 2 dx (and 40 x 80 at
+Re 100 shifted) and with the cubic spline at 1.1 dx (to Re 30);
 at Re = 10 Poiseuille, one setting at a time: h / dx, sound speed, dt,
 integrator, wall rule, density re-initialisation alone; and a seeded
 perturbation. Writes stability.csv, stability.md and growth_rates.png;
@@ -56,6 +58,12 @@ VARIATIONS = {
     "shifting beta 0.5": {"shifting_coefficient": 0.5},
     "seeded 1e-9": {"perturbation_amplitude": 1e-9},
 }
+#: The Wendland C2 at its default h = 2 dx, the kernel 'auto' takes above Re 30
+#: (the cases carry the paper's quintic at 1.1 dx, the "defaults" rows).
+WENDLAND = "wendland C2, h 2 dx"
+CUBIC = "cubic spline, h 1.1 dx"
+KERNELS = {WENDLAND: {"kernel": "wendland", "h_factor": 0.0, "wall_layers": 0},
+           CUBIC: {"kernel": "cubic"}}
 
 
 def duration(re: float, nx: int, quick: bool) -> tuple[float, float]:
@@ -83,6 +91,12 @@ def points(quick: bool) -> list[tuple]:
            if nx == 20 or re in (1.0, 10.0, 30.0)]
     out += [point("poiseuille", 10.0, 20, s, v, False) for v in VARIATIONS if v != "defaults"
             for s in ("off", "on")]
+    # The Wendland C2 over every Re at 20 x 40, and at 40 x 80 where 'auto' takes it.
+    out += [point(flow, re, nx, s, WENDLAND, False) for flow in FLOWS for re in REYNOLDS
+            for nx in (20, 40) for s in ("off", "on") if nx == 20 or (re == 100.0 and s == "on")]
+    # The cubic spline at 20 x 40, up to Re = 30.
+    out += [point(flow, re, 20, s, CUBIC, False) for flow in FLOWS for re in REYNOLDS[:-1]
+            for s in ("off", "on")]
     return out
 
 
@@ -108,7 +122,7 @@ def run_point(job: tuple) -> dict:
                 "output_interval": interval, "reduction": "none", "shifting": shifting,
                 drive: base_value * re / 0.1, "max_density_deviation": 0.5,
                 "max_speed_factor": 1e6, "allow_unstable": True}
-    extra = dict(VARIATIONS[variation])
+    extra = dict(VARIATIONS.get(variation) or KERNELS[variation])
     dt_factor = extra.pop("dt_factor", 1.0)
     settings |= extra
     case = sphchannel.load_case(path, **settings)
@@ -207,6 +221,21 @@ def main(argv: list[str] | None = None) -> int:
                                    f"{r['t_last']:.3g} s | {100 * r['l2_last']:.3f}"
                                    for r in pair)
                 lines.append(f"| {flow} | {resolution} | {re:g} | {cells} |")
+    for kernel in KERNELS:
+        lines += ["", f"## The {kernel} (the rows above: the cases' quintic at 1.1 dx)", "",
+                  ("| flow | resolution | Re | shifting off: rate | outcome | L2 % at end "
+                   "| shifting on: rate | outcome | L2 % at end |"), "|" + "---|" * 9]
+        for flow in FLOWS:
+            for resolution in ("20x40", "40x80"):
+                for re in REYNOLDS:
+                    pair = [key.get((flow, resolution, re, kernel, s)) for s in ("off", "on")]
+                    if pair == [None, None]:
+                        continue
+                    cells = " | ".join("not run | | " if r is None else
+                                       f"{r['growth_rate']:.3g} | {r['outcome']} at "
+                                       f"{r['t_last']:.3g} s | {100 * r['l2_last']:.3f}"
+                                       for r in pair)
+                    lines.append(f"| {flow} | {resolution} | {re:g} | {cells} |")
     lines += ["", "## Poiseuille, Re = 10, 20 x 40: one setting at a time", "",
               "| variation | shifting off: rate | L2 % | shifting on: rate | L2 % |",
               "|---|---|---|---|---|"]

@@ -122,3 +122,78 @@ def test_re_10_runs_the_same_way_on_one_column_and_the_lattice():
     a, b = sphchannel.run(auto), sphchannel.run(none)
     assert a.outcome == b.outcome == "completed"
     assert np.max(np.abs(a.snapshots[-1].u - b.snapshots[-1].u)) < 1e-6 * auto.derived["v_ref"]
+
+
+@pytest.mark.slow
+def test_the_wendland_kernel_turns_the_shifted_growth_at_re_100_into_decay():
+    # Re = 100, 20 x 40, shifted, a seed of 1e-9 V_ref, t = 0.2 to 0.8 s:
+    # with the quintic at 1.1 dx (the cases' kernel) the mode still grows
+    # (the study: 10.7 nu/height^2; 10.5 with this seed), with the Wendland C2
+    # at 2 dx, which kernel = 'auto' takes above Re 30, it decays (-5.1). The
+    # bounds sit halfway to zero, so a kernel not applied, or shifting not
+    # reaching it, fails.
+    seeded = {**LATTICE, "body_force": 0.8, "t_end": 0.8, "output_interval": 0.02,
+              "shifting": "on", "perturbation_amplitude": 1e-9}
+    quintic = sphchannel.load_case(POISEUILLE, **seeded)
+    wendland = quintic.replace(kernel="auto", h_factor=0.0, wall_layers=0)
+    assert (quintic.derived["kernel"], wendland.derived["kernel"]) == ("quintic", "wendland")
+    assert wendland.derived["h_factor"] == 2.0
+    assert growth(sphchannel.run(quintic), 0.2) > 5
+    assert growth(sphchannel.run(wendland), 0.2) < -2.5
+
+
+@pytest.mark.parametrize(("drive", "body", "kernel", "h_factor"), [
+    ({"body_force": 8e-4}, False, "quintic", 1.1),   # Re 0.1, the paper's
+    ({"body_force": 0.24}, False, "quintic", 1.1),   # Re 30: the quintic holds shifted
+    ({"body_force": 0.2401}, False, "wendland", 2.0),  # just above Re 30
+    ({"body_force": 0.8}, False, "wendland", 2.0),   # Re 100
+    ({"body_force": 0.8}, True, "quintic", 1.1),     # a body: the bodies' study's kernel
+])
+def test_kernel_auto_takes_the_wendland_c2_above_re_30_in_a_channel(drive, body, kernel,
+                                                                     h_factor):
+    bodies = {"body_x": [2.5e-4], "body_y": [5e-4], "body_radius": [1e-4]} if body else {}
+    case = sphchannel.load_case(POISEUILLE, nx=20, ny=40, dt=0.0, kernel="auto", h_factor=0.0,
+                                wall_layers=0, **drive, **bodies)
+    assert (case.derived["kernel"], case.derived["h_factor"]) == (kernel, h_factor)
+    assert case.derived["h"] == pytest.approx(h_factor * case.derived["dx"], rel=1e-12)
+    assert f"{kernel} kernel" in case.report
+    # A kernel or h set is taken as it is.
+    fixed = case.replace(kernel="cubic", h_factor=1.3)
+    assert (fixed.derived["kernel"], fixed.derived["h_factor"]) == ("cubic", 1.3)
+
+
+def test_kernel_auto_runs_the_papers_case_bit_for_bit():
+    # At Re 0.1 'auto' is the quintic at 1.1 dx that the case file sets.
+    paper = sphchannel.load_case(POISEUILLE, nx=20, ny=40, t_end=0.02, output_times=[0.02])
+    auto = paper.replace(kernel="auto", h_factor=0.0)
+    a, b = sphchannel.run(paper).snapshots[-1], sphchannel.run(auto).snapshots[-1]
+    for field in ("x", "y", "u", "v", "rho"):
+        assert np.array_equal(getattr(a, field), getattr(b, field))
+
+
+@pytest.mark.parametrize("h_factor", [0.1, 0.49])
+def test_an_h_factor_between_0_and_one_half_is_refused(h_factor):
+    with pytest.raises(sphchannel.CaseError, match=f"setting h_factor = {h_factor} is not "
+                       r"accepted: expected 0 \(the kernel's\) or a number in \[0.5, 4\]"):
+        sphchannel.load_case(POISEUILLE, h_factor=h_factor)
+
+
+@pytest.mark.parametrize(("drive", "short", "long", "shared"), [
+    ({"body_force": 8e-2}, 1.0, 10.0, [0.5, 1.0]),   # Re 10, the quintic
+    ({"body_force": 0.8}, 0.09, 1.0, [0.05, 0.09]),  # Re 100, the Wendland C2
+])
+def test_a_longer_run_that_shifts_agrees_with_a_shorter_one_that_does_not(drive, short, long,
+                                                                          shared):
+    # shifting 'auto' depends on t_end: the short run does not shift, the
+    # long one does (and re-initialises the density). At the times both
+    # reach, they agree to a tenth of the long runs' bar (L2 0.5 % of V_ref,
+    # so 5e-4 V_ref), with the defaults' kernel, h and lattice (one column
+    # here; measured: 1.5e-5 and 4e-5 V_ref, mostly the re-initialised density).
+    settings = {"nx": 20, "ny": 40, "dt": 0.0, "kernel": "auto", "h_factor": 0.0, **drive}
+    a = sphchannel.load_case(POISEUILLE, **settings, t_end=short, output_times=shared)
+    b = sphchannel.load_case(POISEUILLE, **settings, t_end=long, output_times=shared + [long])
+    assert not a.derived["shifting"] and b.derived["shifting"]
+    ra, rb = sphchannel.run(a), sphchannel.run(b)
+    for sa, sb in zip(ra.snapshots, rb.snapshots[:len(shared)]):
+        assert sa.t == sb.t
+        assert np.max(np.abs(sa.u - sb.u)) < 5e-4 * a.derived["v_ref"]

@@ -45,11 +45,16 @@ contains
         // ' = ' // number_text(c%nx * c%height / c%length) // ')'
       return
     end if
+    if (c%h_factor > 0 .and. c%h_factor < 0.5_dp) then
+      call refuse('h_factor', number_text(c%h_factor), '0 (the kernel''s) or a number' &
+        // ' in [0.5, 4] (smoothing length h / dx)')
+      return
+    end if
     cells = support_cells(c)
     if (c%wall_layers > 0 .and. c%layers < cells - 1.0e-9_dp .and. .not. c%periodic_y) then
       call refuse('wall_layers', int_text(c%wall_layers), 'at least ' &
         // int_text(ceiling(cells - 1.0e-9_dp)) // ' layers: wall_layers dx must reach' &
-        // ' the ' // c%kernel // ' kernel support ' // number_text(cells) // ' dx')
+        // ' the ' // c%kernel_used // ' kernel support ' // number_text(cells) // ' dx')
       return
     end if
     if (c%height < c%cutoff) then

@@ -7,7 +7,7 @@
 module sph_case_derive
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
-  use sph_kernels, only: kernel_support
+  use sph_kernels, only: kernel_support, kernel_name, default_h_factor
   use sph_settings, only: integrator_euler
   use sph_time_stepping, only: explicit_density_limit
   use sph_equations, only: viscous_lattice_sum, density_lattice_sum
@@ -15,7 +15,7 @@ module sph_case_derive
   use sph_drive, only: drive_of
   use sph_schedule, only: steps_to, max_steps
   use sph_reduction, only: choose_lattice
-  use sph_growth, only: choose_shifting, auto_reinit_interval
+  use sph_growth, only: choose_kernel, choose_shifting, auto_reinit_interval
   use sph_periodic, only: image_count
   use sph_bodies, only: count_lattice, estimated_reference_speed
   implicit none
@@ -38,44 +38,15 @@ contains
     logical :: reduce
     integer :: n_lattice_fluid, n_body
 
-    ! Particles (docs/physics.md, "Geometry").
+    ! Particles (docs/physics.md, "Geometry"). kernel = 'auto' chooses by
+    ! the Reynolds number, so the flow comes before h and the support.
     c%dx = c%length / c%nx
-    c%h = c%h_factor * c%dx
-    c%cutoff = kernel_support(c%kernel_kind) * c%h
-    c%skin = c%skin_factor * c%h
-    if (c%periodic_y) then
-      c%layers = 0
-    else if (c%wall_layers == 0) then
-      ! The wall must be as thick as the support, so that a fluid particle
-      ! at the wall has a full support: 4 layers for the quintic at 1.1 dx.
-      c%layers = ceiling(support_cells(c) - 1.0e-9_dp)
-    else
-      c%layers = c%wall_layers
-    end if
     c%period_y = merge(c%height, 0.0_dp, c%periodic_y)
     ! Bodies (docs/physics.md, "Bodies"); the checks refuse lists of
     ! different lengths, so the shortest is the count until then.
     c%n_bodies = min(size(c%body_x), size(c%body_y), size(c%body_radius))
     c%exact_known = c%n_bodies == 0
     c%solid_fraction = pi * sum(c%body_radius(:c%n_bodies)**2) / (c%length * c%height)
-    particles = real(c%nx, dp) * (real(c%ny, dp) + 2 * real(c%layers, dp))
-    n_lattice_fluid = huge(1)
-    n_body = 0
-    if (particles < huge(1)) then
-      n_lattice_fluid = c%nx * c%ny
-      ! (Above max_particles the checks refuse the case: no lattice to count.)
-      if (c%n_bodies > 0 .and. particles <= max_particles) &
-        call count_lattice(c, n_lattice_fluid, n_body)
-      c%n_fluid_out = n_lattice_fluid
-      c%n_total_out = c%n_fluid_out + 2 * c%layers * c%nx + n_body
-    else
-      c%n_fluid_out = huge(1); c%n_total_out = huge(1)
-    end if
-    c%n_wall_out = c%n_total_out - c%n_fluid_out
-    c%n_body_out = n_body
-    c%solid_fraction_effective = 0
-    if (c%n_bodies > 0) c%solid_fraction_effective = 1 - real(c%n_fluid_out, dp) * c%dx**2 &
-      / (c%length * c%height)
 
     ! Flow (docs/physics.md, "Reference speed and sound speed", and
     ! "Oscillating drive": V_ref is the periodic state's largest |u|).
@@ -107,6 +78,42 @@ contains
     end if
     c%mach = c%v_ref / c%c
     c%watch_mach = c%n_bodies > 0 .or. c%reference_speed > 0
+
+    ! The kernel and h (docs/physics.md, "The x-varying instability").
+    call choose_kernel(c, c%kernel_id, c%kernel_note)
+    c%kernel_used = trim(kernel_name(c%kernel_id))
+    c%h_factor_used = c%h_factor
+    if (c%h_factor == 0) c%h_factor_used = default_h_factor(c%kernel_id)
+    c%h = c%h_factor_used * c%dx
+    c%cutoff = kernel_support(c%kernel_id) * c%h
+    c%skin = c%skin_factor * c%h
+    if (c%periodic_y) then
+      c%layers = 0
+    else if (c%wall_layers == 0) then
+      ! The wall must be as thick as the support, so that a fluid particle
+      ! at the wall has a full support: 4 layers for the quintic at 1.1 dx.
+      c%layers = ceiling(support_cells(c) - 1.0e-9_dp)
+    else
+      c%layers = c%wall_layers
+    end if
+    particles = real(c%nx, dp) * (real(c%ny, dp) + 2 * real(c%layers, dp))
+    n_lattice_fluid = huge(1)
+    n_body = 0
+    if (particles < huge(1)) then
+      n_lattice_fluid = c%nx * c%ny
+      ! (Above max_particles the checks refuse the case: no lattice to count.)
+      if (c%n_bodies > 0 .and. particles <= max_particles) &
+        call count_lattice(c, n_lattice_fluid, n_body)
+      c%n_fluid_out = n_lattice_fluid
+      c%n_total_out = c%n_fluid_out + 2 * c%layers * c%nx + n_body
+    else
+      c%n_fluid_out = huge(1); c%n_total_out = huge(1)
+    end if
+    c%n_wall_out = c%n_total_out - c%n_fluid_out
+    c%n_body_out = n_body
+    c%solid_fraction_effective = 0
+    if (c%n_bodies > 0) c%solid_fraction_effective = 1 - real(c%n_fluid_out, dp) * c%dx**2 &
+      / (c%length * c%height)
 
     ! Time-step limits (Morris 1997; docs/physics.md, "Time-step limits").
     c%dt_acoustic = 0.25_dp * c%h / c%c
@@ -165,10 +172,10 @@ contains
     end if
 
     ! Morris's operator on the lattice (docs/physics.md, "Lattice sums").
-    c%viscous_lattice_sum = viscous_lattice_sum(c%kernel_kind, c%h_factor, c%eta_factor)
+    c%viscous_lattice_sum = viscous_lattice_sum(c%kernel_id, c%h_factor_used, c%eta_factor)
     c%viscous_scale = 1.0_dp
     if (c%viscosity_correction) c%viscous_scale = 1.0_dp / c%viscous_lattice_sum
-    c%density_sum_scale = 1.0_dp / density_lattice_sum(c%kernel_kind, c%h_factor)
+    c%density_sum_scale = 1.0_dp / density_lattice_sum(c%kernel_id, c%h_factor_used)
 
     c%out_dir = c%output_dir
     if (len(c%out_dir) == 0) c%out_dir = 'output/' // case_name(c%source)

@@ -57,8 +57,8 @@ contains
         // ', with its periodic images (' // c%reduction_note // ')' // nl
     end if
     text = text // 'resolution   dx = ' // sci(c%dx) // ' m, h = ' // sci(c%h) // ' m (' &
-      // fixed(c%h_factor) // ' dx), ' // c%kernel // ' kernel, support ' &
-      // fixed(c%cutoff / c%h) // ' h' // nl
+      // fixed(c%h_factor_used) // ' dx), ' // c%kernel_used // ' kernel, support ' &
+      // fixed(c%cutoff / c%h) // ' h (' // c%kernel_note // ')' // nl
     text = text // 'flow         F = ' // sci(c%body_force) // ' m/s^2, '
     if (.not. c%periodic_y) text = text // 'walls ' // sci(c%u_bottom) // ' / ' &
       // sci(c%u_top) // ' m/s, '

@@ -1,57 +1,113 @@
 !> The x-varying instability of sheared particle rows (docs/physics.md,
-!> "The x-varying instability"): how fast it grows, measured, and the two
+!> "The x-varying instability"): how fast it grows, measured, and the
 !> decisions that follow from it. On the full lattice a mode that varies
 !> along x grows from rounding (about 1e-15 V_ref) at a rate proportional to
 !> the shear, about 0.6 Re nu / height^2; particle shifting (shifting = 'on')
-!> damps it. 'auto' shifts where the mode would otherwise pass 1e-10 V_ref
-!> by t_end; reduction = 'auto' steps one column only where the mode, with
-!> the shifting chosen, stays below 1e-10 V_ref (sph_reduction).
+!> damps it, and with the Wendland C2 kernel shifted it decays even at
+!> Re = 100, where with the quintic it still grows. kernel = 'auto' takes
+!> the Wendland C2 above Re = 30 in a channel without bodies; shifting =
+!> 'auto' shifts where the mode would otherwise pass 1e-10 V_ref by t_end;
+!> reduction = 'auto' steps one column only where the mode, with the
+!> shifting chosen, stays below 1e-10 V_ref (sph_reduction).
 module sph_growth
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
-  use sph_settings, only: shifting_on, shifting_off
+  use sph_settings, only: shifting_on, shifting_off, kernel_auto, kernel_quintic, &
+    kernel_wendland
+  use sph_kernels, only: kernel_name
   use sph_text, only: number_text
   implicit none
   private
-  public :: mode_growth, choose_shifting, growth_allowed, auto_reinit_interval
+  public :: mode_growth, choose_kernel, choose_shifting, growth_allowed, auto_reinit_interval
+  public :: wendland_above_re
 
   !> Growth rates in nu / height^2 at the Reynolds numbers measured by
-  !> benchmarks/stability.py (results/stability.md): the largest over
-  !> Poiseuille and Couette flow at 20 x 40 and 40 x 80 and, at Re = 10,
-  !> over one setting at a time (h / dx 1.3, kdk, c x 2, dt x 0.5, mirror
-  !> walls, re-initialisation alone, shifting beta 0.5, a seed), kept no
-  !> lower than an earlier study's figures and non-decreasing in Re. Between
-  !> them log-linear; beyond the last, unknown. Finer lattices than 40 x 80
-  !> are extrapolated (at Re = 10 shifted, 40 x 80 grew at 0.76 where
-  !> 20 x 40 decayed).
+  !> benchmarks/stability.py (results/stability.md), for each kernel.
+  !> The quintic's: the largest over Poiseuille and Couette flow at 20 x 40
+  !> and 40 x 80 and, at Re = 10, over one setting at a time (h / dx 1.3,
+  !> kdk, c x 2, dt x 0.5, mirror walls, re-initialisation alone, shifting
+  !> beta 0.5, a seed), kept no lower than an earlier study's figures and
+  !> non-decreasing in Re. The Wendland C2's (at h = 2 dx): the largest
+  !> over the same flows at 20 x 40 (and 40 x 80 at Re = 100, shifted),
+  !> unshifted no lower than the quintic's, shifted floored at the quintic's
+  !> smallest (0.31) where the mode decays, so that the bound stays finite,
+  !> and non-decreasing in Re
+  !> (measured shifted: at most 0.12 to Re = 10, 0.38 at Re = 30, -0.40 at
+  !> Re = 100; unshifted it grows faster than the quintic's above Re = 10,
+  !> 35.9 at Re = 30 and 115 at Re = 100). Between them log-linear;
+  !> beyond the last, unknown; the cubic spline's were not measured (shifted
+  !> at Re = 100 it grew at 150). Finer lattices than 40 x 80 are
+  !> extrapolated (at Re = 10 shifted, the quintic's 40 x 80 grew at 0.76
+  !> where 20 x 40 decayed).
   real(dp), parameter :: measured_re(6) = [0.1_dp, 1.0_dp, 3.0_dp, 10.0_dp, 30.0_dp, 100.0_dp]
-  real(dp), parameter :: growth_unshifted(6) = &
+  real(dp), parameter :: quintic_unshifted(6) = &
     [0.31_dp, 1.03_dp, 2.29_dp, 10.2_dp, 19.3_dp, 62.0_dp]
-  real(dp), parameter :: growth_shifted(6) = &
+  real(dp), parameter :: quintic_shifted(6) = &
     [0.31_dp, 0.31_dp, 0.31_dp, 1.09_dp, 1.09_dp, 10.7_dp]
+  real(dp), parameter :: wendland_unshifted(6) = &
+    [0.31_dp, 1.03_dp, 2.95_dp, 10.4_dp, 35.9_dp, 115.0_dp]
+  real(dp), parameter :: wendland_shifted(6) = &
+    [0.31_dp, 0.31_dp, 0.31_dp, 0.31_dp, 0.38_dp, 0.38_dp]
   !> The mode starts at about 1e-15 V_ref; it stays below 1e-10 V_ref while
   !> growth t_end <= ln(1e5).
   real(dp), parameter :: growth_allowed = 11.5_dp
   !> Steps between re-initialisations of the density with shifting on,
   !> when density_reinit = -1 (its default).
   integer, parameter :: auto_reinit_interval = 20
+  !> kernel = 'auto' takes the Wendland C2 above this Reynolds number (in a
+  !> channel without bodies): the quintic, shifted, holds the rows to
+  !> Re = 30 (rate 1.09) and not at Re = 100 (10.7).
+  real(dp), parameter :: wendland_above_re = 30.0_dp
+  !> The Wendland C2's rates hold from this many particles across: at
+  !> 10 x 20, Re = 100, shifted, the mode grew (15 nu / height^2) where at
+  !> 20 x 40 it decays, so coarser lattices count as unmeasured.
+  integer, parameter :: wendland_measured_ny = 40
 
 contains
 
   !> The exponent the mode grows by up to t_end (rate x t_end), with or
-  !> without shifting; -1 beyond the measured Reynolds numbers.
+  !> without shifting, for the case's kernel; -1 where it is unknown
+  !> (beyond the measured Reynolds numbers, the cubic spline, the Wendland
+  !> C2 on fewer than wendland_measured_ny particles across).
   real(dp) function mode_growth(c, shifted) result(exponent)
     type(case_t), intent(in) :: c
     logical, intent(in) :: shifted
     real(dp) :: rate
-    if (shifted) then
-      rate = interpolated(c%reynolds, growth_shifted)
-    else
-      rate = interpolated(c%reynolds, growth_unshifted)
+    rate = -1
+    if (c%kernel_id == kernel_quintic) then
+      rate = interpolated(c%reynolds, merge(quintic_shifted, quintic_unshifted, shifted))
+    else if (c%kernel_id == kernel_wendland .and. c%ny >= wendland_measured_ny) then
+      rate = interpolated(c%reynolds, merge(wendland_shifted, wendland_unshifted, shifted))
     end if
     exponent = -1
     if (rate >= 0) exponent = rate * c%t_end * c%nu / c%height**2
   end function mode_growth
+
+  !> kernel = 'auto': the Wendland C2 in a channel without bodies above
+  !> Re = wendland_above_re, else the quintic (the paper's); any other
+  !> value as given.
+  subroutine choose_kernel(c, kernel, note)
+    type(case_t), intent(in) :: c
+    integer, intent(out) :: kernel
+    character(len=:), allocatable, intent(out) :: note
+
+    if (c%kernel_kind /= kernel_auto) then
+      kernel = c%kernel_kind
+      note = "kernel = '" // trim(kernel_name(kernel)) // "'"
+    else if (c%n_bodies > 0) then
+      kernel = kernel_quintic
+      note = "kernel 'auto': the quintic with a body"
+    else if (c%reynolds > wendland_above_re * (1 + 1.0e-9_dp)) then
+      kernel = kernel_wendland
+      note = "kernel 'auto': the Wendland C2 at Re = " // number_text(c%reynolds) &
+        // ' > ' // number_text(wendland_above_re) // ', where the quintic''s sheared rows' &
+        // ' grow even shifted'
+    else
+      kernel = kernel_quintic
+      note = "kernel 'auto': the quintic at Re = " // number_text(c%reynolds) &
+        // ' <= ' // number_text(wendland_above_re)
+    end if
+  end subroutine choose_kernel
 
   !> shifting = 'on', 'off', or 'auto': on where the mode would pass
   !> 1e-10 V_ref by t_end unshifted (or where its growth is unmeasured).

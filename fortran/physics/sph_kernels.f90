@@ -13,7 +13,7 @@ module sph_kernels
   use sph_settings, only: kernel_quintic, kernel_cubic, kernel_wendland
   implicit none
   private
-  public :: kernel_name, kernel_support
+  public :: kernel_name, kernel_support, default_h_factor
   public :: kernel_values, kernel_gradient_factors
   public :: kernel_table_t, build_kernel_table, table_intervals
   public :: table_value, table_force, table_interval
@@ -54,6 +54,20 @@ contains
       name = 'wendland'
     end select
   end function kernel_name
+
+  !> h / dx when h_factor = 0: 1.1 for the splines (the paper's, support 3.3 dx
+  !> for the quintic), 2 for the Wendland C2, whose support 2h needs more
+  !> than the splines' 1.1 dx to resolve the viscous term (docs/physics.md,
+  !> "The x-varying instability": Poiseuille flow at 20 x 40, L2 2.5 % at
+  !> h = 1.1 dx, 0.12 % at 2 dx, as the quintic's at 1.1 dx).
+  pure real(dp) function default_h_factor(kernel)
+    integer, intent(in) :: kernel
+    if (kernel == kernel_wendland) then
+      default_h_factor = 2.0_dp
+    else
+      default_h_factor = 1.1_dp
+    end if
+  end function default_h_factor
 
   !> Support radius in units of h: W = 0 for r >= kernel_support * h.
   pure real(dp) function kernel_support(kernel)

@@ -102,7 +102,7 @@ contains
     work%build_step = state%step
     call build_neighbour_list(work%all_pair, case%period, case%period_y, work%reach, state%x, &
       state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
-    call build_kernel_table(case%kernel_kind, case%h, (case%eta_factor * case%h)**2, &
+    call build_kernel_table(case%kernel_id, case%h, (case%eta_factor * case%h)**2, &
       work%table)
     associate (nf => case%n_fluid)
       allocate (work%u_half(nf), work%v_half(nf), work%rho_half(nf), work%du(nf), &

@@ -142,7 +142,7 @@ def load_case(path: str | Path | None = None, **overrides: Any) -> Case:
     >>> load_case("poiseuille_re0.1", h_factor=9)
     Traceback (most recent call last):
     ...
-    sphchannel.errors.CaseError: setting h_factor = 9 is not accepted: expected a number in [0.5, 4] (smoothing length h / dx)
+    sphchannel.errors.CaseError: setting h_factor = 9 is not accepted: expected a number in [0, 4] (smoothing length h / dx, 0.5 to 4; ...)
     """
     return load_case_with_entries(path, [format_override(k, v) for k, v in overrides.items()])
 

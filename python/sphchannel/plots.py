@@ -76,7 +76,7 @@ def plot_profiles(result: Result, path: Path) -> None:
     ax_e.set_xlabel("(u - u_exact) / V_ref [%]")
     ax_e.axvline(0.0, color="0.6", lw=0.8)
     title = (f"{case.name}: {case.derived['n_fluid']} particles, "
-             f"{case.settings['kernel']} kernel, dt = {case.derived['dt']:.3g} s")
+             f"{case.derived['kernel']} kernel, dt = {case.derived['dt']:.3g} s")
     if result.errors:
         last = result.errors[-1]
         title += (f"; at t = {last['t']:g} s L2 = {100 * last['l2']:.3f} %, "
