@@ -7,7 +7,8 @@ Runs the sweep file benchmarks/sweeps/long_runs.toml (each flow at Re 0.1,
 1, 3, 10, 30 at 20 x 40 and 40 x 80, Re 100 at 20 x 40, from rest to
 t = 10 s = 100 height^2 / (pi^2 nu), dt = 0; and a few of them on the full
 lattice (20 x 40) where the defaults step one column, to check the growth bound that
-lets them). Writes long_runs.csv and long_runs.md: for each point the
+lets them). Writes long_runs.csv, long_runs.md and long_runs.png (L2 and the
+spread of u along the rows against t at Re 100): for each point the
 lattice and shifting the defaults chose, the outcome, the errors at the
 end and the largest over the run, the early warning if any, and the wall
 time (one thread a point, two at once: the times are for comparison only).
@@ -20,7 +21,17 @@ import json
 import math
 import sys
 
-from common import done, parser, provenance, provenance_line, results_folder, run_sweep, write_csv
+from common import (
+    done,
+    parser,
+    provenance,
+    provenance_line,
+    pyplot,
+    results_folder,
+    run_sweep,
+    save_figure,
+    write_csv,
+)
 
 #: The defaults' promise checked here, in fractions of V_ref.
 L2_BOUND = 0.005
@@ -58,6 +69,30 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def plot(rows: list[dict], folder, path, info: dict) -> None:
+    """L2 and the rows' spread against t for the Re 100 points (full lattice)."""
+    plt = pyplot()
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+    for r in rows:
+        if r["reynolds"] < 99:
+            continue
+        summary = json.loads((folder / "points" / r["id"] / "summary.json").read_text())
+        snaps = [s for s in summary["snapshots"] if s["t"] > 0]
+        t = [s["t"] for s in snaps]
+        label = f"{r['point']}, {r['resolution']}, {summary['derived']['kernel']}"
+        left.plot(t, [100 * s["l2"] for s in snaps], "o-", ms=3, label=label)
+        right.semilogy(t, [max(s["spread"], 1e-17) for s in snaps], "o-", ms=3, label=label)
+    left.axhline(100 * L2_BOUND, color="0.5", lw=0.8, ls="--")
+    left.set_xlabel("t [s]")
+    left.set_ylabel("L2 error [% of V_ref]")
+    left.set_title("the defaults at Re = 100, full lattice", fontsize=10)
+    left.legend(fontsize=7)
+    right.set_xlabel("t [s]")
+    right.set_ylabel("largest spread of u along a row [V_ref]")
+    right.set_title("the x-varying mode (rounding: 1e-14 to 1e-13)", fontsize=10)
+    save_figure(fig, path, info)
+
+
 def main(argv: list[str] | None = None) -> int:
     cli = parser(__doc__)
     cli.add_argument("--workers", type=int, default=None,
@@ -72,8 +107,9 @@ def main(argv: list[str] | None = None) -> int:
     write_csv(folder / "long_runs.csv", rows, info)
     table = markdown(rows) + "\n" + provenance_line(info) + "\n"
     (folder / "long_runs.md").write_text(table)
+    plot(rows, folder / "sweeps" / "long_runs", folder / "long_runs.png", info)
     print(table)
-    return done(folder, ["long_runs.csv", "long_runs.md"])
+    return done(folder, ["long_runs.csv", "long_runs.md", "long_runs.png"])
 
 
 if __name__ == "__main__":

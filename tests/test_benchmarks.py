@@ -18,7 +18,7 @@ from conftest import ROOT
 SCRIPTS = {
     "accuracy.py": ["accuracy.csv", "accuracy.md"],
     "convergence.py": ["convergence.csv", "convergence.md", "convergence.png"],
-    "long_runs.py": ["long_runs.csv", "long_runs.md"],
+    "long_runs.py": ["long_runs.csv", "long_runs.md", "long_runs.png"],
     "speed.py": ["speed.csv", "speed.md", "speed.png", "reynolds.csv", "reynolds.md"],
     "stress.py": ["stress.csv", "stress.md", "stability_map.png"],
     "stability.py": ["stability.csv", "stability.md", "growth_rates.png"],
