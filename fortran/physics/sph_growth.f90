@@ -13,7 +13,7 @@ module sph_growth
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_settings, only: shifting_on, shifting_off, kernel_auto, kernel_quintic, &
-    kernel_wendland
+    kernel_wendland, kernel_cubic
   use sph_kernels, only: kernel_name
   use sph_text, only: number_text
   implicit none
@@ -35,8 +35,7 @@ module sph_growth
   !> (measured shifted: at most 0.12 to Re = 10, 0.38 at Re = 30, -0.40 at
   !> Re = 100; unshifted it grows faster than the quintic's above Re = 10,
   !> 35.9 at Re = 30 and 115 at Re = 100). Between them log-linear;
-  !> beyond the last, unknown; the cubic spline's were not measured (shifted
-  !> at Re = 100 it grew at 150). Finer lattices than 40 x 80 are
+  !> beyond the last, unknown. Finer lattices than 40 x 80 are
   !> extrapolated (at Re = 10 shifted, the quintic's 40 x 80 grew at 0.76
   !> where 20 x 40 decayed).
   real(dp), parameter :: measured_re(6) = [0.1_dp, 1.0_dp, 3.0_dp, 10.0_dp, 30.0_dp, 100.0_dp]
@@ -48,6 +47,11 @@ module sph_growth
     [0.31_dp, 1.03_dp, 2.95_dp, 10.4_dp, 35.9_dp, 115.0_dp]
   real(dp), parameter :: wendland_shifted(6) = &
     [0.31_dp, 0.31_dp, 0.31_dp, 0.31_dp, 0.38_dp, 0.38_dp]
+  !> The cubic spline's (at 1.1 dx, 20 x 40, to Re = 30 only): as the
+  !> Wendland C2's, unshifted no lower than the quintic's; shifted it grows
+  !> faster than the quintic (1.53 at Re = 1, 5.15 at Re = 30).
+  real(dp), parameter :: cubic_unshifted(5) = [0.31_dp, 1.03_dp, 2.44_dp, 10.2_dp, 30.6_dp]
+  real(dp), parameter :: cubic_shifted(5) = [0.31_dp, 1.53_dp, 1.53_dp, 3.36_dp, 5.15_dp]
   !> The mode starts at about 1e-15 V_ref; it stays below 1e-10 V_ref while
   !> growth t_end <= ln(1e5).
   real(dp), parameter :: growth_allowed = 11.5_dp
@@ -67,8 +71,8 @@ contains
 
   !> The exponent the mode grows by up to t_end (rate x t_end), with or
   !> without shifting, for the case's kernel; -1 where it is unknown
-  !> (beyond the measured Reynolds numbers, the cubic spline, the Wendland
-  !> C2 on fewer than wendland_measured_ny particles across).
+  !> (beyond the kernel's measured Reynolds numbers, or the Wendland C2 on
+  !> fewer than wendland_measured_ny particles across).
   real(dp) function mode_growth(c, shifted) result(exponent)
     type(case_t), intent(in) :: c
     logical, intent(in) :: shifted
@@ -78,6 +82,8 @@ contains
       rate = interpolated(c%reynolds, merge(quintic_shifted, quintic_unshifted, shifted))
     else if (c%kernel_id == kernel_wendland .and. c%ny >= wendland_measured_ny) then
       rate = interpolated(c%reynolds, merge(wendland_shifted, wendland_unshifted, shifted))
+    else if (c%kernel_id == kernel_cubic) then
+      rate = interpolated(c%reynolds, merge(cubic_shifted, cubic_unshifted, shifted))
     end if
     exponent = -1
     if (rate >= 0) exponent = rate * c%t_end * c%nu / c%height**2
@@ -158,7 +164,7 @@ contains
       rate = rates(1)
       return
     end if
-    do k = 2, size(measured_re)
+    do k = 2, size(rates)
       ! (A computed Re of 100 may come out 1 ulp above 100.)
       if (reynolds <= measured_re(k) * (1 + 1.0e-9_dp)) then
         w = min(1.0_dp, log(reynolds / measured_re(k - 1)) &
