@@ -19,7 +19,6 @@ module sph_growth
   implicit none
   private
   public :: mode_growth, choose_kernel, choose_shifting, growth_allowed, auto_reinit_interval
-  public :: wendland_above_re
 
   !> Growth rates in nu / height^2 at the Reynolds numbers measured by
   !> benchmarks/stability.py (results/stability.md), for each kernel.

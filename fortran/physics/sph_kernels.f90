@@ -58,8 +58,8 @@ contains
   !> h / dx when h_factor = 0: 1.1 for the splines (the paper's, support 3.3 dx
   !> for the quintic), 2 for the Wendland C2, whose support 2h needs more
   !> than the splines' 1.1 dx to resolve the viscous term (docs/physics.md,
-  !> "The x-varying instability": Poiseuille flow at 20 x 40, L2 2.5 % at
-  !> h = 1.1 dx, 0.12 % at 2 dx, as the quintic's at 1.1 dx).
+  !> "Kernels": Poiseuille flow at 20 x 40, L2 2.5 % at h = 1.1 dx, 0.12 %
+  !> at 2 dx, as the quintic's at 1.1 dx).
   pure real(dp) function default_h_factor(kernel)
     integer, intent(in) :: kernel
     if (kernel == kernel_wendland) then
