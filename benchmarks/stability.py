@@ -60,7 +60,7 @@ VARIATIONS = {
 }
 #: The Wendland C2 at its default h = 2 dx, the kernel 'auto' takes above Re 30
 #: (the cases carry the paper's quintic at 1.1 dx, the "defaults" rows).
-WENDLAND = "wendland C2, h 2 dx"
+WENDLAND = "wendland C2, h 2 dx"  # (the key of its points in the journal)
 CUBIC = "cubic spline, h 1.1 dx"
 KERNELS = {WENDLAND: {"kernel": "wendland", "h_factor": 0.0, "wall_layers": 0},
            CUBIC: {"kernel": "cubic"}}
@@ -122,7 +122,7 @@ def run_point(job: tuple) -> dict:
                 "output_interval": interval, "reduction": "none", "shifting": shifting,
                 drive: base_value * re / 0.1, "max_density_deviation": 0.5,
                 "max_speed_factor": 1e6, "allow_unstable": True}
-    extra = dict(VARIATIONS.get(variation) or KERNELS[variation])
+    extra = dict(VARIATIONS[variation] if variation in VARIATIONS else KERNELS[variation])
     dt_factor = extra.pop("dt_factor", 1.0)
     settings |= extra
     case = sphchannel.load_case(path, **settings)
@@ -222,7 +222,8 @@ def main(argv: list[str] | None = None) -> int:
                                    for r in pair)
                 lines.append(f"| {flow} | {resolution} | {re:g} | {cells} |")
     for kernel in KERNELS:
-        lines += ["", f"## The {kernel} (the rows above: the cases' quintic at 1.1 dx)", "",
+        title = kernel[0].upper() + kernel[1:]
+        lines += ["", f"## {title} (the rows above: the cases' quintic at 1.1 dx)", "",
                   ("| flow | resolution | Re | shifting off: rate | outcome | L2 % at end "
                    "| shifting on: rate | outcome | L2 % at end |"), "|" + "---|" * 9]
         for flow in FLOWS:

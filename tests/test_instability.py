@@ -162,6 +162,32 @@ def test_kernel_auto_takes_the_wendland_c2_above_re_30_in_a_channel(drive, body,
     assert (fixed.derived["kernel"], fixed.derived["h_factor"]) == ("cubic", 1.3)
 
 
+@pytest.mark.parametrize(("settings", "why"), [
+    ({"kernel": "wendland", "h_factor": 1.1}, "at h = 1.1 dx"),   # grew at 10.4 there
+    ({"kernel": "wendland", "nx": 10, "ny": 20}, "20 particles across"),  # grew at 15
+    ({"kernel": "cubic", "body_force": 0.8}, "Re = 100"),         # measured to Re 30
+])
+def test_a_kernel_beyond_its_measured_growth_runs_the_full_lattice_shifted(settings, why):
+    # Where the growth table has no rows for the kernel, h, lattice or Re,
+    # 'auto' never steps one column (that would hide the mode) and shifts.
+    base = {"nx": 20, "ny": 40, "dt": 0.0, "h_factor": 0.0, "wall_layers": 0,
+            "body_force": 0.08, "t_end": 0.5}
+    case = sphchannel.load_case(POISEUILLE, **(base | settings))
+    assert case.derived["columns"] == case.settings["nx"] and case.derived["shifting"]
+    assert "unmeasured" in case.derived["reduction"] and why in case.derived["reduction"]
+    measured = case.replace(**{k: v for k, v in base.items() if k in settings})
+    assert measured.derived["columns"] == 1
+
+
+def test_kernel_auto_keeps_the_quintic_when_h_factor_is_set():
+    # The shipped cases set h_factor = 1.1: 'auto' at Re 100 then keeps the
+    # quintic, since the Wendland C2 at 1.1 dx grows as fast and is inaccurate.
+    case = sphchannel.load_case(POISEUILLE, nx=20, ny=40, dt=0.0, kernel="auto",
+                                body_force=0.8)
+    assert case.settings["h_factor"] == 1.1
+    assert case.derived["kernel"] == "quintic" and "h_factor is set" in case.report
+
+
 def test_kernel_auto_runs_the_papers_case_bit_for_bit():
     # At Re 0.1 'auto' is the quintic at 1.1 dx that the case file sets.
     paper = sphchannel.load_case(POISEUILLE, nx=20, ny=40, t_end=0.02, output_times=[0.02])
@@ -174,7 +200,8 @@ def test_kernel_auto_runs_the_papers_case_bit_for_bit():
 @pytest.mark.parametrize("h_factor", [0.1, 0.49])
 def test_an_h_factor_between_0_and_one_half_is_refused(h_factor):
     with pytest.raises(sphchannel.CaseError, match=f"setting h_factor = {h_factor} is not "
-                       r"accepted: expected 0 \(the kernel's\) or a number in \[0.5, 4\]"):
+                       r"accepted: expected a number in \[0, 4\] \(smoothing length h / dx, "
+                       r"0.5 to 4; 0 = the kernel's\)"):
         sphchannel.load_case(POISEUILLE, h_factor=h_factor)
 
 
@@ -193,6 +220,7 @@ def test_a_longer_run_that_shifts_agrees_with_a_shorter_one_that_does_not(drive,
     a = sphchannel.load_case(POISEUILLE, **settings, t_end=short, output_times=shared)
     b = sphchannel.load_case(POISEUILLE, **settings, t_end=long, output_times=shared + [long])
     assert not a.derived["shifting"] and b.derived["shifting"]
+    assert a.derived["kernel"] == b.derived["kernel"] == ("wendland" if short < 1 else "quintic")
     ra, rb = sphchannel.run(a), sphchannel.run(b)
     for sa, sb in zip(ra.snapshots, rb.snapshots[:len(shared)]):
         assert sa.t == sb.t

@@ -94,8 +94,12 @@ def test_quintic_peak_matches_the_normalisation_constant():
     assert w[0] == pytest.approx(7 / (478 * np.pi * h * h) * 66, rel=1e-15)
 
 
-def test_unknown_kernel_is_refused():
-    _, _, status = _core.sph_api.kernel("gaussian", 1.0, np.array([0.5]))
+@pytest.mark.parametrize("name", ["gaussian", "auto"])
+def test_unknown_kernel_is_refused(name):
+    # 'auto' is the case's rule for choosing a kernel, not a kernel.
+    _, _, status = _core.sph_api.kernel(name, 1.0, np.array([0.5]))
+    assert status == 2
+    *_, status = _core.sph_api.kernel_table(name, 1.0, 0.01, np.array([0.5]))
     assert status == 2
 
 

@@ -46,8 +46,8 @@ contains
       return
     end if
     if (c%h_factor > 0 .and. c%h_factor < 0.5_dp) then
-      call refuse('h_factor', number_text(c%h_factor), '0 (the kernel''s) or a number' &
-        // ' in [0.5, 4] (smoothing length h / dx)')
+      call refuse('h_factor', number_text(c%h_factor), 'a number in [0, 4] (smoothing' &
+        // ' length h / dx, 0.5 to 4; 0 = the kernel''s)')
       return
     end if
     cells = support_cells(c)

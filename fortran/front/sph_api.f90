@@ -15,7 +15,7 @@ module sph_api
   use sph_exact, only: exact_u => exact_velocity, errors_u => velocity_errors, &
     exact_wall_shear, exact_flow_rate
   use sph_drive, only: drive_of
-  use sph_settings, only: choice_index
+  use sph_settings, only: choice_index, kernel_auto
   use sph_kernels, only: kernel_values, kernel_gradient_factors, &
     kernel_table_t, build_kernel_table, table_value, table_force
   use sph_neighbours, only: neighbour_list_t, build_neighbour_list
@@ -310,7 +310,8 @@ contains
     w = 0
     f = 0
     status = 2
-    if (choice_index('kernel', name) == 0) return
+    ! A kernel by name: 'auto' is a rule of the case, not a kernel.
+    if (choice_index('kernel', name) == 0 .or. choice_index('kernel', name) == kernel_auto) return
     status = 0
     call kernel_values(choice_index('kernel', name), h, r**2, w)
     call kernel_gradient_factors(choice_index('kernel', name), h, m, r**2, f)
@@ -332,7 +333,8 @@ contains
     f = 0
     g = 0
     status = 2
-    if (choice_index('kernel', name) == 0) return
+    ! A kernel by name: 'auto' is a rule of the case, not a kernel.
+    if (choice_index('kernel', name) == 0 .or. choice_index('kernel', name) == kernel_auto) return
     status = 0
     call build_kernel_table(choice_index('kernel', name), h, (eta_factor * h)**2, table)
     do k = 1, m

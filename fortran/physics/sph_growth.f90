@@ -15,10 +15,11 @@ module sph_growth
   use sph_settings, only: shifting_on, shifting_off, kernel_auto, kernel_quintic, &
     kernel_wendland, kernel_cubic
   use sph_kernels, only: kernel_name
-  use sph_text, only: number_text
+  use sph_text, only: number_text, int_text
   implicit none
   private
-  public :: mode_growth, choose_kernel, choose_shifting, growth_allowed, auto_reinit_interval
+  public :: mode_growth, unmeasured_growth, choose_kernel, choose_shifting, growth_allowed
+  public :: auto_reinit_interval
 
   !> Growth rates in nu / height^2 at the Reynolds numbers measured by
   !> benchmarks/stability.py (results/stability.md), for each kernel.
@@ -69,9 +70,12 @@ module sph_growth
 contains
 
   !> The exponent the mode grows by up to t_end (rate x t_end), with or
-  !> without shifting, for the case's kernel; -1 where it is unknown
-  !> (beyond the kernel's measured Reynolds numbers, or the Wendland C2 on
-  !> fewer than wendland_measured_ny particles across).
+  !> without shifting, for the case's kernel; -1 where it is unknown:
+  !> beyond the kernel's measured Reynolds numbers, the Wendland C2 at
+  !> another h than 2 dx (at 1.1 dx, Re = 100, shifted, it grew at 10.4) or
+  !> on fewer than wendland_measured_ny particles across, the cubic spline
+  !> at another h than 1.1 dx. (The quintic's rows, measured at 1.1 dx and,
+  !> at Re = 10, 1.3 dx, are taken for any h.)
   real(dp) function mode_growth(c, shifted) result(exponent)
     type(case_t), intent(in) :: c
     logical, intent(in) :: shifted
@@ -79,18 +83,29 @@ contains
     rate = -1
     if (c%kernel_id == kernel_quintic) then
       rate = interpolated(c%reynolds, merge(quintic_shifted, quintic_unshifted, shifted))
-    else if (c%kernel_id == kernel_wendland .and. c%ny >= wendland_measured_ny) then
+    else if (c%kernel_id == kernel_wendland .and. c%ny >= wendland_measured_ny &
+        .and. abs(c%h_factor_used - 2) < 1.0e-9_dp) then
       rate = interpolated(c%reynolds, merge(wendland_shifted, wendland_unshifted, shifted))
-    else if (c%kernel_id == kernel_cubic) then
+    else if (c%kernel_id == kernel_cubic .and. abs(c%h_factor_used - 1.1_dp) < 1.0e-9_dp) then
       rate = interpolated(c%reynolds, merge(cubic_shifted, cubic_unshifted, shifted))
     end if
     exponent = -1
     if (rate >= 0) exponent = rate * c%t_end * c%nu / c%height**2
   end function mode_growth
 
-  !> kernel = 'auto': the Wendland C2 in a channel without bodies above
-  !> Re = wendland_above_re, else the quintic (the paper's); any other
-  !> value as given.
+  !> Why mode_growth is unknown for the case, for the report.
+  function unmeasured_growth(c) result(text)
+    type(case_t), intent(in) :: c
+    character(len=:), allocatable :: text
+    text = 'the growth of x-varying modes is unmeasured for the ' // c%kernel_used &
+      // ' kernel at h = ' // number_text(c%h_factor_used) // ' dx, ' &
+      // int_text(c%ny) // ' particles across, Re = ' // number_text(c%reynolds)
+  end function unmeasured_growth
+
+  !> kernel = 'auto': the Wendland C2 at its h (2 dx) in a channel without
+  !> bodies above Re = wendland_above_re when h_factor = 0, else the quintic
+  !> (the paper's; the Wendland C2 at the splines' 1.1 dx grows as the
+  !> quintic does and is far less accurate); any other value as given.
   subroutine choose_kernel(c, kernel, note)
     type(case_t), intent(in) :: c
     integer, intent(out) :: kernel
@@ -102,6 +117,10 @@ contains
     else if (c%n_bodies > 0) then
       kernel = kernel_quintic
       note = "kernel 'auto': the quintic with a body"
+    else if (c%h_factor /= 0) then
+      kernel = kernel_quintic
+      note = "kernel 'auto': the quintic, since h_factor is set (the Wendland C2 above" &
+        // " Re = " // number_text(wendland_above_re) // " needs h_factor = 0, its 2 dx)"
     else if (c%reynolds > wendland_above_re * (1 + 1.0e-9_dp)) then
       kernel = kernel_wendland
       note = "kernel 'auto': the Wendland C2 at Re = " // number_text(c%reynolds) &
@@ -141,8 +160,7 @@ contains
       exponent = mode_growth(c, .false.)
       shift = exponent < 0 .or. exponent > growth_allowed
       if (exponent < 0) then
-        note = "shifting on: Re = " // number_text(c%reynolds) &
-          // " is beyond the measured growth of x-varying modes"
+        note = "shifting on: " // unmeasured_growth(c)
       else if (shift) then
         note = 'shifting on: unshifted, an x-varying mode would grow by e^' &
           // number_text(exponent) // ' by t_end (allowed e^' &

@@ -50,8 +50,10 @@ contains
       name = 'quintic'
     case (kernel_cubic)
       name = 'cubic'
-    case default
+    case (kernel_wendland)
       name = 'wendland'
+    case default
+      name = 'none'  ! (only the three kernels are passed here)
     end select
   end function kernel_name
 

@@ -19,7 +19,7 @@ module sph_reduction
   use sph_case_type, only: case_t
   use sph_settings, only: reduction_none
   use sph_particles, only: state_t
-  use sph_growth, only: mode_growth, growth_allowed
+  use sph_growth, only: mode_growth, unmeasured_growth, growth_allowed
   use sph_text, only: number_text
   implicit none
   private
@@ -51,8 +51,7 @@ contains
     else
       exponent = mode_growth(c, c%shift_particles)
       if (exponent < 0) then
-        note = 'invariant along x, but Re = ' // number_text(c%reynolds) &
-          // ' is beyond the measured growth of x-varying modes'
+        note = 'invariant along x, but ' // unmeasured_growth(c)
       else if (exponent > growth_allowed) then
         note = 'invariant along x, but at Re = ' // number_text(c%reynolds) &
           // ' an x-varying mode would grow by e^' // number_text(exponent) &
