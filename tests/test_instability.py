@@ -126,20 +126,20 @@ def test_re_10_runs_the_same_way_on_one_column_and_the_lattice():
 
 @pytest.mark.slow
 def test_the_wendland_kernel_turns_the_shifted_growth_at_re_100_into_decay():
-    # Re = 100, 20 x 40, shifted, a seed of 1e-9 V_ref, t = 0.2 to 0.8 s:
+    # Re = 100, 20 x 40, shifted, a seed of 1e-9 V_ref, t = 0.1 to 0.5 s:
     # with the quintic at 1.1 dx (the cases' kernel) the mode still grows
-    # (the study: 10.7 nu/height^2; 10.5 with this seed), with the Wendland C2
-    # at 2 dx, which kernel = 'auto' takes above Re 30, it decays (-5.1). The
-    # bounds sit halfway to zero, so a kernel not applied, or shifting not
-    # reaching it, fails.
-    seeded = {**LATTICE, "body_force": 0.8, "t_end": 0.8, "output_interval": 0.02,
+    # (the study: 10.7 nu/height^2; 10.9 here), with the Wendland C2 at
+    # 2 dx, which kernel = 'auto' takes above Re 30, it decays (-6.7). The
+    # bounds sit about halfway to zero, so a kernel not applied, or shifting
+    # not reaching it, fails.
+    seeded = {**LATTICE, "body_force": 0.8, "t_end": 0.5, "output_interval": 0.02,
               "shifting": "on", "perturbation_amplitude": 1e-9}
     quintic = sphchannel.load_case(POISEUILLE, **seeded)
     wendland = quintic.replace(kernel="auto", h_factor=0.0, wall_layers=0)
     assert (quintic.derived["kernel"], wendland.derived["kernel"]) == ("quintic", "wendland")
     assert wendland.derived["h_factor"] == 2.0
-    assert growth(sphchannel.run(quintic), 0.2) > 5
-    assert growth(sphchannel.run(wendland), 0.2) < -2.5
+    assert growth(sphchannel.run(quintic), 0.1) > 5
+    assert growth(sphchannel.run(wendland), 0.1) < -3
 
 
 @pytest.mark.parametrize(("drive", "body", "kernel", "h_factor"), [
