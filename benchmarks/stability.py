@@ -178,6 +178,23 @@ def plot(rows: list[dict], path, info: dict) -> None:
     plt.close(fig)
 
 
+def rate_rows(key: dict, variation: str) -> list[str]:
+    """A table row, shifting off and on, for each flow, resolution and Re run."""
+    lines = []
+    for flow in FLOWS:
+        for resolution in ("20x40", "40x80"):
+            for re in REYNOLDS:
+                pair = [key.get((flow, resolution, re, variation, s)) for s in ("off", "on")]
+                if pair == [None, None]:
+                    continue
+                cells = " | ".join("not run | | " if r is None else
+                                   f"{r['growth_rate']:.3g} | {r['outcome']} at "
+                                   f"{r['t_last']:.3g} s | {100 * r['l2_last']:.3f}"
+                                   for r in pair)
+                lines.append(f"| {flow} | {resolution} | {re:g} | {cells} |")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     cli = parser(__doc__)
     cli.add_argument("--workers", type=int, default=2)
@@ -211,32 +228,13 @@ def main(argv: list[str] | None = None) -> int:
               "| shifting on: rate | outcome | L2 % at end |"), "|" + "---|" * 9]
     key = {(r["flow"], r["resolution"], r["reynolds"], r["variation"], r["shifting"]): r
            for r in rows}
-    for flow in FLOWS:
-        for resolution in ("20x40", "40x80"):
-            for re in REYNOLDS:
-                pair = [key.get((flow, resolution, re, "defaults", s)) for s in ("off", "on")]
-                if None in pair:
-                    continue
-                cells = " | ".join(f"{r['growth_rate']:.3g} | {r['outcome']} at "
-                                   f"{r['t_last']:.3g} s | {100 * r['l2_last']:.3f}"
-                                   for r in pair)
-                lines.append(f"| {flow} | {resolution} | {re:g} | {cells} |")
+    lines += rate_rows(key, "defaults")
     for kernel in KERNELS:
         title = kernel[0].upper() + kernel[1:]
         lines += ["", f"## {title} (the rows above: the cases' quintic at 1.1 dx)", "",
                   ("| flow | resolution | Re | shifting off: rate | outcome | L2 % at end "
                    "| shifting on: rate | outcome | L2 % at end |"), "|" + "---|" * 9]
-        for flow in FLOWS:
-            for resolution in ("20x40", "40x80"):
-                for re in REYNOLDS:
-                    pair = [key.get((flow, resolution, re, kernel, s)) for s in ("off", "on")]
-                    if pair == [None, None]:
-                        continue
-                    cells = " | ".join("not run | | " if r is None else
-                                       f"{r['growth_rate']:.3g} | {r['outcome']} at "
-                                       f"{r['t_last']:.3g} s | {100 * r['l2_last']:.3f}"
-                                       for r in pair)
-                    lines.append(f"| {flow} | {resolution} | {re:g} | {cells} |")
+        lines += rate_rows(key, kernel)
     lines += ["", "## Poiseuille, Re = 10, 20 x 40: one setting at a time", "",
               "| variation | shifting off: rate | L2 % | shifting on: rate | L2 % |",
               "|---|---|---|---|---|"]
