@@ -21,7 +21,8 @@ state. Reynolds numbers (--only reynolds runs just this part): the cost
 per particle-step of Poiseuille flow at Re 0.1 and Re 100 on the full
 lattice (20 x 40) over a developed flow (from a checkpoint at t = 2 s to
 3 s), with the same scheme, sound speed and time step (Re 100's defaults:
-shifting, density re-initialisation, the semi-implicit density, dt = 0)
+the Wendland C2 at h = 2 dx, shifting, density re-initialisation, the
+semi-implicit density, dt = 0)
 and with the defaults of each, and the neighbour-list builds per 1000
 steps; median of 3, interleaved; then the Re 100 run from rest to 10 s.
 Writes speed.csv, speed.md and speed.png to benchmarks/results. --quick
@@ -220,13 +221,18 @@ def part_reynolds(folder: Path, quick: bool) -> list[dict]:
     import sphchannel
 
     t_dev, span, t_long = (0.002, 0.001, 0.003) if quick else (2.0, 1.0, 10.0)
+    # The defaults' kernel and h ('auto': the quintic at 1.1 dx below Re 30,
+    # the Wendland C2 at 2 dx above), where the case carries the paper's.
     lattice = {"nx": 20, "ny": 40, "reduction": "none", "write_vtk": False,
-               "write_profiles": False, "t_end": t_dev, "output_times": [t_dev]}
+               "write_profiles": False, "t_end": t_dev, "output_times": [t_dev],
+               "kernel": "auto", "h_factor": 0.0}
     path = CASES / SCENES["poiseuille"]
     re100 = sphchannel.load_case(path, **lattice, body_force=0.8, dt=0.0)
-    # Re 100's scheme: its dt and c (so that euler's semi-implicit density,
+    # Re 100's scheme: its kernel and h (the Wendland C2 at 2 dx that 'auto'
+    # takes above Re 30), dt and c (so that euler's semi-implicit density,
     # chosen from c^2 dt / nu, is on too), shifting and re-initialisation.
-    scheme = {"dt": re100.derived["dt"], "sound_speed": re100.derived["c"],
+    scheme = {"kernel": re100.derived["kernel"], "h_factor": re100.derived["h_factor"],
+              "dt": re100.derived["dt"], "sound_speed": re100.derived["c"],
               "shifting": "on" if re100.derived["shifting"] else "off",
               "density_reinit": re100.derived["density_reinit_interval"]}
     configs = {

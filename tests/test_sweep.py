@@ -77,8 +77,25 @@ def test_a_grid_runs_every_point_and_writes_the_results(local):
     assert (folder / "out" / "pareto.png").stat().st_size > 10_000
     for row in result.rows:
         summary = json.loads((folder / "out" / "points" / row["id"] / "summary.json").read_text())
-        assert summary["settings"]["kernel"] == row["kernel"]
+        assert summary["settings"]["kernel"] == row["kernel"] == row["kernel_used"]
+        assert row["h_factor_used"] == row["h_factor"]
         assert row["l2_final"] == summary["snapshots"][-1]["l2"] > 0
+
+
+def test_the_rows_say_what_auto_chose(tmp_path):
+    """kernel = 'auto' and h_factor = 0 leave the kernel to the core: the
+    quintic at 1.1 dx at Re 0.1, the Wendland C2 at 2 dx at Re 100 (above
+    Re 30). sweep.csv says which, beside the settings' 'auto'."""
+    text = TINY.replace('[grid]\nkernel = ["quintic", "wendland"]\nh_factor = [1.0, 1.3]',
+                        'kernel = "auto"\nh_factor = 0.0\n[grid]\nbody_force = [0.0008, 0.8]')
+    result = sphchannel.sweep(write(tmp_path, text), out=tmp_path / "out", workers=1,
+                              quick=True)
+    chosen = {r["body_force"]: (r["kernel_used"], r["h_factor_used"]) for r in result.rows}
+    assert chosen == {0.0008: ("quintic", 1.1), 0.8: ("wendland", 2.0)}
+    rows = read_csv(tmp_path / "out" / "sweep.csv")
+    assert {(r["kernel"], r["kernel_used"], r["h_factor_used"]) for r in rows} == {
+        ("auto", "quintic", "1.1"), ("auto", "wendland", "2.0")}
+    assert {r["columns"] for r in rows} == {"1", "10"}
 
 
 def test_a_point_gives_the_numbers_of_a_run_alone(local, tmp_path):

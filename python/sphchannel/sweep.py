@@ -33,11 +33,16 @@ FINISHED = {"completed", "steady", "unstable"}
 #: run's; then the measures' (measures.toml: sweep_columns, sweep_at).
 LEADING_COLUMNS = ["id"]
 RUN_COLUMNS = ["outcome", "message", "steps", "wall_seconds", "particle_steps_per_second"]
+#: The columns of what the core chose where a setting may say 'auto' or 0,
+#: with their keys in summary.json's "derived": the kernel, h / dx, the
+#: columns stepped and whether shifting is on.
+CHOSEN_COLUMNS = {"kernel_used": "kernel", "h_factor_used": "h_factor", "columns": "columns",
+                  "shifting_used": "shifting"}
 
 
 def result_columns() -> list[str]:
     """The columns of a row after the swept settings, but for those at each time."""
-    return RUN_COLUMNS + measures_schema()["sweep_columns"]
+    return RUN_COLUMNS + list(CHOSEN_COLUMNS) + measures_schema()["sweep_columns"]
 
 
 def is_at_column(key: str) -> bool:
@@ -168,6 +173,8 @@ def _row(point: Point, reply: dict) -> dict[str, Any]:
             "wall_seconds": summary["wall_seconds"] if summary else 0.0,
             "particle_steps_per_second": summary["particle_steps_per_second"] if summary
             else 0.0}
+    if summary:
+        row |= {column: summary["derived"][key] for column, key in CHOSEN_COLUMNS.items()}
     if snaps:
         for column in measures_schema()["sweep_columns"]:
             measure, _, aggregate = column.rpartition("_")
