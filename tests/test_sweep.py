@@ -92,9 +92,9 @@ def test_the_rows_say_what_auto_chose(tmp_path):
                               quick=True)
     chosen = {r["body_force"]: (r["kernel_used"], r["h_factor_used"]) for r in result.rows}
     assert chosen == {0.0008: ("quintic", 1.1), 0.8: ("wendland", 2.0)}
-    rows = read_csv(tmp_path / "out" / "sweep.csv")
-    assert {(r["kernel"], r["kernel_used"], r["h_factor_used"]) for r in rows} == {
-        ("auto", "quintic", "1.1"), ("auto", "wendland", "2.0")}
+    rows = read_csv(tmp_path / "out" / "sweep.csv")      # kernel is set, not swept: no column
+    assert {(r["body_force"], r["kernel_used"], r["h_factor_used"]) for r in rows} == {
+        ("0.0008", "quintic", "1.1"), ("0.8", "wendland", "2.0")}
     assert {r["columns"] for r in rows} == {"1", "10"}
 
 
