@@ -35,12 +35,22 @@ def results_folder(args: argparse.Namespace) -> Path:
 def run_sweep(name: str, folder: Path, args: argparse.Namespace) -> list[dict]:
     """The rows of benchmarks/sweeps/<name>.toml, run (or resumed: points
     already finished are not run again) into <folder>/sweeps/<name>/, with
-    --quick's overrides and --workers if given."""
+    --quick's overrides and --workers if given. SIGTERM and SIGHUP stop it
+    as Ctrl-C does (the command line's handlers): the running points end
+    with their checkpoints, and running the script again continues them."""
     import sphchannel
+    from sphchannel.cli import exit_status, stop_signals_stop_runs
+    from sphchannel.sweep import SweepInterrupted
 
-    result = sphchannel.sweep(SWEEPS / f"{name}.toml", out=folder / "sweeps" / name,
-                              workers=getattr(args, "workers", None), quick=args.quick,
-                              quiet=False)
+    try:
+        with stop_signals_stop_runs():
+            result = sphchannel.sweep(SWEEPS / f"{name}.toml", out=folder / "sweeps" / name,
+                                      workers=getattr(args, "workers", None),
+                                      quick=args.quick, quiet=False)
+    except SweepInterrupted as stop:
+        print(f"{name}: stopped ({stop.signal or 'SIGINT'}); the running points left their "
+              "checkpoints: run the script again to continue", file=sys.stderr)
+        raise SystemExit(exit_status(stop.signal)) from None
     failed = [row for row in result.rows if row["outcome"] == "failed"]
     if failed:
         raise SystemExit(f"{len(failed)} points of {name} failed: {failed[0]['message']}")

@@ -52,13 +52,24 @@ def start(args: list[str], cwd: Path, **popen) -> subprocess.Popen:
                             env=env, cwd=cwd, **popen)
 
 
+def finish(child: subprocess.Popen, timeout: float) -> tuple[str, str]:
+    """The child's output once it exits; killed if it outlasts the timeout, so
+    that a failing test leaves no run behind to slow the rest."""
+    try:
+        return child.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        child.communicate()
+        raise
+
+
 def stop_after_first_snapshot(child: subprocess.Popen, number: int) -> tuple[str, str]:
     for line in child.stdout:          # the first output time, then the signal
         if line.startswith("t = "):
             break
     time.sleep(0.05)
     child.send_signal(number)
-    return child.communicate(timeout=120)
+    return finish(child, 120)
 
 
 def uninterrupted(tmp_path: Path, name: str) -> Path:
@@ -205,7 +216,7 @@ def limit_file_size(limit: int):
 def test_a_file_size_limit_is_one_line_and_exit_2(tmp_path, name):
     child = start(front(name) + [str(PAPER), "--out", "out"] + sets(SETTINGS), tmp_path,
                   preexec_fn=limit_file_size(200_000))
-    _, stderr = child.communicate(timeout=120)
+    _, stderr = finish(child, 120)
     assert child.returncode == 2, stderr
     lines = stderr.strip().splitlines()
     assert len(lines) == 1 and "cannot be written" in lines[0], stderr
@@ -266,7 +277,7 @@ def test_one_ctrl_c_stops_a_sweep_and_the_rerun_continues_it(tmp_path):
     time.sleep(0.1)
     sent = time.monotonic()
     os.killpg(child.pid, signal.SIGINT)
-    _, stderr = child.communicate(timeout=60)
+    _, stderr = finish(child, 60)
     assert time.monotonic() - sent < 2.0
     assert child.returncode == 130, stderr
     assert len(stderr.strip().splitlines()) == 1 and "interrupted by SIGINT" in stderr, stderr
