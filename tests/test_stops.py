@@ -300,3 +300,80 @@ def test_one_ctrl_c_stops_a_sweep_and_the_rerun_continues_it(tmp_path):
     resumed = json.loads((tmp_path / "stopped" / "points" / rows[1]["id"] /
                           "summary.json").read_text())
     assert resumed["restarted_from"] is not None
+
+
+#: One point of 10000 steps (about 1.3 s on 2 quiet cores), long enough to
+#: be stopped while it runs.
+ONE_POINT = """case = "{case}"
+workers = 1
+[set]
+nx = 20
+ny = 40
+reduction = "none"
+dt = 2e-5
+t_end = 0.2
+output_times = [0.002, 0.01, 0.2]
+write_vtk = false
+"""
+
+
+def running_point(folder: Path, child: subprocess.Popen) -> Path:
+    """The folder of the sweep's point once its run is under way."""
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and child.poll() is None:
+        running = list(folder.glob("points/*/profiles.csv.part"))
+        if running:
+            return running[0].parent
+        time.sleep(0.02)
+    raise AssertionError(f"the point did not start: {finish(child, 60)}")
+
+
+def wait_for_summary(point: Path, seconds: float) -> dict:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        with_summary = (point / "summary.json").exists() and not list(point.glob("*.part"))
+        if with_summary:
+            return json.loads((point / "summary.json").read_text())
+        time.sleep(0.05)
+    raise AssertionError(f"no summary in {point} after {seconds} s: {list(point.iterdir())}")
+
+
+def test_a_point_whose_sweep_is_killed_stops_with_its_checkpoint(tmp_path):
+    """SIGKILL to a script running a sweep (nothing can catch it): its point
+    sees its parent gone, stops as on SIGTERM, and the sweep run again
+    continues it from the checkpoint."""
+    sweep_file = tmp_path / "one.toml"
+    sweep_file.write_text(ONE_POINT.format(case=PAPER))
+    script = ("import sys, sphchannel\n"
+              "sphchannel.sweep(sys.argv[1], out=sys.argv[2], quiet=True)\n")
+    child = start([sys.executable, "-c", script, str(sweep_file), str(tmp_path / "out")],
+                  tmp_path, start_new_session=True)
+    point = running_point(tmp_path / "out", child)
+    child.kill()
+    finish(child, 60)
+    summary = wait_for_summary(point, 10)
+    assert summary["outcome"] == "interrupted" and summary["signal"] == "SIGTERM", summary
+    assert (point / "checkpoint.sphc").exists()
+    again = run_command([sys.executable, "-m", "sphchannel", "sweep", str(sweep_file),
+                         "--quiet", "--out", str(tmp_path / "out")])
+    assert again.returncode == 0, again.stderr
+    resumed = json.loads((point / "summary.json").read_text())
+    assert resumed["outcome"] == "completed" and resumed["restarted_from"] is not None
+    assert resumed["steps"] == STEPS
+
+
+def test_a_sweep_started_with_ctrl_c_ignored_still_stops_its_points(tmp_path):
+    """A sweep started in the background of a shell script inherits SIGINT
+    ignored; SIGTERM to it must still stop its running point (the sweep
+    stops points with SIGINT), not wait for the point to finish."""
+    sweep_file = tmp_path / "one.toml"
+    sweep_file.write_text(ONE_POINT.format(case=PAPER))
+    child = start([sys.executable, "-m", "sphchannel", "sweep", str(sweep_file), "--quiet",
+                   "--out", str(tmp_path / "out")], tmp_path, start_new_session=True,
+                  preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    point = running_point(tmp_path / "out", child)
+    child.send_signal(signal.SIGTERM)
+    _, stderr = finish(child, 60)
+    assert child.returncode == 143, stderr
+    summary = json.loads((point / "summary.json").read_text())
+    assert summary["outcome"] == "interrupted", summary

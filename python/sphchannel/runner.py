@@ -8,6 +8,7 @@ report progress between them; where a run is cut changes no number.
 from __future__ import annotations
 
 import json
+import signal as signals
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -108,6 +109,11 @@ class UnstableRun(RuntimeError):
         self.result = result
         for key, value in diagnosis.items():
             setattr(self, key, value)
+
+
+#: The signals that stop a run (Ctrl-C; StopSignal's, where a handler turns
+#: them into one).
+STOP_SIGNALS = {signals.SIGINT, signals.SIGTERM, signals.SIGHUP}
 
 
 class RunInterrupted(KeyboardInterrupt):
@@ -248,13 +254,24 @@ def run(case: Case | str | Path, out: str | Path | None = None,
     out_path = Path(out) if out is not None else None
     restart_path = Path(restart) if restart is not None else None
     result = Result(case=case, out=out_path, restarted_from=restart_path)
-    core = _Run(case, out_path, restart_path, front_end)
+    # A stop while the core sets the run up (its output files already open)
+    # waits until the loop below can take it: the run then ends at its first
+    # step with a checkpoint, like any stop, and leaves no .part file.
+    mask = signals.pthread_sigmask(signals.SIG_BLOCK, STOP_SIGNALS)
+    try:
+        core = _Run(case, out_path, restart_path, front_end)
+    except BaseException:
+        signals.pthread_sigmask(signals.SIG_SETMASK, mask)
+        raise
     result.start_step = result.steps = core.start_step
     n_steps = case.derived["n_steps"]
     stop: str | None = None      # set on Ctrl-C or a stop signal: its name ('' for Ctrl-C)
     try:
         while True:
             try:
+                if mask is not None:          # a stop that came meanwhile is raised here
+                    signals.pthread_sigmask(signals.SIG_SETMASK, mask)
+                    mask = None
                 # After Ctrl-C or a signal (wherever it struck), the core
                 # stops the run where it is; a second one only asks again.
                 reply = core.step(chunk_seconds) if stop is None else core.interrupt(stop)
