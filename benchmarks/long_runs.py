@@ -42,8 +42,8 @@ from common import (
 L2_BOUND = 0.005
 LATE_FROM = 0.5
 
-#: The sweeps, in the order they run, and the OpenMP threads each gives a point.
-THREADS = {"long_runs_fine": 2, "long_runs": 1}
+#: The sweeps, in the order they run.
+SWEEPS = ["long_runs_fine", "long_runs"]
 
 
 def measure(row: dict, folder) -> dict:
@@ -60,7 +60,9 @@ def measure(row: dict, folder) -> dict:
             "l2_max": row.get("l2_max", math.nan),
             "l2_max_late": max(late) if late else math.nan,
             "warning": "; ".join(summary["warnings"]), "wall_seconds": row["wall_seconds"],
-            "threads": THREADS[folder.name], "sweep": folder.name, "id": row["id"]}
+            "threads": summary["threads"], "restarted_at_step":
+            (summary["restarted_from"] or {}).get("step", 0), "steps": summary["steps"],
+            "sweep": folder.name, "id": row["id"]}
 
 
 def markdown(rows: list[dict]) -> str:
@@ -70,6 +72,10 @@ def markdown(rows: list[dict]) -> str:
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lattice = "one column" if r["columns"] == 1 else f"{r['columns']} columns"
+        # A point stopped and continued from its checkpoint: its wall time
+        # is the continued run's, over the steps after the checkpoint.
+        wall = (f"{r['wall_seconds']:.0f} (steps {r['restarted_at_step']} to {r['steps']})"
+                if r["restarted_at_step"] else f"{r['wall_seconds']:.0f}")
         ok = "yes" if r["outcome"] in ("completed", "steady") \
             and r["l2_max_late"] <= L2_BOUND else "**no**"
         lines.append(f"| {r['point']} | {r['resolution']} | {r['kernel']} {r['h_factor']:g} dx "
@@ -77,7 +83,7 @@ def markdown(rows: list[dict]) -> str:
                      f"| {r['outcome']} | {r['t_last']:.3g} | {100 * r['l2_end']:.3f} "
                      f"| {100 * r['linf_end']:.3f} | {100 * r['l2_max']:.3f} "
                      f"| {100 * r['l2_max_late']:.3f} | {ok} "
-                     f"| {r['wall_seconds']:.0f} | {r['threads']} |")
+                     f"| {wall} | {r['threads']} |")
     warned = [r for r in rows if r["warning"]]
     lines += ["", (f"{sum(r['outcome'] in ('completed', 'steady') for r in rows)} of {len(rows)} "
               "points ran to the end; early warnings:")]
@@ -116,11 +122,12 @@ def main(argv: list[str] | None = None) -> int:
                      help="points at once (default: the sweep file's 2)")
     args = cli.parse_args(argv)
     folder = results_folder(args)
-    rows = [measure(r, folder / "sweeps" / name) for name in THREADS
+    rows = [measure(r, folder / "sweeps" / name) for name in SWEEPS
             for r in run_sweep(name, folder, args)]
     rows.sort(key=lambda r: ("full lattice" in r["point"], r["point"].split()[0],
                              r["reynolds"], int(r["resolution"].split("x")[0])))
-    info = provenance(threads=1)            # a point's own count is in its row
+    info = provenance(threads=1)
+    info["threads"] = "each row's"          # the threads column: a point's own count
     write_csv(folder / "long_runs.csv", rows, info)
     table = markdown(rows) + "\n" + provenance_line(info) + "\n"
     (folder / "long_runs.md").write_text(table)
