@@ -72,7 +72,8 @@ def test_sweep_columns_follow_the_declaration(tmp_path):
     schema = measures_schema()
     at = [f"{m}_at_{t}" for t in ("0.01", "0.02") for m in schema["sweep_at"]]
     assert header == (["id", "nu", "outcome", "message", "steps", "wall_seconds",
-                       "particle_steps_per_second"] + schema["sweep_columns"] + at)
+                       "particle_steps_per_second", "kernel_used", "h_factor_used",
+                       "columns", "shifting_used"] + schema["sweep_columns"] + at)
     row = result.rows[0]
     summary = json.loads((tmp_path / "out" / "points" / row["id"] / "summary.json").read_text())
     assert row["kinetic_energy_final"] == summary["snapshots"][-1]["kinetic_energy"]
