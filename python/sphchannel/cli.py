@@ -21,14 +21,12 @@ from .settings import settings_listing, settings_markdown
 
 EXIT_OK, EXIT_FAILED_POINTS, EXIT_BAD_INPUT, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
-#: The signals that stop a run as Ctrl-C does (with a checkpoint and the
-#: summary); the exit status is then 128 + the signal's number, as a shell
-#: reports a process the signal killed.
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
 def exit_status(name: str) -> int:
-    """128 + the number of the signal of that name (130 for Ctrl-C)."""
+    """128 + the number of the signal of that name (130 for Ctrl-C), as a
+    shell reports a process the signal killed; the signals that stop a run
+    are runner.STOP_SIGNALS."""
     return 128 + int(getattr(signal, name or "SIGINT"))
 
 
