@@ -72,17 +72,96 @@ def test_neighbours_wrap_across_the_periodic_boundary():
         assert sets == [{2}, {1}, set()]
 
 
+
+def lattice_with_walls(nx, ny, layers):
+    """The channel's initial lattice on [0, 1] across (dx = 1 / ny), with
+    `layers` rows of virtual particles beyond each wall."""
+    dx = 1.0 / ny
+    rows = np.arange(-layers, ny + layers)
+    x0, y0 = np.meshgrid((np.arange(nx) + 0.5) * dx, (rows + 0.5) * dx)
+    x0, y0 = x0.ravel(), y0.ravel()
+    kind = np.where(y0 < 0, 1, np.where(y0 > 1, 2, 0)).astype(np.int32)
+    return dx, nx * dx, x0, y0, kind
+
+
+def min_image(d, period):
+    return d - period * np.round(d / period) if period > 0 else d
+
+
+def skin_used(length, length_y, cutoff, dx, x0, y0, kind, dx_moved, dy_moved):
+    """The skin used by moving (x0, y0) by (dx_moved, dy_moved), and the
+    pairs' distances at the build and now (the nearest images)."""
+    x, y = x0 + dx_moved, y0 + dy_moved
+    wraps = np.floor(x / length).astype(np.int32)
+    wraps_y = np.floor(y / length_y).astype(np.int32) if length_y > 0 else 0 * wraps
+    used = _core.sph_api.list_skin_used(length, length_y, cutoff, dx, x0, y0, kind,
+                                       x - wraps * length, y - wraps_y * length_y,
+                                       wraps, wraps_y)
+
+    def distances(px, py):
+        return np.hypot(min_image(px[:, None] - px[None, :], length),
+                        min_image(py[:, None] - py[None, :], length_y))
+    return float(used), distances(x0, y0), distances(x, y)
+
+
+# The list holds every pair within reach = cutoff + skin at its build and is
+# kept while the skin used stays below the skin: every pair now within the
+# cutoff must have been within cutoff + skin used at the build. Checked by
+# brute force over all pairs: rows sheared as in Poiseuille flow (the bound
+# uses how far apart in y the rows are: rows a cutoff apart slide the most
+# but must come level to be neighbours), the same rows with random jitter,
+# and scattered points periodic in y (the bodies' arrays).
+@pytest.mark.parametrize("scene", ["sheared rows", "jittered rows", "periodic y"])
+def test_the_skin_used_bounds_the_build_distance_of_every_new_neighbour(scene):
+    rng = np.random.default_rng(7)
+    cutoff_in_dx = 4.0
+    if scene == "periodic y":
+        n, length, length_y, dx = 900, 0.5, 0.6, 0.02
+        x0, y0 = rng.uniform(0, length, n), rng.uniform(0, length_y, n)
+        kind = np.where(rng.uniform(size=n) < 0.1, 3, 0).astype(np.int32)
+        moved_x, moved_y = rng.normal(0, 0.3 * dx, n), rng.normal(0, 0.3 * dx, n)
+        moved_x += 2 * dx * np.sin(2 * np.pi * y0 / length_y)   # a shear, wrapping in y
+    else:
+        dx, length, x0, y0, kind = lattice_with_walls(20, 40, 4)
+        length_y = 0.0
+        # Poiseuille's profile, 3 dx at the centre, 0 at the walls (and beyond).
+        across = np.clip(y0, 0, 1)
+        moved_x, moved_y = 12 * dx * across * (1 - across), 0 * y0
+        moved_x[kind > 0] = 0
+        if scene == "jittered rows":
+            moved_x += rng.normal(0, 0.05 * dx, x0.size)
+            moved_y += rng.normal(0, 0.05 * dx, x0.size)
+    cutoff = cutoff_in_dx * dx
+    used, before, now = skin_used(length, length_y, cutoff, dx, x0, y0, kind, moved_x, moved_y)
+    either_fluid = (kind[:, None] == 0) | (kind[None, :] == 0)
+    close_now = (now < cutoff) & either_fluid
+    np.fill_diagonal(close_now, False)
+    assert before[close_now].max() <= cutoff + used + 1e-12 * cutoff
+    # Not vacuous: some pair now within the cutoff was beyond it at the build.
+    assert before[close_now].max() > cutoff
+    if scene == "sheared rows":
+        # Tighter than the relative displacement of the pairs that may be
+        # neighbours (the rows a cutoff apart slide about twice as far).
+        relative = np.hypot(moved_x[:, None] - moved_x[None, :], 0 * before)
+        sliding = relative[(before < cutoff + dx) & either_fluid].max()
+        assert used < 0.7 * sliding, (used, sliding)
+
 # The Verlet list is rebuilt only when particles that may be neighbours have
 # moved by more than the skin relative to each other. A missed neighbour
 # would change the numbers; the paper's all-pair search, rebuilt every step
 # with no skin, is the truth. Pairs in the skin add exact zeros, so the two
-# agree to the bit. Re = 100 (Poiseuille, Couette with the top wall moving
-# and its particles wrapping), where the rows slide by many particle
+# agree to the bit. Re = 100 (Poiseuille with the case's quintic and with
+# the defaults' Wendland C2, shifting and the semi-implicit density;
+# Couette with the top wall moving and its particles wrapping), where the
+# rows slide by many particle
 # spacings between rebuilds, and a jittered lattice at Re = 10 (rows that
 # do not move as wholes).
 SHEARED = {
     "poiseuille Re 100, lattice": ("cases/poiseuille_re0.1.nml",
                                    {"body_force": 0.8, "reduction": "none"}),
+    "poiseuille Re 100, the defaults": ("cases/poiseuille_re0.1.nml",
+                                        {"body_force": 0.8, "reduction": "none",
+                                         "kernel": "auto", "h_factor": 0.0}),
     "couette Re 100, lattice": ("cases/couette_re0.1.nml", {"u_top": 0.1, "reduction": "none"}),
     "couette Re 100, one column": ("cases/couette_re0.1.nml", {"u_top": 0.1}),
     "jittered poiseuille Re 10": ("cases/poiseuille_re0.1.nml",
@@ -99,7 +178,7 @@ def test_the_verlet_list_misses_no_neighbour_in_a_sheared_flow(scene):
                                           "output_times": [0.01, 0.04]} | drive))
     cell = sphchannel.run(case)
     truth = sphchannel.run(case.replace(neighbour_search="all-pair"))
-    assert cell.steps == truth.steps > 2000
+    assert cell.steps == truth.steps > 1500
     # The tuned skin (the default) and fixed ones, thin and wide: the skin
     # decides when the list is rebuilt, never a number.
     fixed = [sphchannel.run(case.replace(skin_factor=skin)) for skin in (0.02, 1.0)]

@@ -18,7 +18,7 @@ module sph_api
   use sph_settings, only: choice_index, kernel_auto
   use sph_kernels, only: kernel_values, kernel_gradient_factors, &
     kernel_table_t, build_kernel_table, table_value, table_force
-  use sph_neighbours, only: neighbour_list_t, build_neighbour_list
+  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, skin_used
   use sph_run, only: run_t, start_run, step_run, interrupt_run, fluid_state, restart_case, &
     event_chunk, &
     event_snapshot, event_finished, event_unstable, event_interrupted
@@ -29,7 +29,7 @@ module sph_api
   public :: case_load, case_load_restart, build_provenance, fetch_reply
   public :: exact_profile, profile_errors, exact_wall_measures
   public :: run_create, run_step, run_interrupt, run_fluid, run_free
-  public :: kernel, kernel_table, neighbours
+  public :: kernel, kernel_table, neighbours, list_skin_used
 
 contains
 
@@ -375,5 +375,25 @@ contains
     end if
     index(:n_index) = list%index(:n_index)
   end subroutine neighbours
+
+  !> For tests: the skin that moving the points from (x0, y0) to (x, y)
+  !> has used of a list built at (x0, y0) (sph_neighbours, skin_used).
+  !> x, y within the periods; wraps, wraps_y the periods each point has
+  !> crossed since (x0, y0); strip_width as the time stepping's (dx).
+  subroutine list_skin_used(length, length_y, cutoff, strip_width, n, x0, y0, kind, x, y, &
+      wraps, wraps_y, used)
+    real(dp), intent(in) :: length, length_y, cutoff, strip_width
+    integer, intent(in) :: n
+    real(dp), intent(in) :: x0(n), y0(n), x(n), y(n)
+    integer, intent(in) :: kind(n), wraps(n), wraps_y(n)
+    real(dp), intent(out) :: used
+    type(neighbour_list_t) :: list
+    integer :: unwrapped(n)
+
+    unwrapped = 0
+    call build_neighbour_list(.false., length, length_y, cutoff, x0, y0, kind, unwrapped, &
+      unwrapped, strip_width, list)
+    used = skin_used(list, length, cutoff, x, y, wraps, wraps_y)
+  end subroutine list_skin_used
 
 end module sph_api

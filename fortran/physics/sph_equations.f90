@@ -23,7 +23,7 @@ module sph_equations
   use sph_threads, only: parallel_min_particles
   use sph_case_type, only: case_t
   use sph_kernels, only: kernel_table_t, table_force, table_interval, table_value, &
-    kernel_support, kernel_gradient_factors, kernel_values
+    kernel_support, kernel_gradient_factors, kernel_values, table_intervals
   use sph_particles, only: state_t
   use sph_neighbours, only: neighbour_list_t
   use sph_periodic, only: minimum_image
@@ -31,7 +31,7 @@ module sph_equations
   use sph_settings, only: wall_rule_mirror, continuity_form_volume
   implicit none
   private
-  public :: fluid_rates, continuity_increment, concentration_gradient, summation_density
+  public :: fluid_rates, continuity_increment, summation_density
   public :: pressure_of_density, size_pair_scratch, n_columns, col_volume
   public :: viscous_lattice_sum, density_lattice_sum
 
@@ -95,18 +95,22 @@ contains
   !> do not depend on the number of threads. With keep_geometry (the
   !> semi-implicit density, shifting) pass 1 also keeps each pair's F x_ij
   !> summed over its images (columns term_geo_x, term_geo_y).
+  !> With shifting the two passes also sum the concentration gradient
+  !> grad C_i = sum_j V_j grad_i W_ij of the fluid (docs/physics.md,
+  !> "Particle shifting"), virtual particles included, into grad_cx, grad_cy.
   !> particles (n_total, n_columns) and terms (>= list%n_pairs, n_terms)
   !> are scratch (size_pair_scratch).
-  subroutine fluid_rates(c, table, list, body_force, s, particles, terms)
+  subroutine fluid_rates(c, table, list, body_force, s, particles, terms, grad_cx, grad_cy)
     type(case_t), intent(in) :: c
     type(kernel_table_t), intent(in) :: table
     type(neighbour_list_t), intent(in) :: list
     real(dp), intent(in) :: body_force   !< F at the time of the evaluation (sph_drive)
     type(state_t), intent(inout) :: s    !< its rates drho, ax, ay are set
     real(dp), contiguous, intent(inout) :: particles(:, :), terms(:, :)
+    real(dp), intent(inout) :: grad_cx(:), grad_cy(:)   !< set with c%shift_particles
     integer :: i, j, k, n
-    real(dp) :: sum_div, sum_ax, sum_ay
-    logical :: keep_geometry, volume_form, nearest, mirror
+    real(dp) :: sum_div, sum_ax, sum_ay, sum_cx, sum_cy
+    logical :: keep_geometry, volume_form, nearest, mirror, gradient
 
     n = c%n_total
     volume_form = c%continuity_form_kind == continuity_form_volume
@@ -125,38 +129,55 @@ contains
     !$omp end parallel do
 
     keep_geometry = c%semi_implicit_density .or. c%shift_particles
+    gradient = c%shift_particles
     nearest = c%images == 0
     mirror = c%wall_rule_kind == wall_rule_mirror
     if (nearest .and. .not. (keep_geometry .or. mirror .or. c%periodic_y)) then
       ! The common case, passed as constants, so that the compiler makes a
       ! copy of the pass without the branches of the others (a quarter
       ! fewer instructions: callgrind).
-      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
+      !$omp parallel do schedule(static) private(sum_cx, sum_cy) &
+      !$omp&   if (n >= parallel_min_particles)
       do i = 1, c%n_fluid
         call pair_pass(c, table, list, i, particles, terms, .true., .false., .false., &
-          .false., s%drho(i), s%ax(i), s%ay(i))
+          .false., .false., s%drho(i), s%ax(i), s%ay(i), sum_cx, sum_cy)
       end do
       !$omp end parallel do
     else if (nearest .and. .not. (keep_geometry .or. mirror)) then
       ! An array of bodies (periodic across y): its own copy likewise.
-      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
+      !$omp parallel do schedule(static) private(sum_cx, sum_cy) &
+      !$omp&   if (n >= parallel_min_particles)
       do i = 1, c%n_fluid
         call pair_pass(c, table, list, i, particles, terms, .true., .false., .false., &
-          .true., s%drho(i), s%ax(i), s%ay(i))
+          .true., .false., s%drho(i), s%ax(i), s%ay(i), sum_cx, sum_cy)
+      end do
+      !$omp end parallel do
+    else if (nearest .and. gradient .and. .not. (mirror .or. c%periodic_y)) then
+      ! A channel with shifting (the defaults at high Re): its own copy.
+      !$omp parallel do schedule(static) private(sum_cx, sum_cy) &
+      !$omp&   if (n >= parallel_min_particles)
+      do i = 1, c%n_fluid
+        call pair_pass(c, table, list, i, particles, terms, .true., .true., .false., &
+          .false., .true., s%drho(i), s%ax(i), s%ay(i), grad_cx(i), grad_cy(i))
       end do
       !$omp end parallel do
     else
-      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
+      !$omp parallel do schedule(static) private(sum_cx, sum_cy) &
+      !$omp&   if (n >= parallel_min_particles)
       do i = 1, c%n_fluid
         call pair_pass(c, table, list, i, particles, terms, nearest, keep_geometry, mirror, &
-          c%periodic_y, s%drho(i), s%ax(i), s%ay(i))
+          c%periodic_y, gradient, s%drho(i), s%ax(i), s%ay(i), sum_cx, sum_cy)
+        if (gradient) then
+          grad_cx(i) = sum_cx
+          grad_cy(i) = sum_cy
+        end if
       end do
       !$omp end parallel do
     end if
 
     if (c%n_body > 0) call body_continuity(c, table, list, particles, s%drho)
 
-    !$omp parallel do schedule(static) private(k, sum_div, sum_ax, sum_ay) &
+    !$omp parallel do schedule(static) private(k, sum_div, sum_ax, sum_ay, sum_cx, sum_cy) &
     !$omp&   if (n >= parallel_min_particles)
     do j = 1, c%n_fluid
       sum_div = s%drho(j); sum_ax = s%ax(j); sum_ay = s%ay(j)
@@ -169,6 +190,18 @@ contains
       s%drho(j) = sum_div
       s%ax(j) = sum_ax + body_force
       s%ay(j) = sum_ay
+      if (gradient) then
+        ! The pair (i, j) keeps F x_ij = -F x_ji.
+        sum_cx = grad_cx(j); sum_cy = grad_cy(j)
+        do k = list%start(j), list%split(j) - 1
+          sum_cx = sum_cx - particles(list%index(k), col_volume) &
+            * terms(list%partner(k), term_geo_x)
+          sum_cy = sum_cy - particles(list%index(k), col_volume) &
+            * terms(list%partner(k), term_geo_y)
+        end do
+        grad_cx(j) = sum_cx
+        grad_cy(j) = sum_cy
+      end if
     end do
     !$omp end parallel do
   end subroutine fluid_rates
@@ -191,18 +224,20 @@ contains
   !> support), and adds exact zeros either way (the table is zero there).
   !> That saves the pair loop a tenth of its instructions.
   subroutine pair_pass(c, table, list, i, q, terms, nearest, keep_geometry, mirror, &
-      periodic_y, div_i, ax_i, ay_i)
+      periodic_y, gradient, div_i, ax_i, ay_i, cx_i, cy_i)
     type(case_t), intent(in) :: c
     type(kernel_table_t), intent(in) :: table
     type(neighbour_list_t), intent(in) :: list
     integer, intent(in) :: i
     real(dp), contiguous, intent(in) :: q(:, :)          !< the particles (fluid_rates)
     real(dp), contiguous, intent(inout) :: terms(:, :)   !< the pairs' terms
-    logical, value :: nearest, keep_geometry, mirror, periodic_y
+    logical, value :: nearest, keep_geometry, mirror, periodic_y, gradient
     real(dp), intent(out) :: div_i, ax_i, ay_i
+    real(dp), intent(out) :: cx_i, cy_i   !< with gradient: i's share of grad C over j > i
     real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, nu_s, beta, support2, period
     real(dp) :: uij, vij, d, pa, pb, gx, gy, sum_div, sum_ax, sum_ay, x_ij, y_ij, period_y
-    real(dp) :: margin
+    real(dp) :: sum_cx, sum_cy
+    real(dp) :: margin, inv_step, beyond
     logical :: wrap_x, wrap_y
     integer :: j, k, kp, k_first, k_last, k_mirror
 
@@ -217,6 +252,8 @@ contains
     period = c%period
     period_y = c%period_y
     margin = c%cutoff
+    inv_step = table%inv_step
+    beyond = real(table_intervals, dp)
     wrap_x = .not. nearest .or. xi < margin .or. xi > period - margin
     wrap_y = periodic_y .and. (yi < margin .or. yi > period_y - margin)
     k_mirror = k_last + 1
@@ -229,7 +266,7 @@ contains
       end if
       ! The sums in locals (div_i, ... may be the caller's arrays, which the
       ! stores into terms could alias: they would go through memory).
-      sum_div = 0; sum_ax = 0; sum_ay = 0
+      sum_div = 0; sum_ax = 0; sum_ay = 0; sum_cx = 0; sum_cy = 0
       do k = k_first, k_last
         j = nbr(k)
         kp = k + list%upper_base(i) - k_first     ! the pair's number
@@ -245,12 +282,31 @@ contains
         if (wrap_x) x_ij = minimum_image(x_ij, period)
         y_ij = yi - q(j, col_y)
         if (wrap_y) y_ij = minimum_image(y_ij, period_y)
+        if (nearest .and. (x_ij * x_ij + y_ij * y_ij) * inv_step >= beyond) then
+          ! A pair in the list's skin, beyond the support: the table's last
+          ! node, where F = G = 0, so every term is an exact zero and adds
+          ! nothing to any sum. Stored as zeros, without the lookups.
+          if (keep_geometry) then
+            terms(kp, term_geo_x) = 0
+            terms(kp, term_geo_y) = 0
+          end if
+          if (.not. mirror .or. k < k_mirror) then
+            terms(kp, term_div) = 0
+            terms(kp, term_ax) = 0
+            terms(kp, term_ay) = 0
+          end if
+          cycle
+        end if
         call image_terms(table, nearest, period, support2, x_ij, y_ij, &
           uij, vij, pi_i + q(j, col_p_rho2), nu_s * (inv_rho_i + q(j, col_inv_rho)), d, pa, &
           pb, gx, gy)
         if (keep_geometry) then
           terms(kp, term_geo_x) = gx
           terms(kp, term_geo_y) = gy
+        end if
+        if (gradient) then
+          sum_cx = sum_cx + q(j, col_volume) * gx
+          sum_cy = sum_cy + q(j, col_volume) * gy
         end if
         sum_div = sum_div + q(j, col_weight) * d
         sum_ax = sum_ax - q(j, col_mass) * pa
@@ -266,6 +322,8 @@ contains
     div_i = sum_div
     ax_i = sum_ax
     ay_i = sum_ay
+    cx_i = sum_cx
+    cy_i = sum_cy
   end subroutine pair_pass
 
   !> The continuity rate of the fluid next to a body with the body's own
@@ -477,39 +535,5 @@ contains
     end do
     !$omp end parallel do
   end subroutine summation_density
-
-  !> The concentration gradient grad C_i = sum_j V_j grad_i W_ij of the fluid
-  !> particles (docs/physics.md, "Particle shifting"), virtual particles
-  !> included, from the pair geometry F x_ij that fluid_rates kept.
-  subroutine concentration_gradient(c, list, volume, terms, gx, gy)
-    type(case_t), intent(in) :: c
-    type(neighbour_list_t), intent(in) :: list
-    real(dp), intent(in) :: volume(:)
-    real(dp), intent(in) :: terms(:, :)
-    real(dp), intent(out) :: gx(:), gy(:)
-    integer :: i, j, k, kp
-    real(dp) :: sx, sy
-
-    !$omp parallel do schedule(static) private(j, k, kp, sx, sy) &
-    !$omp&   if (c%n_total >= parallel_min_particles)
-    do i = 1, c%n_fluid
-      sx = 0; sy = 0
-      do k = list%split(i), list%start(i + 1) - 1
-        j = list%index(k)
-        kp = k + list%upper_base(i) - list%split(i)
-        sx = sx + volume(j) * terms(kp, term_geo_x)
-        sy = sy + volume(j) * terms(kp, term_geo_y)
-      end do
-      ! The pair (j, i) holds F x_ji = -F x_ij.
-      do k = list%start(i), list%split(i) - 1
-        j = list%index(k)
-        sx = sx - volume(j) * terms(list%partner(k), term_geo_x)
-        sy = sy - volume(j) * terms(list%partner(k), term_geo_y)
-      end do
-      gx(i) = sx
-      gy(i) = sy
-    end do
-    !$omp end parallel do
-  end subroutine concentration_gradient
 
 end module sph_equations

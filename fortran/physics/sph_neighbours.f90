@@ -14,9 +14,10 @@
 !> and a cell-linked list, O(N), with cells a fraction of `reach`. The time
 !> stepping builds with reach = support + skin and rebuilds only when two
 !> particles that may be neighbours have moved by more than the skin
-!> relative to each other since (a Verlet list; relative_displacement:
-!> rows that slide past each other in a shear flow keep the list far
-!> longer than a bound on each particle's own displacement would).
+!> relative to each other since, in a way that could bring them within the
+!> support (a Verlet list; skin_used: rows that slide past each other in a
+!> shear flow keep the list far longer than a bound on each particle's own
+!> displacement would).
 module sph_neighbours
   use sph_kinds, only: dp
   use sph_threads, only: parallel_min_particles
@@ -24,7 +25,7 @@ module sph_neighbours
   use sph_periodic, only: minimum_image
   implicit none
   private
-  public :: neighbour_list_t, build_neighbour_list, relative_displacement, tuned_skin
+  public :: neighbour_list_t, build_neighbour_list, skin_used, tuned_skin
 
   type :: neighbour_list_t
     integer, allocatable :: start(:)     !< n + 1 offsets into index
@@ -42,6 +43,8 @@ module sph_neighbours
     integer :: n_strips = 0
     !> The box of the displacements of each strip's particles (scratch).
     real(dp), allocatable :: box(:, :)   !< (4, n_strips): x low, x high, y low, y high
+    !> Each strip's particles' lowest and highest y at the build.
+    real(dp), allocatable :: strip_extent(:, :)  !< (2, n_strips)
     integer :: builds = 0                !< builds since the list was made
   end type neighbour_list_t
 
@@ -158,9 +161,18 @@ contains
       list%strip = min(list%n_strips, 1 + int(y / list%strip_width))
     end if
     if (allocated(list%box)) then
-      if (size(list%box, 2) /= list%n_strips) deallocate (list%box)
+      if (size(list%box, 2) /= list%n_strips) deallocate (list%box, list%strip_extent)
     end if
-    if (.not. allocated(list%box)) allocate (list%box(4, list%n_strips))
+    if (.not. allocated(list%box)) &
+      allocate (list%box(4, list%n_strips), list%strip_extent(2, list%n_strips))
+    list%strip_extent(1, :) = huge(1.0_dp)
+    list%strip_extent(2, :) = -huge(1.0_dp)
+    do i = 1, n
+      associate (extent => list%strip_extent(:, list%strip(i)))
+        extent(1) = min(extent(1), y(i))
+        extent(2) = max(extent(2), y(i))
+      end associate
+    end do
     list%builds = list%builds + 1
   end subroutine build_neighbour_list
 
@@ -382,31 +394,35 @@ contains
     end do
   end subroutine find_pair_partners
 
-  !> A bound on how far two particles that may now be within `cutoff` of
-  !> each other have moved relative to each other since the list was built.
-  !> The list holds every pair within reach = cutoff + skin at the build, so
-  !> while this stays below the skin no pair within cutoff is missing: a
-  !> pair left out was farther than reach in every periodic image, and its
-  !> separation has changed by at most its relative displacement.
+  !> How much of the skin the motion since the build has used: the list
+  !> holds every pair within reach = cutoff + skin at the build, and stays
+  !> valid while this is at most the skin. It is S - cutoff, with S a bound
+  !> on the separation at the build of any two particles that may now be
+  !> within `cutoff` of each other (docs/physics.md, "Neighbour search").
   !>
   !> The particles are binned by their y at the build into strips; each
   !> strip's displacements (x unwrapped with the periods crossed) span a box.
   !> Two particles can be within cutoff now only if their strips lie within
-  !> cutoff + 2 max|dy| + one strip of each other; for each such pair of
-  !> strips the largest distance between their boxes bounds the relative
-  !> displacement of their particles. In a shear flow the rows move as
-  !> wholes, each strip's box stays small, and the bound is the sliding of
-  !> rows a support apart, not the rows' own travel.
-  real(dp) function relative_displacement(list, length, cutoff, x, y, wraps, wraps_y) &
-      result(d)
+  !> cutoff + 2 max|dy| + one strip of each other. For such a pair of strips
+  !> the boxes bound the relative displacement (|dx_ij| <= ex, |dy_ij| <= ey),
+  !> and the strips' extents in y at the build bound the separation across,
+  !> |y_ij| >= a. A pair now within cutoff was at the build within cutoff of
+  !> the box [-ex, ex] x [-ey, ey], and at least a apart in y: its
+  !> separation then was at most the farthest point of that rounded box
+  !> above the line y = a (strip_pair_reach). In a shear flow the rows move
+  !> as wholes and each strip's box stays small; rows a support apart slide
+  !> the most but must come nearly level to be neighbours, so the bound is
+  !> set by rows about 0.7 support apart (without the strips' extents, by
+  !> the sliding of the farthest rows: the list would last 2.5 times less).
+  real(dp) function skin_used(list, length, cutoff, x, y, wraps, wraps_y) result(used)
     type(neighbour_list_t), intent(inout) :: list
     real(dp), intent(in) :: length, cutoff
     real(dp), intent(in) :: x(:), y(:)
     integer, intent(in) :: wraps(:), wraps_y(:)
-    real(dp) :: dx, dy, dy_max, ex, ey, d2
+    real(dp) :: dx, dy, dy_max, ex, ey, gap, shift, farthest
     integer :: i, s, t, k, reach_strips, last
 
-    associate (box => list%box)
+    associate (box => list%box, extent => list%strip_extent)
       box(1, :) = huge(1.0_dp); box(2, :) = -huge(1.0_dp)
       box(3, :) = huge(1.0_dp); box(4, :) = -huge(1.0_dp)
       dy_max = 0
@@ -419,7 +435,7 @@ contains
         dy_max = max(dy_max, abs(dy))
       end do
       reach_strips = int((cutoff + 2 * dy_max) / list%strip_width) + 1
-      d2 = 0
+      farthest = cutoff
       do s = 1, list%n_strips
         if (box(1, s) > box(2, s)) cycle               ! an empty strip
         ! The strips above s within reach; with periodic y they wrap round
@@ -431,12 +447,43 @@ contains
           if (box(1, t) > box(2, t)) cycle
           ex = max(box(2, s) - box(1, t), box(2, t) - box(1, s))
           ey = max(box(4, s) - box(3, t), box(4, t) - box(3, s))
-          d2 = max(d2, ex * ex + ey * ey)
+          ! The gap in y between the strips' particles at the build: up
+          ! from s to t, and with periodic y also down (round the period).
+          shift = 0
+          if (k > list%n_strips) shift = list%length_y
+          gap = extent(1, t) + shift - extent(2, s)
+          if (list%length_y > 0) &
+            gap = min(gap, extent(1, s) + list%length_y - shift - extent(2, t))
+          farthest = max(farthest, strip_pair_reach(cutoff, ex, ey, max(0.0_dp, gap)))
         end do
       end do
     end associate
-    d = sqrt(d2)
-  end function relative_displacement
+    used = farthest - cutoff
+  end function skin_used
+
+  !> The farthest point from the origin of the box [-ex, ex] x [-ey, ey]
+  !> grown by `cutoff` (a rounded rectangle), among its points with |y| >=
+  !> gap; cutoff if there are none. Its corner arc is centred at (ex, ey);
+  !> along the arc at angle theta the distance squared is
+  !> ex^2 + ey^2 + cutoff^2 + 2 cutoff (ex cos theta + ey sin theta),
+  !> largest at theta* = atan2(ey, ex) (the farthest point of the whole
+  !> shape, |(ex, ey)| + cutoff), and the straight sides are nearer than
+  !> the arc's ends. The line |y| = gap cuts the arc at sin theta =
+  !> (gap - ey) / cutoff: above theta*, the farthest point is there.
+  pure real(dp) function strip_pair_reach(cutoff, ex, ey, gap) result(farthest)
+    real(dp), intent(in) :: cutoff, ex, ey, gap
+    real(dp) :: corner, sin_cut
+    farthest = cutoff
+    if (gap > ey + cutoff) return                    ! no pair can be within cutoff
+    corner = sqrt(ex * ex + ey * ey)
+    sin_cut = max(0.0_dp, (gap - ey) / cutoff)
+    if (ey >= sin_cut * corner) then                 ! theta* at or above the cut
+      farthest = corner + cutoff
+    else
+      farthest = sqrt(corner**2 + cutoff**2 &
+        + 2 * cutoff * (ex * sqrt(max(0.0_dp, 1 - sin_cut**2)) + ey * sin_cut))
+    end if
+  end function strip_pair_reach
 
   !> The skin that makes a step cheapest for a relative displacement of
   !> `rate` (m) per step, within [lowest, highest]: a larger skin lengthens

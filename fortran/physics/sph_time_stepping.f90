@@ -25,12 +25,12 @@ module sph_time_stepping
     tuner_after_step, tuner_leave
   use sph_case_type, only: case_t
   use sph_particles, only: state_t, copy_state
-  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, relative_displacement, &
+  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, skin_used, &
     tuned_skin
   use sph_settings, only: integrator_kdk, neighbour_search_all_pair, continuity_form_volume
   use sph_walls, only: update_virtual_particles, move_walls
   use sph_drive, only: body_force_at
-  use sph_equations, only: fluid_rates, continuity_increment, concentration_gradient, &
+  use sph_equations, only: fluid_rates, continuity_increment, &
     summation_density, pressure_of_density, size_pair_scratch, col_volume
   use sph_kernels, only: kernel_table_t, build_kernel_table
   use sph_periodic, only: wrap_periodic
@@ -188,20 +188,21 @@ contains
     end if
   end subroutine refresh_list
 
-  !> Rebuilds the Verlet list once particles that may be neighbours have
-  !> moved by more than the skin relative to each other. With skin_factor
-  !> = 0 the skin of the new list is tuned to the relative displacement per
-  !> step since the last build (tuned_skin); the skin changes no number.
+  !> Rebuilds the Verlet list once particles that may be neighbours could
+  !> have come within the support from beyond the list's reach (skin_used
+  !> above the skin). With skin_factor = 0 the skin of the new list is tuned
+  !> to the skin used per step since the last build (tuned_skin); the skin
+  !> changes no number.
   subroutine rebuild_if_moved(case, state, work)
     type(case_t), intent(in) :: case
     type(state_t), intent(in) :: state
     type(stepper_t), intent(inout) :: work
-    real(dp) :: moved
-    moved = relative_displacement(work%list, case%period, case%cutoff, state%x, state%y, &
+    real(dp) :: used
+    used = skin_used(work%list, case%period, case%cutoff, state%x, state%y, &
       state%wraps, state%wraps_y)
-    if (moved <= work%skin) return
+    if (used <= work%skin) return
     if (case%skin_factor == 0) then
-      work%skin = tuned_skin(case%cutoff, moved / max(1, state%step - work%build_step), &
+      work%skin = tuned_skin(case%cutoff, used / max(1, state%step - work%build_step), &
         auto_skin_lowest * case%h, auto_skin_highest * case%h)
       work%reach = case%cutoff + work%skin
     end if
@@ -245,7 +246,7 @@ contains
       if (.not. allocated(work%share)) allocate (work%share(size(work%pair_terms, 1)))
     end if
     call fluid_rates(case, work%table, work%list, body_force_at(case, t), state, &
-      work%particles, work%pair_terms)
+      work%particles, work%pair_terms, work%grad_cx, work%grad_cy)
   end subroutine evaluate_rates
 
   subroutine euler_step(case, state, work)
@@ -304,8 +305,8 @@ contains
 
   !> Particle shifting (Lind et al. 2012; docs/physics.md, "Particle
   !> shifting"): every fluid particle moves down its concentration gradient,
-  !> dr = -D dt grad C, with D = shifting_coefficient h V_ref; grad C from the
-  !> pair geometry of the step's rate evaluation.
+  !> dr = -D dt grad C, with D = shifting_coefficient h V_ref; grad C as the
+  !> step's rate evaluation summed it (fluid_rates).
   subroutine shift_particles(case, state, work)
     type(case_t), intent(in) :: case
     type(state_t), intent(inout) :: state
@@ -313,8 +314,6 @@ contains
     real(dp) :: step
     integer :: i
 
-    call concentration_gradient(case, work%list, work%particles(:, col_volume), &
-      work%pair_terms, work%grad_cx, work%grad_cy)
     step = case%shift_diffusivity * case%dt_used
     do i = 1, case%n_fluid
       state%x(i) = state%x(i) - step * work%grad_cx(i)
