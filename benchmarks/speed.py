@@ -25,6 +25,8 @@ the Wendland C2 at h = 2 dx, shifting, density re-initialisation, the
 semi-implicit density, dt = 0)
 and with the defaults of each, and the neighbour-list builds per 1000
 steps; median of 3, interleaved; then the Re 100 run from rest to 10 s.
+--baseline DIR times another build of the package (a copy of an installed
+one) in the Reynolds part too, each of its runs after this build's.
 Writes speed.csv, speed.md and speed.png to benchmarks/results. --quick
 shortens every part to a few steps (it checks that the script runs).
 Run it alone on the machine: two OpenMP processes on 2 cores slow each
@@ -196,9 +198,11 @@ def part_shared_cores(quick: bool) -> list[dict]:
     return rows
 
 
-def timed_restart(checkpoint: Path, t_end: float, out: Path) -> dict:
+def timed_restart(checkpoint: Path, t_end: float, out: Path, build: Path | None = None) -> dict:
     """A restart from a checkpoint to t_end, in a fresh process (the core
-    picks the threads), timed by the core: the steps after the checkpoint."""
+    picks the threads), timed by the core: the steps after the checkpoint.
+    build: a folder holding another build of the sphchannel package, run in
+    place of this one (PYTHONPATH)."""
     code = (
         "import json, sys, sphchannel\n"
         "case = sphchannel.load_restart(sys.argv[1], t_end=float(sys.argv[2]))\n"
@@ -208,14 +212,18 @@ def timed_restart(checkpoint: Path, t_end: float, out: Path) -> dict:
         " threads=r.threads, l2=r.errors[-1]['l2'])))\n")
     env = dict(os.environ)
     env.pop("OMP_NUM_THREADS", None)
+    if build is not None:
+        env["PYTHONPATH"] = str(build)
     finished = subprocess.run([sys.executable, "-c", code, str(checkpoint), repr(t_end),
                                str(out)], capture_output=True, text=True, env=env, check=True)
     return json.loads(finished.stdout.strip().splitlines()[-1])
 
 
-def part_reynolds(folder: Path, quick: bool) -> list[dict]:
+def part_reynolds(folder: Path, quick: bool, baseline: Path | None = None) -> list[dict]:
     """Re 0.1 against Re 100 per particle-step over a developed flow, and the
-    Re 100 run from rest to 10 s."""
+    Re 100 run from rest to 10 s. With a baseline (another build of the
+    package), its timed runs alternate with this build's, from the same
+    checkpoints, and get rows of their own."""
     import shutil
 
     import sphchannel
@@ -247,15 +255,18 @@ def part_reynolds(folder: Path, quick: bool) -> list[dict]:
         out = work / f"start_{k}"
         sphchannel.run(sphchannel.load_case(path, **(lattice | settings)), out=out)
         checkpoints[key] = out / "checkpoint.sphc"
-    measured: dict = {key: [] for key in configs}
+    builds = {"this build": None} | ({"baseline": baseline} if baseline else {})
+    measured: dict = {(name, key): [] for name in builds for key in configs}
     for rep in range(1 if quick else 3):
         for k, key in enumerate(configs):
-            run = timed_restart(checkpoints[key], t_dev + span, work / f"run_{k}_{rep}")
-            measured[key].append(run)
+            for name, build in builds.items():
+                run = timed_restart(checkpoints[key], t_dev + span,
+                                    work / f"run_{k}_{rep}_{name.replace(' ', '_')}", build)
+                measured[(name, key)].append(run)
     rows = []
-    for key, runs in measured.items():
+    for (name, key), runs in measured.items():
         per = statistics.median(r["seconds"] / (r["steps"] * r["n_stepped"]) for r in runs)
-        rows.append({"part": "reynolds", "reynolds": key[0], "scheme": key[1],
+        rows.append({"part": "reynolds", "build": name, "reynolds": key[0], "scheme": key[1],
                      "t_from": t_dev, "t_to": t_dev + span, "steps": runs[0]["steps"],
                      "seconds_per_particle_step": per,
                      "builds_per_1000_steps": 1000 * runs[0]["builds"] / runs[0]["steps"],
@@ -265,7 +276,8 @@ def part_reynolds(folder: Path, quick: bool) -> list[dict]:
     start = work / "start_0" / "checkpoint.sphc"
     first = json.loads((work / "start_0" / "summary.json").read_text())
     run = timed_restart(start, t_long, work / "long")
-    rows.append({"part": "reynolds", "reynolds": "Re 100", "scheme": "defaults, from rest",
+    rows.append({"part": "reynolds", "build": "this build", "reynolds": "Re 100",
+                 "scheme": "defaults, from rest",
                  "t_from": 0.0, "t_to": t_long, "steps": first["steps"] + run["steps"],
                  "wall_seconds": first["wall_seconds"] + run["seconds"],
                  "seconds_per_particle_step": (first["wall_seconds"] + run["seconds"])
@@ -279,29 +291,41 @@ def part_reynolds(folder: Path, quick: bool) -> list[dict]:
 
 
 def reynolds_lines(rows: list[dict]) -> str:
-    """The Reynolds part as Markdown."""
-    ref = {r["scheme"]: r for r in rows if r["reynolds"] == "Re 0.1"}
+    """The Reynolds part as Markdown: a table per build (this one, and the
+    baseline's if there was one) and the ratios."""
+    timed = [r for r in rows if r["scheme"] != "defaults, from rest"]
+    builds = list(dict.fromkeys(r.get("build", "this build") for r in timed))
+    with_baseline = ", interleaved with the baseline" if "baseline" in builds else ""
     lines = [(f"## Cost per particle-step against Re (Poiseuille 20 x 40, full lattice, "
-              f"t = {rows[0]['t_from']:g} to {rows[0]['t_to']:g} s from a checkpoint, median "
-              f"of {rows[0]['runs']})"), "",
-             ("| Re | scheme | steps | ns per particle-step | neighbour builds per 1000 steps "
-              "| L2 % at the end |"), "|---|---|---|---|---|---|"]
-    for r in rows:
-        if r["scheme"] == "defaults, from rest":
-            continue
-        lines.append(f"| {r['reynolds']} | {r['scheme']} | {r['steps']} "
-                     f"| {1e9 * r['seconds_per_particle_step']:.1f} "
+              f"t = {timed[0]['t_from']:g} to {timed[0]['t_to']:g} s from a checkpoint, median "
+              f"of {timed[0]['runs']}{with_baseline})"), "",
+             ("| build | Re | scheme | steps | ns per particle-step | neighbour builds per 1000 "
+              "steps | L2 % at the end |"), "|---|---|---|---|---|---|---|"]
+    for r in timed:
+        lines.append(f"| {r.get('build', 'this build')} | {r['reynolds']} | {r['scheme']} "
+                     f"| {r['steps']} | {1e9 * r['seconds_per_particle_step']:.1f} "
                      f"| {r['builds_per_1000_steps']:.1f} | {100 * r['l2']:.3f} |")
-    high = next(r for r in rows if r["reynolds"] == "Re 100")
-    same = high["seconds_per_particle_step"] / ref["Re 100's scheme, c and dt"][
-        "seconds_per_particle_step"]
-    own = high["seconds_per_particle_step"] / ref["defaults"]["seconds_per_particle_step"]
-    lines += ["", (f"Re 100 against Re 0.1 per particle-step: {same:.2f}x with the same scheme, "
-                   f"c and dt, {own:.2f}x with the defaults of each.")]
+    lines.append("")
+    for build in builds:
+        mine = {(r["reynolds"], r["scheme"]): r["seconds_per_particle_step"]
+                for r in timed if r.get("build", "this build") == build}
+        high = mine[("Re 100", "defaults (Re 100's scheme)")]
+        same = high / mine[("Re 0.1", "Re 100's scheme, c and dt")]
+        own = high / mine[("Re 0.1", "defaults")]
+        lines.append(f"{build}: Re 100 against Re 0.1 per particle-step, {same:.2f}x with the "
+                     f"same scheme, c and dt, {own:.2f}x with the defaults of each.")
+    if "baseline" in builds:
+        def per(build, key):
+            return next(r["seconds_per_particle_step"] for r in timed
+                        if r.get("build") == build and (r["reynolds"], r["scheme"]) == key)
+        keys = list(dict.fromkeys((r["reynolds"], r["scheme"]) for r in timed))
+        lines.append("This build against the baseline: " + ", ".join(
+            f"{k[0]} {k[1]} {per('this build', k) / per('baseline', k):.2f}x" for k in keys)
+            + " (cost per particle-step).")
     long = next((r for r in rows if r["scheme"] == "defaults, from rest"), None)
     if long:
         lines += ["", (f"Re 100 from rest to t = {long['t_to']:g} s (the rows above: from "
-                       f"{rows[0]['t_from']:g} s): {long['wall_seconds']:.0f} s wall, "
+                       f"{timed[0]['t_from']:g} s): {long['wall_seconds']:.0f} s wall, "
                        f"{long['steps']} steps, {long['builds_per_1000_steps']:.1f} builds per "
                        f"1000 steps, L2 {100 * long['l2']:.3f} % at the end.")]
     return "\n".join(lines)
@@ -396,6 +420,10 @@ def main(argv: list[str] | None = None) -> int:
     cli.add_argument("--workers", type=int, default=None,
                      help="points of part 1 at once (default: the sweep file's 1; more "
                           "spoils the timing)")
+    cli.add_argument("--baseline", type=Path, default=None,
+                     help="a folder holding another build of the sphchannel package (a copy "
+                          "of an installed one): the Reynolds part times it too, "
+                          "interleaved with this build")
     cli.add_argument("--only", choices=["shared-cores", "reynolds"], default=None,
                      help="run only this part and print it (the other parts' results files untouched)")
     args = cli.parse_args(argv)
@@ -405,11 +433,11 @@ def main(argv: list[str] | None = None) -> int:
         write_shared_cores(folder, rows)
         return done(folder, ["shared_cores.csv", "shared_cores.md"])
     if args.only == "reynolds":
-        write_reynolds(folder, part_reynolds(folder, args.quick))
+        write_reynolds(folder, part_reynolds(folder, args.quick, args.baseline))
         return done(folder, ["reynolds.csv", "reynolds.md"])
     shared = part_shared_cores(args.quick)
     write_shared_cores(folder, shared)
-    write_reynolds(folder, part_reynolds(folder, args.quick))
+    write_reynolds(folder, part_reynolds(folder, args.quick, args.baseline))
     rows = (part_one(folder, args) + part_one_column(args.quick) + part_two(args.quick)
             + part_three(args.quick) + shared + part_four(args.quick))
     info = provenance(threads=2)
