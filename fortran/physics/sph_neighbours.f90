@@ -25,7 +25,7 @@ module sph_neighbours
   use sph_periodic, only: minimum_image
   implicit none
   private
-  public :: neighbour_list_t, build_neighbour_list, skin_used, tuned_skin
+  public :: neighbour_list_t, build_neighbour_list, list_still_valid, skin_used, tuned_skin
 
   type :: neighbour_list_t
     integer, allocatable :: start(:)     !< n + 1 offsets into index
@@ -46,7 +46,18 @@ module sph_neighbours
     !> Each strip's particles' lowest and highest y at the build.
     real(dp), allocatable :: strip_extent(:, :)  !< (2, n_strips)
     integer :: builds = 0                !< builds since the list was made
+    !> The calm test of list_still_valid: the positions when it began, how
+    !> far a particle may move from them, and the steps it has lasted.
+    real(dp), allocatable :: x_seen(:), y_seen(:)
+    integer, allocatable :: wraps_seen(:), wraps_y_seen(:)
+    real(dp) :: calm_margin = 0
+    logical :: calm = .false.            !< the calm test is on
+    logical :: calm_worth = .true.       !< try it again (the last lasted calm_min_steps)
+    integer :: calm_steps = 0
   end type neighbour_list_t
+
+  !> The calm test is tried again after one that lasted this many steps.
+  integer, parameter :: calm_min_steps = 4
 
   !> A build of the list costs about this many steps' pair passes
   !> (measured with perf on the sheared 20 x 40 lattice: 1.6-3.5 over the schemes of Re 0.1
@@ -174,6 +185,8 @@ contains
       end associate
     end do
     list%builds = list%builds + 1
+    list%calm = .false.
+    list%calm_worth = .true.
   end subroutine build_neighbour_list
 
   !> The cells (at least reach / cells_along_x by reach / cells_along_y) each
@@ -394,6 +407,61 @@ contains
     end do
   end subroutine find_pair_partners
 
+  !> Whether the list holds every pair now within `cutoff` (skin_used at
+  !> most skin), with `used` the skin used, or -1 where a cheaper test
+  !> sufficed: once skin_used is known at some step, a particle that has
+  !> moved at most m since then is within cutoff of another only if the two
+  !> were within cutoff + 2 m at that step, so if skin_used for cutoff + 2 m
+  !> was at most skin - 2 m the list stays valid while every particle stays
+  !> within m of where it was (one pass over the particles, no pairs of
+  !> strips). m is a quarter of the skin left. In slow flows (the paper's)
+  !> that test lasts hundreds of steps; where particles move farther than m
+  !> in a few steps (Re 100) it is not tried again until the next build.
+  !> Which test ran changes no rebuild and no number.
+  logical function list_still_valid(list, length, cutoff, skin, x, y, wraps, wraps_y, used) &
+      result(valid)
+    type(neighbour_list_t), intent(inout) :: list
+    real(dp), intent(in) :: length, cutoff, skin
+    real(dp), intent(in) :: x(:), y(:)
+    integer, intent(in) :: wraps(:), wraps_y(:)
+    real(dp), intent(out) :: used
+    real(dp) :: margin, dx, dy, moved2
+    integer :: i
+
+    used = -1
+    if (list%calm) then
+      moved2 = 0
+      do i = 1, size(x)
+        dx = (x(i) - list%x_seen(i)) + (wraps(i) - list%wraps_seen(i)) * length
+        dy = (y(i) - list%y_seen(i)) + (wraps_y(i) - list%wraps_y_seen(i)) * list%length_y
+        moved2 = max(moved2, dx * dx + dy * dy)
+      end do
+      valid = moved2 <= list%calm_margin**2
+      if (valid) then
+        list%calm_steps = list%calm_steps + 1
+        return
+      end if
+      list%calm = .false.
+      list%calm_worth = list%calm_steps >= calm_min_steps
+    end if
+    used = skin_used(list, length, cutoff, x, y, wraps, wraps_y)
+    valid = used <= skin
+    if (.not. (valid .and. list%calm_worth)) return
+    margin = (skin - used) / 4
+    list%calm_worth = .false.
+    if (.not. (margin > 0)) return
+    if (skin_used(list, length, cutoff + 2 * margin, x, y, wraps, wraps_y) > skin - 2 * margin) &
+      return
+    list%calm = .true.
+    list%calm_worth = .true.
+    list%calm_margin = margin
+    list%calm_steps = 0
+    list%x_seen = x
+    list%y_seen = y
+    list%wraps_seen = wraps
+    list%wraps_y_seen = wraps_y
+  end function list_still_valid
+
   !> How much of the skin the motion since the build has used: the list
   !> holds every pair within reach = cutoff + skin at the build, and stays
   !> valid while this is at most the skin. It is S - cutoff, with S a bound
@@ -447,6 +515,10 @@ contains
           if (box(1, t) > box(2, t)) cycle
           ex = max(box(2, s) - box(1, t), box(2, t) - box(1, s))
           ey = max(box(4, s) - box(3, t), box(4, t) - box(3, s))
+          ! |(ex, ey)| + cutoff bounds strip_pair_reach: no need to work it
+          ! out if that is no farther than the farthest so far (most pairs
+          ! of strips, and no square root for them).
+          if (ex * ex + ey * ey <= (farthest - cutoff)**2) cycle
           ! The gap in y between the strips' particles at the build: up
           ! from s to t, and with periodic y also down (round the period).
           shift = 0

@@ -25,7 +25,7 @@ module sph_time_stepping
     tuner_after_step, tuner_leave
   use sph_case_type, only: case_t
   use sph_particles, only: state_t, copy_state
-  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, skin_used, &
+  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, list_still_valid, &
     tuned_skin
   use sph_settings, only: integrator_kdk, neighbour_search_all_pair, continuity_form_volume
   use sph_walls, only: update_virtual_particles, move_walls
@@ -198,9 +198,8 @@ contains
     type(state_t), intent(in) :: state
     type(stepper_t), intent(inout) :: work
     real(dp) :: used
-    used = skin_used(work%list, case%period, case%cutoff, state%x, state%y, &
-      state%wraps, state%wraps_y)
-    if (used <= work%skin) return
+    if (list_still_valid(work%list, case%period, case%cutoff, work%skin, state%x, state%y, &
+      state%wraps, state%wraps_y, used)) return
     if (case%skin_factor == 0) then
       work%skin = tuned_skin(case%cutoff, used / max(1, state%step - work%build_step), &
         auto_skin_lowest * case%h, auto_skin_highest * case%h)
