@@ -417,7 +417,9 @@ contains
   !> strips). m is a quarter of the skin left. In slow flows (the paper's)
   !> that test lasts hundreds of steps; where particles move farther than m
   !> in a few steps (Re 100) it is not tried again until the next build.
-  !> Which test ran changes no rebuild and no number.
+  !> The two tests are sufficient conditions of their own, so the calm one
+  !> may keep a list a few steps longer than skin_used alone would; which
+  !> test ran changes no number.
   logical function list_still_valid(list, length, cutoff, skin, x, y, wraps, wraps_y, used) &
       result(valid)
     type(neighbour_list_t), intent(inout) :: list
@@ -552,8 +554,12 @@ contains
     if (ey >= sin_cut * corner) then                 ! theta* at or above the cut
       farthest = corner + cutoff
     else
+      ! Near the arc's top, cos theta = sqrt(1 - sin^2) carries the rounding
+      ! of sin_cut up to about 1.5e-8 absolute: a margin of 1e-7 ex (and a
+      ! few roundings of the whole) keeps the bound above the true one.
       farthest = sqrt(corner**2 + cutoff**2 &
-        + 2 * cutoff * (ex * sqrt(max(0.0_dp, 1 - sin_cut**2)) + ey * sin_cut))
+        + 2 * cutoff * (ex * sqrt(max(0.0_dp, 1 - sin_cut**2)) + ey * sin_cut)) &
+        + 1.0e-7_dp * ex + 1.0e-14_dp * cutoff
     end if
   end function strip_pair_reach
 
