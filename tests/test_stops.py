@@ -242,14 +242,18 @@ def test_the_next_run_removes_stale_part_files_and_figures(tmp_path):
                     "errors.png"}
 
 
-SWEEP = """case = "{case}"
+#: The points of the sweeps below: the paper case on a 20 x 40 full lattice,
+#: one point at a time.
+POINT = """case = "{case}"
 workers = 1
 [set]
 nx = 20
 ny = 40
 reduction = "none"
 dt = 2e-5
-t_end = 0.03
+"""
+
+SWEEP = POINT + """t_end = 0.03
 output_times = [0.002, 0.03]
 [grid]
 nu = [1.0e-6, 1.1e-6, 1.2e-6, 1.3e-6]
@@ -304,14 +308,7 @@ def test_one_ctrl_c_stops_a_sweep_and_the_rerun_continues_it(tmp_path):
 
 #: One point of 10000 steps (about 1.3 s on 2 quiet cores), long enough to
 #: be stopped while it runs.
-ONE_POINT = """case = "{case}"
-workers = 1
-[set]
-nx = 20
-ny = 40
-reduction = "none"
-dt = 2e-5
-t_end = 0.2
+ONE_POINT = POINT + """t_end = 0.2
 output_times = [0.002, 0.01, 0.2]
 write_vtk = false
 """

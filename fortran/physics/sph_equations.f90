@@ -107,7 +107,7 @@ contains
     real(dp), intent(in) :: body_force   !< F at the time of the evaluation (sph_drive)
     type(state_t), intent(inout) :: s    !< its rates drho, ax, ay are set
     real(dp), contiguous, intent(inout) :: particles(:, :), terms(:, :)
-    real(dp), intent(inout) :: grad_cx(:), grad_cy(:)   !< set with c%shift_particles
+    real(dp), intent(inout) :: grad_cx(:), grad_cy(:)   !< n_fluid; zeros without shifting
     integer :: i, j, k, n
     real(dp) :: sum_div, sum_ax, sum_ay, sum_cx, sum_cy
     logical :: keep_geometry, volume_form, nearest, mirror, gradient
@@ -136,41 +136,33 @@ contains
       ! The common case, passed as constants, so that the compiler makes a
       ! copy of the pass without the branches of the others (a quarter
       ! fewer instructions: callgrind).
-      !$omp parallel do schedule(static) private(sum_cx, sum_cy) &
-      !$omp&   if (n >= parallel_min_particles)
+      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
       do i = 1, c%n_fluid
         call pair_pass(c, table, list, i, particles, terms, .true., .false., .false., &
-          .false., .false., s%drho(i), s%ax(i), s%ay(i), sum_cx, sum_cy)
+          .false., .false., s%drho(i), s%ax(i), s%ay(i), grad_cx(i), grad_cy(i))
       end do
       !$omp end parallel do
     else if (nearest .and. .not. (keep_geometry .or. mirror)) then
       ! An array of bodies (periodic across y): its own copy likewise.
-      !$omp parallel do schedule(static) private(sum_cx, sum_cy) &
-      !$omp&   if (n >= parallel_min_particles)
+      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
       do i = 1, c%n_fluid
         call pair_pass(c, table, list, i, particles, terms, .true., .false., .false., &
-          .true., .false., s%drho(i), s%ax(i), s%ay(i), sum_cx, sum_cy)
+          .true., .false., s%drho(i), s%ax(i), s%ay(i), grad_cx(i), grad_cy(i))
       end do
       !$omp end parallel do
     else if (nearest .and. gradient .and. .not. (mirror .or. c%periodic_y)) then
       ! A channel with shifting (the defaults at high Re): its own copy.
-      !$omp parallel do schedule(static) private(sum_cx, sum_cy) &
-      !$omp&   if (n >= parallel_min_particles)
+      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
       do i = 1, c%n_fluid
         call pair_pass(c, table, list, i, particles, terms, .true., .true., .false., &
           .false., .true., s%drho(i), s%ax(i), s%ay(i), grad_cx(i), grad_cy(i))
       end do
       !$omp end parallel do
     else
-      !$omp parallel do schedule(static) private(sum_cx, sum_cy) &
-      !$omp&   if (n >= parallel_min_particles)
+      !$omp parallel do schedule(static) if (n >= parallel_min_particles)
       do i = 1, c%n_fluid
         call pair_pass(c, table, list, i, particles, terms, nearest, keep_geometry, mirror, &
-          c%periodic_y, gradient, s%drho(i), s%ax(i), s%ay(i), sum_cx, sum_cy)
-        if (gradient) then
-          grad_cx(i) = sum_cx
-          grad_cy(i) = sum_cy
-        end if
+          c%periodic_y, gradient, s%drho(i), s%ax(i), s%ay(i), grad_cx(i), grad_cy(i))
       end do
       !$omp end parallel do
     end if
@@ -233,7 +225,7 @@ contains
     real(dp), contiguous, intent(inout) :: terms(:, :)   !< the pairs' terms
     logical, value :: nearest, keep_geometry, mirror, periodic_y, gradient
     real(dp), intent(out) :: div_i, ax_i, ay_i
-    real(dp), intent(out) :: cx_i, cy_i   !< with gradient: i's share of grad C over j > i
+    real(dp), intent(out) :: cx_i, cy_i   !< i's share of grad C over j > i (0 without gradient)
     real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, nu_s, beta, support2, period
     real(dp) :: uij, vij, d, pa, pb, gx, gy, sum_div, sum_ax, sum_ay, x_ij, y_ij, period_y
     real(dp) :: sum_cx, sum_cy

@@ -434,8 +434,8 @@ contains
     if (list%calm) then
       moved2 = 0
       do i = 1, size(x)
-        dx = (x(i) - list%x_seen(i)) + (wraps(i) - list%wraps_seen(i)) * length
-        dy = (y(i) - list%y_seen(i)) + (wraps_y(i) - list%wraps_y_seen(i)) * list%length_y
+        dx = moved_by(x(i), list%x_seen(i), wraps(i) - list%wraps_seen(i), length)
+        dy = moved_by(y(i), list%y_seen(i), wraps_y(i) - list%wraps_y_seen(i), list%length_y)
         moved2 = max(moved2, dx * dx + dy * dy)
       end do
       valid = moved2 <= list%calm_margin**2
@@ -497,8 +497,8 @@ contains
       box(3, :) = huge(1.0_dp); box(4, :) = -huge(1.0_dp)
       dy_max = 0
       do i = 1, size(x)
-        dx = (x(i) - list%x0(i)) + (wraps(i) - list%wraps0(i)) * length
-        dy = (y(i) - list%y0(i)) + (wraps_y(i) - list%wraps_y0(i)) * list%length_y
+        dx = moved_by(x(i), list%x0(i), wraps(i) - list%wraps0(i), length)
+        dy = moved_by(y(i), list%y0(i), wraps_y(i) - list%wraps_y0(i), list%length_y)
         s = list%strip(i)
         box(1, s) = min(box(1, s), dx); box(2, s) = max(box(2, s), dx)
         box(3, s) = min(box(3, s), dy); box(4, s) = max(box(4, s), dy)
@@ -534,6 +534,14 @@ contains
     end associate
     used = farthest - cutoff
   end function skin_used
+
+  !> How far a coordinate has moved from `before` to `now` (both within the
+  !> period), having crossed the period `crossed` times since (sph_periodic).
+  pure real(dp) function moved_by(now, before, crossed, period) result(moved)
+    real(dp), intent(in) :: now, before, period
+    integer, intent(in) :: crossed
+    moved = (now - before) + crossed * period
+  end function moved_by
 
   !> The farthest point from the origin of the box [-ex, ex] x [-ey, ey]
   !> grown by `cutoff` (a rounded rectangle), among its points with |y| >=
