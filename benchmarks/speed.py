@@ -206,7 +206,7 @@ def timed_restart(checkpoint: Path, t_end: float, out: Path, build: Path | None 
     code = (
         "import json, sys, sphchannel\n"
         "case = sphchannel.load_restart(sys.argv[1], t_end=float(sys.argv[2]))\n"
-        "r = sphchannel.run(case, out=sys.argv[3], restart=sys.argv[1])\n"
+        "r = sphchannel.run(case, out=sys.argv[3])\n"
         "print(json.dumps(dict(steps=r.steps - r.start_step, seconds=r.wall_seconds,"
         " n_stepped=case.derived['n_stepped'], builds=r.neighbour_builds,"
         " threads=r.threads, l2=r.errors[-1]['l2'])))\n")

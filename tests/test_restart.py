@@ -104,6 +104,24 @@ def test_periodic_checkpoints_restart_bit_for_bit_through_the_api(tmp_path):
                                       getattr(whole.snapshots[-1], name))
 
 
+def test_the_case_of_a_checkpoint_runs_on_from_it(tmp_path):
+    """sphchannel.run(load_restart(FILE)) continues the checkpoint's run (it
+    once ran from rest, silently): the steps start at the checkpoint's and
+    the end state is the uninterrupted run's, bit for bit."""
+    whole = sphchannel.run(sphchannel.load_case(CASE, t_end=0.02))
+    sphchannel.run(sphchannel.load_case(CASE, t_end=0.01), out=tmp_path / "first")
+    path = tmp_path / "first" / "checkpoint.sphc"
+    case = sphchannel.load_restart(path, t_end=0.02)
+    assert case.checkpoint == str(path)
+    assert case.replace(output_times=[0.02]).checkpoint == str(path)
+    again = sphchannel.run(case)
+    assert again.start_step == read_checkpoint(path)["step"] == 250
+    assert again.restarted_from == path
+    for name in PARTICLES:
+        np.testing.assert_array_equal(getattr(again.snapshots[-1], name),
+                                      getattr(whole.snapshots[-1], name))
+
+
 def test_an_interrupt_through_the_api_resumes_bit_for_bit(tmp_path):
     case = sphchannel.load_case(CASE, t_end=0.02)
     whole = sphchannel.run(case)

@@ -413,8 +413,10 @@ contains
   !> fluid_rates gave (drho): the rate is linear in the velocities, so
   !>   drho_i(v + dv) = drho_i(v) + sum_j w_j dv_ij . F_ij x_ij
   !> with the pair geometry F x_ij that fluid_rates kept (docs/physics.md,
-  !> "Time stepping"). dv is given for the fluid; the virtual particles keep
-  !> their velocities. share (list%n_pairs) and increment (n_fluid) are scratch.
+  !> "Time stepping"). dv is the fluid's, zeros for the virtual particles
+  !> (n_total): they keep their velocities, and du_i - 0 = du_i exactly, so
+  !> one expression serves every pair but the mirror rule's. share
+  !> (list%n_pairs) and increment (n_fluid) are scratch.
   subroutine continuity_increment(c, list, du, dv, s, weight, terms, share, increment)
     type(case_t), intent(in) :: c
     type(neighbour_list_t), intent(in) :: list
@@ -424,8 +426,10 @@ contains
     real(dp), intent(inout) :: share(:), increment(:)
     integer :: i, j, k, kp, nf
     real(dp) :: d, sum_d, beta
+    logical :: mirror
 
     nf = c%n_fluid
+    mirror = c%wall_rule_kind == wall_rule_mirror
     !$omp parallel do schedule(static) private(j, k, kp, d, sum_d, beta) &
     !$omp&   if (c%n_total >= parallel_min_particles)
     do i = 1, nf
@@ -433,13 +437,11 @@ contains
       do k = list%split(i), list%start(i + 1) - 1
         j = list%index(k)
         kp = k + list%upper_base(i) - list%split(i)
-        if (j <= nf) then
-          d = (du(i) - du(j)) * terms(kp, term_geo_x) + (dv(i) - dv(j)) * terms(kp, term_geo_y)
-        else if (c%wall_rule_kind == wall_rule_mirror) then
+        if (mirror .and. j > nf) then
           beta = mirror_factor(c, s%y(i), s%y(j))
           d = beta * (du(i) * terms(kp, term_geo_x) + dv(i) * terms(kp, term_geo_y))
         else
-          d = du(i) * terms(kp, term_geo_x) + dv(i) * terms(kp, term_geo_y)
+          d = (du(i) - du(j)) * terms(kp, term_geo_x) + (dv(i) - dv(j)) * terms(kp, term_geo_y)
         end if
         sum_d = sum_d + weight(j) * d
         share(kp) = weight(i) * d

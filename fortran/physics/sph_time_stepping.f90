@@ -65,6 +65,7 @@ module sph_time_stepping
     ! Scratch of the fluid (n_fluid each), each for one purpose.
     real(dp), allocatable :: u_half(:), v_half(:), rho_half(:)  !< kdk: after the first kick
     real(dp), allocatable :: du(:), dv(:)      !< euler: the kick, for the density after it
+                                               !< (n_total: zeros past the fluid)
     real(dp), allocatable :: drho_kick(:)      !< ... and the continuity rate's increment
     real(dp), allocatable :: rho_summed(:)     !< the density by summation
     real(dp), allocatable :: grad_cx(:), grad_cy(:)  !< the concentration gradient (shifting)
@@ -105,10 +106,11 @@ contains
     call build_kernel_table(case%kernel_id, case%h, (case%eta_factor * case%h)**2, &
       work%table)
     associate (nf => case%n_fluid)
-      allocate (work%u_half(nf), work%v_half(nf), work%rho_half(nf), work%du(nf), &
-        work%dv(nf), work%drho_kick(nf), work%rho_summed(nf), work%grad_cx(nf), &
-        work%grad_cy(nf))
+      allocate (work%u_half(nf), work%v_half(nf), work%rho_half(nf), &
+        work%drho_kick(nf), work%rho_summed(nf), work%grad_cx(nf), work%grad_cy(nf))
     end associate
+    ! The kick moves the fluid only: the virtual particles' entries stay 0.
+    allocate (work%du(case%n_total), work%dv(case%n_total), source=0.0_dp)
     if (case%integrator_kind == integrator_kdk .and. .not. rates_known) &
       call evaluate_rates(case, state%step * case%dt_used, state, work)
     call copy_state(state, work%good)
@@ -260,8 +262,8 @@ contains
     call evaluate_rates(case, t, state, work)
     if (case%semi_implicit_density) then
       ! The density from the velocities after the kick: drho(v + dt a).
-      work%du(:) = dt * state%ax(:case%n_fluid)
-      work%dv(:) = dt * state%ay(:case%n_fluid)
+      work%du(:case%n_fluid) = dt * state%ax(:case%n_fluid)
+      work%dv(:case%n_fluid) = dt * state%ay(:case%n_fluid)
       call continuity_increment(case, work%list, work%du, work%dv, state, &
         merge(work%particles(:, col_volume), state%mass, &
         case%continuity_form_kind == continuity_form_volume), &

@@ -79,6 +79,9 @@ class Case:
     text : str
         Every setting as canonical ``key=value`` lines: what the core is given
         by every later call.
+    checkpoint : str
+        The checkpoint the case was read from (:func:`load_restart`), which
+        :func:`sphchannel.run` continues from; '' for a case from a file.
     """
 
     path: str
@@ -87,6 +90,7 @@ class Case:
     report: str = field(repr=False)
     text: str = field(repr=False)
     overrides: tuple[str, ...] = ()
+    checkpoint: str = ""
 
     @property
     def name(self) -> str:
@@ -104,7 +108,8 @@ class Case:
         """A copy with some settings changed (validated again by the core)."""
         lines = tuple(format_override(k, v) for k, v in overrides.items())
         case = _load("", self.text + "".join(line + "\n" for line in lines), self.path)
-        return dataclasses.replace(case, overrides=self.overrides + lines)
+        return dataclasses.replace(case, overrides=self.overrides + lines,
+                                   checkpoint=self.checkpoint)
 
     def __getattr__(self, name: str) -> Any:
         # Settings read as attributes: case.nx, case.body_force, ...
@@ -161,8 +166,8 @@ def load_restart(checkpoint: str | Path, **overrides: Any) -> Case:
     them), with overrides of the settings a restart may change (t_end, the
     output settings, checkpoint_interval, steady_tol, skin_factor, the
     blow-up settings).
-    Run it with ``sphchannel.run(case, out=..., restart=checkpoint)`` (the
-    command line writes into the checkpoint's folder unless --out says
+    ``sphchannel.run(case, out=...)`` continues it from the checkpoint
+    (the command line writes into the checkpoint's folder unless --out says
     otherwise).
 
     Raises
@@ -182,7 +187,8 @@ def load_restart_with_entries(checkpoint: str | Path, entries: Iterable[str]) ->
         _native.encode(str(checkpoint)), _native.encode("".join(line + "\n" for line in lines)))
     if status != _native.STATUS_OK:
         raise CaseError(_native.reply(n_reply))
-    return dataclasses.replace(_case_of_reply(n_reply), overrides=lines)
+    return dataclasses.replace(_case_of_reply(n_reply), overrides=lines,
+                               checkpoint=str(checkpoint))
 
 
 def _override_lines(entries: Iterable[str]) -> tuple[str, ...]:

@@ -208,8 +208,9 @@ def run(case: Case | str | Path, out: str | Path | None = None,
         checkpoint's but for those a restart may change (t_end, the output
         settings, checkpoint_interval, steady_tol, skin_factor and the
         blow-up settings; :func:`sphchannel.load_restart` makes the case of a
-        checkpoint). With ``out``, the files continue the record of the
-        checkpoint's run, from t = 0.
+        checkpoint). Default: the checkpoint the case was read from
+        (``case.checkpoint``), else none (from rest). With ``out``, the files
+        continue the record of the checkpoint's run, from t = 0.
     snapshot_done : callable, optional
         Called as ``snapshot_done(snapshot, errors, line)`` after each output
         time; ``line`` is what the command line prints for it.
@@ -252,6 +253,8 @@ def run(case: Case | str | Path, out: str | Path | None = None,
         raise TypeError(f"run() takes a Case (sphchannel.load_case) or a case file's path, "
                         f"not {type(case).__name__}")
     out_path = Path(out) if out is not None else None
+    if restart is None and case.checkpoint:
+        restart = case.checkpoint     # the case of a checkpoint continues it
     restart_path = Path(restart) if restart is not None else None
     result = Result(case=case, out=out_path, restarted_from=restart_path)
     # A stop while the core sets the run up (its output files already open)
