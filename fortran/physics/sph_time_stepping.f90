@@ -62,10 +62,10 @@ module sph_time_stepping
     type(kernel_table_t) :: table
     real(dp), allocatable :: particles(:, :)   !< the pair pass's columns (sph_equations)
     real(dp), allocatable :: pair_terms(:, :)  !< what it keeps of each pair (sph_equations)
-    ! Scratch of the fluid (n_fluid each), each for one purpose.
+    ! Scratch, each for one purpose: n_fluid each, du and dv n_total.
     real(dp), allocatable :: u_half(:), v_half(:), rho_half(:)  !< kdk: after the first kick
     real(dp), allocatable :: du(:), dv(:)      !< euler: the kick, for the density after it
-                                               !< (n_total: zeros past the fluid)
+                                               !< (zeros past the fluid)
     real(dp), allocatable :: drho_kick(:)      !< ... and the continuity rate's increment
     real(dp), allocatable :: rho_summed(:)     !< the density by summation
     real(dp), allocatable :: grad_cx(:), grad_cy(:)  !< the concentration gradient (shifting)
