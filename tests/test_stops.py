@@ -306,10 +306,12 @@ def test_one_ctrl_c_stops_a_sweep_and_the_rerun_continues_it(tmp_path):
     assert resumed["restarted_from"] is not None
 
 
-#: One point of 10000 steps (about 1.3 s on 2 quiet cores), long enough to
-#: be stopped while it runs.
-ONE_POINT = POINT + """t_end = 0.2
-output_times = [0.002, 0.01, 0.2]
+#: One point of 30000 steps (about 2.4 s on one quiet core), long enough to
+#: be stopped while it runs: a point of 10000 steps finished in 0.8 s, before
+#: the parent watch (PARENT_POLL_SECONDS) saw its sweep killed.
+ONE_POINT_STEPS = 30000
+ONE_POINT = POINT + """t_end = 0.6
+output_times = [0.002, 0.01, 0.6]
 write_vtk = false
 """
 
@@ -356,7 +358,7 @@ def test_a_point_whose_sweep_is_killed_stops_with_its_checkpoint(tmp_path):
     assert again.returncode == 0, again.stderr
     resumed = json.loads((point / "summary.json").read_text())
     assert resumed["outcome"] == "completed" and resumed["restarted_from"] is not None
-    assert resumed["steps"] == STEPS
+    assert resumed["steps"] == ONE_POINT_STEPS
 
 
 def test_a_sweep_started_with_ctrl_c_ignored_still_stops_its_points(tmp_path):
