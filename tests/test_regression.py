@@ -1,56 +1,94 @@
-"""Regression against reference output committed in tests/reference/.
+"""Regression against the references committed in tests/reference/.
 
-small_mixed.nml (12 x 24 particles, 300 steps, body force and both walls
-moving) is run through both front ends and compared with
-small_mixed_profiles.csv. When a change is meant to alter the numbers,
-regenerate the reference with `python scripts/make_reference.py`, say why in
-the commit, and commit both files.
+Each reference of references.toml (the paper's four cases, a body array
+periodic across y, a cylinder between walls, shifting at Re 100, the mirror
+rule, kdk and its restart, and a mixed drive of both walls and a body force)
+is run through both front ends and held to two tiers (tests/references.py):
 
-Tolerance 1e-10 of V_ref: the reference holds 17 significant digits; other
-compilers or -march=native (FMA) change rounding at 1e-16 per operation,
-which 300 steps of a diffusive (damping) scheme do not grow past ~1e-13.
-Any change of the physics or numerics moves the values by far more.
+- the **rounding tier**, ROUNDING_TIER = 1e-12 in units of dx, V_ref, rho0
+  and rho0 c^2 (the flow rate in V_ref height, the body forces in the
+  reference's drag): what a build with fused multiply-adds and the portable
+  build differ by, measured at 4.3e-14 at most on these runs;
+- the **accuracy tier**, ACCURACY_TIER = 5 %: each error against the exact
+  solution (L2 and Linf at every snapshot), against Sangani & Acrivos (the
+  array's K) or against the finite-element flow (the channel's cylinder:
+  mean speed, drag, the walls' friction) within 5 % of the reference's own.
+
+A change that is meant to move the numbers stays within the accuracy tier,
+says by how much and why, and regenerates the references in the same commit
+(`python scripts/make_reference.py`, which refuses a reference that leaves
+the accuracy tier).
 """
+
+import json
 
 import numpy as np
 import pytest
 import sphchannel
-from conftest import ROOT, run_command
+from conftest import run_command
+from references import (
+    ACCURACY_TIER,
+    ROUNDING_TIER,
+    accuracy_errors,
+    deviations,
+    load_reference,
+    reference_case,
+    references,
+    snapshot_rows,
+    stored,
+)
+from sphchannel.case import format_override
 from sphchannel.output import read_profiles
 
-REFERENCE = ROOT / "tests" / "reference"
-CASE = REFERENCE / "small_mixed.nml"
+TABLE = references()
 
 
-@pytest.fixture(scope="module")
-def reference():
-    data = np.loadtxt(REFERENCE / "small_mixed_profiles.csv", delimiter=",", skiprows=1)
-    return {float(t): data[data[:, 0] == t] for t in np.unique(data[:, 0])}
+def written_rows(entry: dict, case, folder) -> tuple[np.ndarray, list[dict]]:
+    """The stored rows of a run's profiles.csv, and its summary's records."""
+    profiles = read_profiles(folder / "profiles.csv")
+    rows = np.vstack([stored(entry, case, np.column_stack(
+        [p["t"], p["x"], p["y"], p["u"], p["v"], p["rho"], p["p"]])) for p in profiles.values()])
+    return rows, json.loads((folder / "summary.json").read_text())["snapshots"]
 
 
-@pytest.fixture(scope="module")
-def v_ref():
-    return sphchannel.load_case(CASE).derived["v_ref"]
+def assert_within_the_tiers(name: str, case, rows: np.ndarray, records: list[dict]) -> None:
+    reference_rows, reference_records = load_reference(name)
+    worst = deviations(case, rows, records, reference_rows, reference_records)
+    beyond = {k: v for k, v in worst.items() if not v <= ROUNDING_TIER}
+    assert not beyond, f"{name}: beyond the rounding tier {ROUNDING_TIER:g}: {beyond}"
+    now, then = accuracy_errors(case, records), accuracy_errors(case, reference_records)
+    for key, error in then.items():
+        assert abs(now[key] - error) <= ACCURACY_TIER * abs(error), (name, key, now[key], error)
 
 
-def test_python_api_reproduces_the_reference(reference, v_ref):
-    result = sphchannel.run(sphchannel.load_case(CASE))
-    assert [s.t for s in result.snapshots] == pytest.approx(sorted(reference))
-    for snap in result.snapshots:
-        ref = reference[min(reference, key=lambda t: abs(t - snap.t))]
-        np.testing.assert_allclose(snap.y, ref[:, 1], rtol=0, atol=1e-10 * ref[:, 1].max())
-        np.testing.assert_allclose(snap.u, ref[:, 2], rtol=0, atol=1e-10 * v_ref)
-        np.testing.assert_allclose(snap.v, ref[:, 3], rtol=0, atol=1e-10 * v_ref)
-        np.testing.assert_allclose(snap.rho, ref[:, 4], rtol=1e-13)
+@pytest.mark.parametrize("name", TABLE)
+def test_the_python_api_reproduces_the_reference(name):
+    entry = TABLE[name]
+    case = reference_case(entry)
+    result = sphchannel.run(case)
+    assert_within_the_tiers(name, case, snapshot_rows(entry, case, result.snapshots),
+                            result.errors)
 
 
-def test_fortran_executable_reproduces_the_reference(fortran, tmp_path, reference, v_ref):
-    done = run_command([fortran, str(CASE), "--out", str(tmp_path)])
+@pytest.mark.parametrize("name", TABLE)
+def test_the_fortran_executable_reproduces_the_reference(fortran, tmp_path, name):
+    entry = TABLE[name]
+    case = reference_case(entry)
+    sets = [a for k, v in entry.get("set", {}).items() for a in ("--set", format_override(k, v))]
+    done = run_command([fortran, str(case.path), *sets, "--out", str(tmp_path)])
     assert done.returncode == 0, done.stderr
-    profiles = read_profiles(tmp_path / "profiles.csv")
-    assert sorted(profiles) == pytest.approx(sorted(reference))
-    for t, columns in profiles.items():
-        ref = reference[min(reference, key=lambda r: abs(r - t))]
-        np.testing.assert_allclose(columns["u"], ref[:, 2], rtol=0, atol=1e-10 * v_ref)
-        np.testing.assert_allclose(columns["v"], ref[:, 3], rtol=0, atol=1e-10 * v_ref)
-        np.testing.assert_allclose(columns["rho"], ref[:, 4], rtol=1e-13)
+    assert_within_the_tiers(name, case, *written_rows(entry, case, tmp_path))
+
+
+@pytest.mark.parametrize("name", [n for n in TABLE if "restart_at" in TABLE[n]])
+def test_a_run_stopped_and_restarted_reproduces_the_reference(tmp_path, name):
+    """The run stopped at restart_at (its checkpoint) and continued from it:
+    the files of the continued run hold the whole record from t = 0."""
+    entry = TABLE[name]
+    case = reference_case(entry)
+    sphchannel.run(case.replace(t_end=entry["restart_at"]), out=tmp_path)
+    continued = sphchannel.load_restart(tmp_path / "checkpoint.sphc",
+                                        t_end=case.settings["t_end"])
+    result = sphchannel.run(continued, out=tmp_path)
+    assert result.start_step > 0
+    assert_within_the_tiers(name, case, *written_rows(entry, case, tmp_path))
