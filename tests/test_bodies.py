@@ -43,7 +43,8 @@ def steady(tmp_path_factory):
 
 #: overrides: (the setting named, words of the message)
 REFUSALS = {
-    "lists of different lengths": ({"body_y": [5e-4, 2e-4]}, "body_y", ["2 values", "1 values"]),
+    "lists of different lengths": ({"body_y": [5e-4, 2e-4]}, "body_y",
+                                   ["2 values given, 1 expected", "one per body"]),
     "periodic y without a body": ({"body_x": [], "body_y": [], "body_radius": []},
                                   "periodic_y", ["without a body", "accelerates"]),
     "periodic y with a moving wall": ({"u_top": 1e-5}, "u_top", ["no walls"]),
@@ -198,7 +199,7 @@ def test_a_checkpoint_with_a_body_restarts_bit_for_bit(tmp_path):
     run(tmp_path / "second", 0.02, restart=tmp_path / "first" / "checkpoint.sphc")
     whole = read_checkpoint(tmp_path / "whole" / "checkpoint.sphc")
     second = read_checkpoint(tmp_path / "second" / "checkpoint.sphc")
-    for name in ("x", "y", "u", "v", "rho", "p", "drho", "ax", "ay", "kind", "wraps",
+    for name in ("x", "y", "u", "v", "rho", "p", "drho", "ax", "ay", "owner", "wraps",
                  "wraps_y", "records"):
         np.testing.assert_array_equal(whole[name], second[name], err_msg=name)
     # Each record: the measures, then [F_x, F_y] of the one body.

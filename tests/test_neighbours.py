@@ -8,15 +8,22 @@ from conftest import CASES
 from sphchannel import _core
 
 
-def neighbour_sets(all_pair, length, reach, x, y, kind, length_y=0.0):
+def fluid_first(x, y, solid):
+    """The points with the fluid ones (solid False) first, as the state
+    lays them out, and how many are fluid."""
+    order = np.argsort(solid, kind="stable")
+    return x[order], y[order], int(np.count_nonzero(~solid))
+
+
+def neighbour_sets(all_pair, length, reach, x, y, n_fluid, length_y=0.0):
     n = x.size
     start, index, _n_index, status = _core.sph_api.neighbours(
-        all_pair, length, length_y, reach, x, y, kind.astype(np.int32), 200 * n)
+        all_pair, length, length_y, reach, x, y, n_fluid, 200 * n)
     assert status == 0
     return [set(index[start[i] - 1:start[i + 1] - 1].tolist()) for i in range(n)]
 
 
-def brute_force(length, reach, x, y, kind, length_y=0.0):
+def brute_force(length, reach, x, y, n_fluid, length_y=0.0):
     dx = x[:, None] - x[None, :]
     dx -= length * np.round(dx / length)
     dy = y[:, None] - y[None, :]
@@ -24,8 +31,9 @@ def brute_force(length, reach, x, y, kind, length_y=0.0):
         dy -= length_y * np.round(dy / length_y)
     close = dx**2 + dy**2 < reach**2
     np.fill_diagonal(close, False)
-    # Virtual particles (kind > 0) list only fluid neighbours.
-    close &= ~((kind[:, None] > 0) & (kind[None, :] > 0))
+    # Solid particles (after the fluid) list only fluid neighbours.
+    solid = np.arange(x.size) >= n_fluid
+    close &= ~(solid[:, None] & solid[None, :])
     return [set((np.nonzero(row)[0] + 1).tolist()) for row in close]
 
 
@@ -36,12 +44,12 @@ def test_all_pair_and_cell_list_find_the_same_neighbours(seed, length):
     n = 600
     x = rng.uniform(0.0, length, n)
     y = rng.uniform(-0.1, 1.1, n)
-    kind = np.where(y < 0, 1, np.where(y > 1, 2, 0))
+    x, y, n_fluid = fluid_first(x, y, (y < 0) | (y > 1))
     reach = 0.11
-    cell = neighbour_sets(False, length, reach, x, y, kind)
-    pair = neighbour_sets(True, length, reach, x, y, kind)
+    cell = neighbour_sets(False, length, reach, x, y, n_fluid)
+    pair = neighbour_sets(True, length, reach, x, y, n_fluid)
     assert cell == pair
-    assert cell == brute_force(length, reach, x, y, kind)
+    assert cell == brute_force(length, reach, x, y, n_fluid)
 
 
 @pytest.mark.parametrize("seed", [0, 1])
@@ -53,12 +61,12 @@ def test_the_lists_wrap_across_y_when_it_is_periodic(seed, length_y):
     n = 500
     x = rng.uniform(0.0, 0.7, n)
     y = rng.uniform(0.0, length_y, n)
-    kind = np.where(rng.uniform(size=n) < 0.1, 3, 0)
+    x, y, n_fluid = fluid_first(x, y, rng.uniform(size=n) < 0.1)
     reach = 0.11
-    cell = neighbour_sets(False, 0.7, reach, x, y, kind, length_y)
-    pair = neighbour_sets(True, 0.7, reach, x, y, kind, length_y)
+    cell = neighbour_sets(False, 0.7, reach, x, y, n_fluid, length_y)
+    pair = neighbour_sets(True, 0.7, reach, x, y, n_fluid, length_y)
     assert cell == pair
-    assert cell == brute_force(0.7, reach, x, y, kind, length_y)
+    assert cell == brute_force(0.7, reach, x, y, n_fluid, length_y)
     assert any(abs(y[i] - y[j - 1]) > length_y / 2 for i in range(n) for j in cell[i])
     assert sum(map(len, cell)) > 5 * n  # not a vacuous comparison
 
@@ -66,9 +74,8 @@ def test_the_lists_wrap_across_y_when_it_is_periodic(seed, length_y):
 def test_neighbours_wrap_across_the_periodic_boundary():
     x = np.array([0.01, 0.99, 0.5])
     y = np.array([0.5, 0.5, 0.5])
-    kind = np.zeros(3, dtype=np.int32)
     for all_pair in (True, False):
-        sets = neighbour_sets(all_pair, 1.0, 0.05, x, y, kind)
+        sets = neighbour_sets(all_pair, 1.0, 0.05, x, y, 3)
         assert sets == [{2}, {1}, set()]
 
 
@@ -79,22 +86,21 @@ def lattice_with_walls(nx, ny, layers):
     dx = 1.0 / ny
     rows = np.arange(-layers, ny + layers)
     x0, y0 = np.meshgrid((np.arange(nx) + 0.5) * dx, (rows + 0.5) * dx)
-    x0, y0 = x0.ravel(), y0.ravel()
-    kind = np.where(y0 < 0, 1, np.where(y0 > 1, 2, 0)).astype(np.int32)
-    return dx, nx * dx, x0, y0, kind
+    x0, y0, n_fluid = fluid_first(x0.ravel(), y0.ravel(), (y0.ravel() < 0) | (y0.ravel() > 1))
+    return dx, nx * dx, x0, y0, n_fluid
 
 
 def min_image(d, period):
     return d - period * np.round(d / period) if period > 0 else d
 
 
-def skin_used(length, length_y, cutoff, dx, x0, y0, kind, dx_moved, dy_moved):
+def skin_used(length, length_y, cutoff, dx, x0, y0, n_fluid, dx_moved, dy_moved):
     """The skin used by moving (x0, y0) by (dx_moved, dy_moved), and the
     pairs' distances at the build and now (the nearest images)."""
     x, y = x0 + dx_moved, y0 + dy_moved
     wraps = np.floor(x / length).astype(np.int32)
     wraps_y = np.floor(y / length_y).astype(np.int32) if length_y > 0 else 0 * wraps
-    used = _core.sph_api.list_skin_used(length, length_y, cutoff, dx, x0, y0, kind,
+    used = _core.sph_api.list_skin_used(length, length_y, cutoff, dx, x0, y0, n_fluid,
                                        x - wraps * length, y - wraps_y * length_y,
                                        wraps, wraps_y)
 
@@ -117,23 +123,25 @@ def test_the_skin_used_bounds_the_build_distance_of_every_new_neighbour(scene):
     cutoff_in_dx = 4.0
     if scene == "periodic y":
         n, length, length_y, dx = 900, 0.5, 0.6, 0.02
-        x0, y0 = rng.uniform(0, length, n), rng.uniform(0, length_y, n)
-        kind = np.where(rng.uniform(size=n) < 0.1, 3, 0).astype(np.int32)
+        x0, y0, n_fluid = fluid_first(rng.uniform(0, length, n), rng.uniform(0, length_y, n),
+                                      rng.uniform(size=n) < 0.1)
         moved_x, moved_y = rng.normal(0, 0.3 * dx, n), rng.normal(0, 0.3 * dx, n)
         moved_x += 2 * dx * np.sin(2 * np.pi * y0 / length_y)   # a shear, wrapping in y
     else:
-        dx, length, x0, y0, kind = lattice_with_walls(20, 40, 4)
+        dx, length, x0, y0, n_fluid = lattice_with_walls(20, 40, 4)
         length_y = 0.0
         # Poiseuille's profile, 3 dx at the centre, 0 at the walls (and beyond).
         across = np.clip(y0, 0, 1)
         moved_x, moved_y = 12 * dx * across * (1 - across), 0 * y0
-        moved_x[kind > 0] = 0
+        moved_x[n_fluid:] = 0
         if scene == "jittered rows":
             moved_x += rng.normal(0, 0.05 * dx, x0.size)
             moved_y += rng.normal(0, 0.05 * dx, x0.size)
     cutoff = cutoff_in_dx * dx
-    used, before, now = skin_used(length, length_y, cutoff, dx, x0, y0, kind, moved_x, moved_y)
-    either_fluid = (kind[:, None] == 0) | (kind[None, :] == 0)
+    used, before, now = skin_used(length, length_y, cutoff, dx, x0, y0, n_fluid, moved_x,
+                                  moved_y)
+    fluid = np.arange(x0.size) < n_fluid
+    either_fluid = fluid[:, None] | fluid[None, :]
     close_now = (now < cutoff) & either_fluid
     np.fill_diagonal(close_now, False)
     assert before[close_now].max() <= cutoff + used + 1e-12 * cutoff

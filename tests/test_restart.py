@@ -37,7 +37,7 @@ def cli(name, out, *settings, restart=None, threads=2):
 
 def assert_same_particles(a, b):
     assert a["step"] == b["step"]
-    for name in PARTICLES + ("drho", "ax", "ay", "kind"):
+    for name in PARTICLES + ("drho", "ax", "ay", "owner", "n_fluid"):
         np.testing.assert_array_equal(a[name], b[name], err_msg=name)
 
 

@@ -9,8 +9,12 @@ module sph_case_checks
   use sph_case_derive, only: support_cells, max_particles
   use sph_schedule, only: max_steps, max_output_times
   use sph_text, only: number_text, int_text
-  use sph_periodic, only: minimum_image
-  use sph_settings, only: wall_rule_mirror, wall_rule_shepard
+  use sph_periodic, only: periodic_box_t
+  use sph_settings, only: wall_rule_mirror, wall_rule_shepard, setting_count, setting_names, &
+    setting_groups, setting_types, setting_list_size, setting_value
+  use sph_solids, only: solid_t, solids_of, shape_box, first_body
+  use sph_shapes, only: shape_extent, inscribed_radius, shape_outline, signed_distance, &
+    size_setting
   implicit none
   private
   public :: check_case
@@ -148,25 +152,39 @@ contains
 
   contains
 
-    !> The scene's bodies and the periodic y (docs/physics.md, "Bodies").
+    !> The scene's bodies and the periodic y (docs/physics.md, "Bodies" and
+    !> "Solids"): the lists of &bodies, one value a body; then each body's
+    !> shape (sph_shapes) within the cell, thick enough for the kernel
+    !> support, and at least dx of fluid from the walls, its own periodic
+    !> images and the other bodies.
     subroutine check_bodies()
-      integer :: k, m
-      real(dp) :: gap, dx, dy
+      integer :: k, m, p, first
+      real(dp) :: gap, extent(4), thickness, size_value, d, nx, ny
+      type(solid_t), allocatable :: solids(:)
+      type(periodic_box_t) :: box
+      real(dp), allocatable :: ox(:), oy(:), r(:)
+      character(len=:), allocatable :: size_name, body_text
 
-      if (size(c%body_y) /= size(c%body_x)) then
-        call refuse('body_y', int_text(size(c%body_y)) // ' values', int_text(size(c%body_x)) &
-          // ' values, one for each body_x')
-        return
-      end if
-      if (size(c%body_radius) /= size(c%body_x)) then
-        call refuse('body_radius', int_text(size(c%body_radius)) // ' values', &
-          int_text(size(c%body_x)) // ' values, one for each body_x')
-        return
-      end if
+      first = 0
+      do k = 1, setting_count
+        if (setting_groups(k) /= 'bodies' .or. setting_types(k) /= 'reals') cycle
+        if (first == 0) first = k
+        associate (given => setting_list_size(c%settings_t, k), &
+            expected => setting_list_size(c%settings_t, first))
+          if (given /= expected) then
+            message = 'setting ' // trim(setting_names(k)) // ' = ' &
+              // setting_value(c%settings_t, k, .false.) // ' is not accepted: ' &
+              // count_text(given) // ' given, ' // int_text(expected) &
+              // ' expected (one per body, as ' // trim(setting_names(first)) // ')'
+            status = 2
+            return
+          end if
+        end associate
+      end do
       if (c%periodic_y) then
         if (c%n_bodies == 0) then
-          call refuse('periodic_y', '.true.', '.false. without a body (body_x, body_y,' &
-            // ' body_radius): a body force alone accelerates a periodic fluid forever')
+          call refuse('periodic_y', '.true.', '.false. without a body (&bodies): a body' &
+            // ' force alone accelerates a periodic fluid forever')
         else if (c%u_bottom /= 0 .or. c%u_bottom_amplitude /= 0) then
           call refuse('u_bottom', number_text(merge(c%u_bottom, c%u_bottom_amplitude, &
             c%u_bottom /= 0)), '0 with periodic_y = .true. (there are no walls)')
@@ -187,48 +205,69 @@ contains
           // ' defined across y only, for flat walls')
         return
       end if
-      do k = 1, c%n_bodies
-        associate (x => c%body_x(k), y => c%body_y(k), a => c%body_radius(k))
-          if (x >= c%length) then
-            call refuse('body_x', number_text(x), 'a centre in [0, length = ' &
-              // number_text(c%length) // ' m) (body ' // int_text(k) // ')')
-          else if (c%periodic_y .and. (y < 0 .or. y >= c%height)) then
-            call refuse('body_y', number_text(y), 'a centre in [0, height = ' &
-              // number_text(c%height) // ' m) with periodic_y (body ' // int_text(k) // ')')
-          else if (a < c%cutoff * (1 - 1.0e-9_dp)) then
-            call refuse('body_radius', number_text(a), 'at least the kernel support ' &
-              // number_text(c%cutoff) // ' m = ' // number_text(support_cells(c)) &
-              // ' dx (body ' // int_text(k) // ' is ' // number_text(a / c%dx) &
-              // ' dx: too thin for the support; raise nx and ny)')
-          else if (2 * a > c%length - c%dx) then
-            call refuse('body_radius', number_text(a), 'a diameter at most length - dx = ' &
-              // number_text(c%length - c%dx) // ' m (body ' // int_text(k) &
+      solids = solids_of(c)
+      box = shape_box(c)
+      do k = first_body(c), size(solids)
+        associate (shape => solids(k)%shape, number => solids(k)%number)
+          body_text = 'body ' // int_text(number)
+          call size_setting(shape, size_name, size_value)
+          extent = shape_extent(shape, box)
+          thickness = inscribed_radius(shape, box)
+          if (shape%x_ref >= c%length) then
+            call refuse('body_x', number_text(shape%x_ref), 'a position in [0, length = ' &
+              // number_text(c%length) // ' m) (' // body_text // ')')
+          else if (c%periodic_y .and. (shape%y_ref < 0 .or. shape%y_ref >= c%height)) then
+            call refuse('body_y', number_text(shape%y_ref), 'a position in [0, height = ' &
+              // number_text(c%height) // ' m) with periodic_y (' // body_text // ')')
+          else if (thickness < c%cutoff * (1 - 1.0e-9_dp)) then
+            call refuse(size_name, number_text(size_value), 'a body at least the kernel' &
+              // ' support ' // number_text(c%cutoff) // ' m = ' // number_text(support_cells(c)) &
+              // ' dx thick (' // body_text // ' is ' // number_text(thickness / c%dx) &
+              // ' dx from its centre to its surface: too thin for the support; raise nx' &
+              // ' and ny)')
+          else if (extent(2) - extent(1) > c%length - c%dx) then
+            call refuse(size_name, number_text(size_value), 'a body at most length - dx = ' &
+              // number_text(c%length - c%dx) // ' m across x (' // body_text &
               // ' overlaps its own periodic image along x or leaves no fluid between)')
-          else if (c%periodic_y .and. 2 * a > c%height - c%dx) then
-            call refuse('body_radius', number_text(a), 'a diameter at most height - dx = ' &
-              // number_text(c%height - c%dx) // ' m (body ' // int_text(k) &
+          else if (c%periodic_y .and. extent(4) - extent(3) > c%height - c%dx) then
+            call refuse(size_name, number_text(size_value), 'a body at most height - dx = ' &
+              // number_text(c%height - c%dx) // ' m across y (' // body_text &
               // ' overlaps its own periodic image along y or leaves no fluid between)')
-          else if (.not. c%periodic_y .and. (y - a < c%dx .or. y + a > c%height - c%dx)) then
-            call refuse('body_y', number_text(y), 'a centre at least radius + dx = ' &
-              // number_text(a + c%dx) // ' m from each wall (body ' // int_text(k) &
-              // ' overlaps a wall or leaves no fluid between)')
+          else if (.not. c%periodic_y .and. (extent(3) < c%dx &
+              .or. extent(4) > c%height - c%dx)) then
+            call refuse('body_y', number_text(shape%y_ref), 'a body at least dx = ' &
+              // number_text(c%dx) // ' m from each wall (' // body_text // ' spans y = ' &
+              // number_text(extent(3)) // ' to ' // number_text(extent(4)) &
+              // ' m: it overlaps a wall or leaves no fluid between)')
           end if
         end associate
         if (len(message) > 0) return
-        do m = 1, k - 1
-          dx = minimum_image(c%body_x(k) - c%body_x(m), c%length)
-          dy = c%body_y(k) - c%body_y(m)
-          if (c%periodic_y) dy = minimum_image(dy, c%height)
-          gap = sqrt(dx * dx + dy * dy) - c%body_radius(k) - c%body_radius(m)
+        ! The gap to the bodies before: the least signed distance from body
+        ! k of the outline of body m.
+        call shape_outline(solids(k)%shape, box, ox, oy, r)
+        do m = first_body(c), k - 1
+          gap = huge(1.0_dp)
+          do p = 1, size(ox)
+            call signed_distance(solids(m)%shape, box, ox(p), oy(p), d, nx, ny)
+            gap = min(gap, d)
+          end do
           if (gap < c%dx) then
-            call refuse('body_x', number_text(c%body_x(k)), 'bodies at least dx = ' &
-              // number_text(c%dx) // ' m apart: body ' // int_text(k) // ' overlaps body ' &
-              // int_text(m) // ' or leaves no fluid between (gap ' // number_text(gap) // ' m)')
+            call refuse('body_x', number_text(solids(k)%shape%x_ref), 'bodies at least dx = ' &
+              // number_text(c%dx) // ' m apart: body ' // int_text(solids(k)%number) &
+              // ' overlaps body ' // int_text(solids(m)%number) &
+              // ' or leaves no fluid between (gap ' // number_text(gap) // ' m)')
             return
           end if
         end do
       end do
     end subroutine check_bodies
+
+    !> '1 value', '2 values'.
+    function count_text(n) result(text)
+      integer, intent(in) :: n
+      character(len=:), allocatable :: text
+      text = int_text(n) // trim(merge(' value ', ' values', n == 1))
+    end function count_text
 
     subroutine refuse(name, value, accepted)
       character(len=*), intent(in) :: name, value, accepted

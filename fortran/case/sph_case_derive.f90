@@ -10,14 +10,17 @@ module sph_case_derive
   use sph_kernels, only: kernel_support, kernel_name, default_h_factor
   use sph_settings, only: integrator_euler
   use sph_time_stepping, only: explicit_density_limit
-  use sph_equations, only: viscous_lattice_sum, density_lattice_sum
+  use sph_equations, only: viscous_lattice_sum
+  use sph_density, only: density_lattice_sum
   use sph_exact, only: steady_reference_speed, periodic_reference_speed, reference_scales
   use sph_drive, only: drive_of
   use sph_schedule, only: steps_to, max_steps
   use sph_reduction, only: choose_lattice
   use sph_growth, only: choose_kernel, choose_shifting, auto_reinit_interval
   use sph_periodic, only: image_count
-  use sph_bodies, only: count_lattice, estimated_reference_speed
+  use sph_bodies, only: estimated_reference_speed
+  use sph_solids, only: solid_t, solids_of, shape_box, count_lattice, body
+  use sph_shapes, only: shape_area
   implicit none
   private
   public :: derive_case, support_cells, morris_sound_speed, max_particles
@@ -36,7 +39,8 @@ contains
     type(case_t), intent(inout) :: c
     real(dp) :: limit, particles
     logical :: reduce
-    integer :: n_lattice_fluid, n_body
+    integer :: n_lattice_fluid, n_body, k
+    type(solid_t), allocatable :: solids(:)
 
     ! Particles (docs/physics.md, "Geometry"). kernel = 'auto' chooses by
     ! the Reynolds number, so the flow comes before h and the support.
@@ -46,7 +50,13 @@ contains
     ! different lengths, so the shortest is the count until then.
     c%n_bodies = min(size(c%body_x), size(c%body_y), size(c%body_radius))
     c%exact_known = c%n_bodies == 0
-    c%solid_fraction = pi * sum(c%body_radius(:c%n_bodies)**2) / (c%length * c%height)
+    solids = solids_of(c)
+    c%solid_fraction = 0
+    do k = 1, size(solids)
+      if (solids(k)%kind == body) c%solid_fraction = c%solid_fraction &
+        + shape_area(solids(k)%shape, shape_box(c))
+    end do
+    c%solid_fraction = c%solid_fraction / (c%length * c%height)
 
     ! Flow (docs/physics.md, "Reference speed and sound speed", and
     ! "Oscillating drive": V_ref is the periodic state's largest |u|).
@@ -103,7 +113,7 @@ contains
       n_lattice_fluid = c%nx * c%ny
       ! (Above max_particles the checks refuse the case: no lattice to count.)
       if (c%n_bodies > 0 .and. particles <= max_particles) &
-        call count_lattice(c, n_lattice_fluid, n_body)
+        call count_lattice(c, solids, c%cutoff, n_lattice_fluid, n_body)
       c%n_fluid_out = n_lattice_fluid
       c%n_total_out = c%n_fluid_out + 2 * c%layers * c%nx + n_body
     else
@@ -162,12 +172,10 @@ contains
       c%period = c%columns * c%dx
       if (.not. reduce) c%period = c%length
       c%images = image_count(c%period, c%cutoff)
-      c%n_fluid = merge(n_lattice_fluid, c%columns * c%ny, c%columns == c%nx)
-      c%n_body = n_body
-      c%n_wall = 2 * c%layers * c%columns + n_body
-      c%n_total = c%n_fluid + c%n_wall
+      c%n_stepped = merge(n_lattice_fluid, c%columns * c%ny, c%columns == c%nx) &
+        + 2 * c%layers * c%columns + n_body
     else
-      c%n_fluid = huge(1); c%n_wall = huge(1); c%n_total = huge(1); c%n_body = 0
+      c%n_stepped = huge(1)
       c%columns = c%nx; c%period = c%length; c%reduction_note = ''
     end if
 

@@ -4,23 +4,93 @@ module sph_report
   use sph_kinds, only: dp
   use sph_case_type, only: case_t, derived_json
   use sph_settings, only: settings_json
-  use sph_json, only: json_object_t
+  use sph_json, only: json_object_t, json_array_t
+  use sph_values, only: reals_json
   use sph_text, only: number_text, int_text, sci, fixed
+  use sph_solids, only: solid_t, solids_of, shape_box, first_body, bottom_wall, top_wall
+  use sph_shapes, only: shape_names, shape_description, shape_outline, shape_area, &
+    shape_moment
   implicit none
   private
-  public :: case_json, case_report
+  public :: case_json, case_report, solids_json, solid_name
+
+  !> Every how many outline points the JSON keeps (sph_shapes: 512 a body,
+  !> 128 kept: enough to draw).
+  integer, parameter :: outline_stride = 4
 
 contains
 
-  !> {"settings": {...}, "derived": {...}}
+  !> {"settings": {...}, "derived": {...}, "solids": [...]}
   function case_json(case) result(json)
     type(case_t), intent(in) :: case
     character(len=:), allocatable :: json
     type(json_object_t) :: j
     call j%add_json('settings', settings_json(case%settings_t))
     call j%add_json('derived', derived_json(case))
+    call j%add_json('solids', solids_json(case))
     json = j%text()
   end function case_json
+
+  !> The solids of the case (sph_solids), each as {"id", "name", "kind"
+  !> (its particles' kind), "shape", "area", "moment" (the polar second
+  !> moment of area about the reference point), "reference_point",
+  !> "outline": {"x": [...], "y": [...]}} (a closed outline
+  !> counter-clockwise, unwrapped across the periods; a wall's, its line
+  !> over the period).
+  function solids_json(case) result(json)
+    type(case_t), intent(in) :: case
+    character(len=:), allocatable :: json
+    type(solid_t), allocatable :: solids(:)
+    type(json_array_t) :: list
+    integer :: k
+    solids = solids_of(case)
+    do k = 1, size(solids)
+      call list%add_json(solid_json(solids(k)))
+    end do
+    json = list%text(by_line=.true.)
+
+  contains
+
+    function solid_json(solid) result(json)
+      type(solid_t), intent(in) :: solid
+      character(len=:), allocatable :: json
+      type(json_object_t) :: one, outline
+      real(dp), allocatable :: x(:), y(:), r(:)
+      associate (shape => solid%shape)
+        call shape_outline(shape, shape_box(case), x, y, r)
+        if (size(x) > 2) then
+          x = x(::outline_stride)
+          y = y(::outline_stride)
+        end if
+        call outline%add_json('x', reals_json(x))
+        call outline%add_json('y', reals_json(y))
+        call one%add('id', solid%id)
+        call one%add('name', solid_name(solid))
+        call one%add('kind', solid%kind)
+        call one%add('shape', trim(shape_names(shape%kind)))
+        call one%add('area', shape_area(shape, shape_box(case)))
+        call one%add('moment', shape_moment(shape, shape_box(case)))
+        call one%add_json('reference_point', reals_json([shape%x_ref, shape%y_ref]))
+        call one%add_json('outline', outline%text())
+      end associate
+      json = one%text()
+    end function solid_json
+
+  end function solids_json
+
+  !> 'bottom wall', 'top wall', 'body 1', ...
+  function solid_name(solid) result(name)
+    type(solid_t), intent(in) :: solid
+    character(len=:), allocatable :: name
+    select case (solid%kind)
+    case (bottom_wall)
+      name = 'bottom wall'
+    case (top_wall)
+      name = 'top wall'
+    case default
+      name = 'body ' // int_text(solid%number)
+    end select
+  end function solid_name
 
   !> The derived numbers as the lines both front ends print before a run.
   function case_report(c) result(text)
@@ -28,6 +98,7 @@ contains
     character(len=:), allocatable :: text
     character(len=*), parameter :: nl = achar(10)
     integer :: k
+    type(solid_t), allocatable :: solids(:)
 
     text = 'particles    ' // int_text(c%n_fluid_out) // ' fluid (' // int_text(c%nx) &
       // ' x ' // int_text(c%ny) // ') + '
@@ -40,10 +111,10 @@ contains
       text = text // ')'
     end if
     text = text // ' = ' // int_text(c%n_total_out) // nl
-    do k = 1, c%n_bodies
-      text = text // 'body ' // int_text(k) // '       cylinder at (' // sci(c%body_x(k)) &
-        // ', ' // sci(c%body_y(k)) // ') m, radius ' // sci(c%body_radius(k)) // ' m = ' &
-        // fixed(c%body_radius(k) / c%dx) // ' dx, held fixed' // nl
+    solids = solids_of(c)
+    do k = first_body(c), size(solids)
+      text = text // column_name(solid_name(solids(k))) &
+        // shape_description(solids(k)%shape, c%dx) // ', held fixed' // nl
     end do
     if (c%n_bodies > 0) text = text // 'solid        phi = ' // fixed(c%solid_fraction) &
       // ' (nominal), phi_eff = 1 - n_fluid dx^2 / (length height) = ' &
@@ -113,5 +184,12 @@ contains
       // number_text(c%eta_factor) // ' h, viscous factor ' // fixed(c%viscous_scale) &
       // nl // c%warnings
   end function case_report
+
+  !> A name as the report's first column (13 characters).
+  function column_name(name) result(text)
+    character(len=*), intent(in) :: name
+    character(len=13) :: text
+    text = name
+  end function column_name
 
 end module sph_report

@@ -18,9 +18,11 @@ module sph_api
   use sph_settings, only: choice_index, kernel_auto
   use sph_kernels, only: kernel_values, kernel_gradient_factors, &
     kernel_table_t, build_kernel_table, table_value, table_force
-  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, skin_used
+  use sph_neighbours, only: neighbour_list_t, build_neighbour_list
+  use sph_verlet, only: skin_used
+  use sph_reduction, only: output_count
   use sph_run, only: run_t, start_run, step_run, interrupt_run, fluid_state, restart_case, &
-    event_chunk, &
+    add_fluid, event_chunk, &
     event_snapshot, event_finished, event_unstable, event_interrupted
   use sph_registry, only: slots, new_slot, free_slot, valid_handle, reply, set_reply
   use sph_text, only: int_text
@@ -28,7 +30,7 @@ module sph_api
   private
   public :: case_load, case_load_restart, build_provenance, fetch_reply
   public :: exact_profile, profile_errors, exact_wall_measures
-  public :: run_create, run_step, run_interrupt, run_fluid, run_free
+  public :: run_create, run_step, run_interrupt, run_fluid, run_free, run_add_fluid
   public :: kernel, kernel_table, neighbours, list_skin_used
 
 contains
@@ -266,6 +268,8 @@ contains
     end select
     call j%add('outcome', run%outcome)
     call j%add('steps', run%state%step)
+    call j%add('n_fluid', output_count(run%case, run%state, .true.))
+    call j%add('n_stepped', size(run%state%x))
     call j%add('wall_seconds', run%wall_seconds)
     call j%add('write_seconds', run%write_seconds)
     call j%add('threads', run%threads)
@@ -277,21 +281,37 @@ contains
     json = j%text()
   end function event_json
 
-  !> The fluid of a run as it is now, in the case's nx columns (n =
-  !> n_fluid of its derived numbers): after a snapshot, the snapshot; after
-  !> a blow-up, the last state that passed the checks.
+  !> The fluid of a run as it is now, in the case's nx columns (n = the
+  !> n_fluid of its last event): after a snapshot, the snapshot; after a
+  !> blow-up, the last state that passed the checks.
   subroutine run_fluid(handle, n, x, y, u, v, rho, p, status)
     integer, intent(in) :: handle, n
     real(dp), intent(out) :: x(n), y(n), u(n), v(n), rho(n), p(n)
     integer, intent(out) :: status
+    real(dp), allocatable :: xs(:), ys(:), us(:), vs(:), rhos(:), ps(:)
 
     x = 0; y = 0; u = 0; v = 0; rho = 0; p = 0
     status = 2
     if (.not. valid_handle(handle)) return
-    if (n /= slots(handle)%run%case%n_fluid_out) return
-    call fluid_state(slots(handle)%run, x, y, u, v, rho, p)
+    call fluid_state(slots(handle)%run, xs, ys, us, vs, rhos, ps)
+    if (n /= size(xs)) return
+    x = xs; y = ys; u = us; v = vs; rho = rhos; p = ps
     status = 0
   end subroutine run_fluid
+
+  !> For tests: m fluid particles entering a run between its steps, at
+  !> (x, y) with velocity (u, v) (sph_run, add_fluid). status 2 for a run
+  !> that steps one column for the lattice (its particles stand for rows).
+  subroutine run_add_fluid(handle, m, x, y, u, v, status)
+    integer, intent(in) :: handle, m
+    real(dp), intent(in) :: x(m), y(m), u(m), v(m)
+    integer, intent(out) :: status
+    status = 2
+    if (.not. valid_handle(handle)) return
+    if (slots(handle)%run%case%columns /= slots(handle)%run%case%nx) return
+    call add_fluid(slots(handle)%run, x, y, u, v)
+    status = 0
+  end subroutine run_add_fluid
 
   subroutine run_free(handle)
     integer, intent(in) :: handle
@@ -344,17 +364,18 @@ contains
   end subroutine kernel_table
 
   !> Neighbour lists of the points (x, y) within `reach`, for tests: the
-  !> neighbours of point i are index(start(i) : start(i+1) - 1). kind as in
-  !> sph_particles (0 fluid); length_y > 0: periodic along y with that
-  !> period. n_index returns the number of entries; the call
-  !> fails with status 2 if index is too short.
-  subroutine neighbours(all_pair, length, length_y, reach, n, x, y, kind, start, &
+  !> neighbours of point i are index(start(i) : start(i+1) - 1), both
+  !> relations together (a fluid point's fluid neighbours, then its solid
+  !> ones). Points 1..n_fluid are fluid, the rest solid; length_y > 0:
+  !> periodic along y with that period. n_index returns the number of
+  !> entries; the call fails with status 2 if index is too short.
+  subroutine neighbours(all_pair, length, length_y, reach, n, x, y, n_fluid, start, &
       capacity, index, n_index, status)
     logical, intent(in) :: all_pair
     real(dp), intent(in) :: length, length_y, reach
     integer, intent(in) :: n
     real(dp), intent(in) :: x(n), y(n)
-    integer, intent(in) :: kind(n)
+    integer, intent(in) :: n_fluid
     integer, intent(out) :: start(n + 1)
     integer, intent(in) :: capacity
     integer, intent(out) :: index(capacity)
@@ -363,37 +384,37 @@ contains
     integer :: unwrapped(n)
 
     unwrapped = 0
-    call build_neighbour_list(all_pair, length, length_y, reach, x, y, kind, unwrapped, &
+    call build_neighbour_list(all_pair, length, length_y, reach, x, y, n_fluid, unwrapped, &
       unwrapped, reach, list)
-    start = list%start
-    n_index = list%start(n + 1) - 1
+    start = list%all%start
+    n_index = list%all%start(n + 1) - 1
     index = 0
     status = 0
     if (n_index > capacity) then
       status = 2
       return
     end if
-    index(:n_index) = list%index(:n_index)
+    index(:n_index) = list%all%index(:n_index)
   end subroutine neighbours
 
   !> For tests: the skin that moving the points from (x0, y0) to (x, y)
   !> has used of a list built at (x0, y0) (sph_neighbours, skin_used).
   !> x, y within the periods; wraps, wraps_y the periods each point has
   !> crossed since (x0, y0); strip_width as the time stepping's (dx).
-  subroutine list_skin_used(length, length_y, cutoff, strip_width, n, x0, y0, kind, x, y, &
+  subroutine list_skin_used(length, length_y, cutoff, strip_width, n, x0, y0, n_fluid, x, y, &
       wraps, wraps_y, used)
     real(dp), intent(in) :: length, length_y, cutoff, strip_width
     integer, intent(in) :: n
     real(dp), intent(in) :: x0(n), y0(n), x(n), y(n)
-    integer, intent(in) :: kind(n), wraps(n), wraps_y(n)
+    integer, intent(in) :: n_fluid, wraps(n), wraps_y(n)
     real(dp), intent(out) :: used
     type(neighbour_list_t) :: list
     integer :: unwrapped(n)
 
     unwrapped = 0
-    call build_neighbour_list(.false., length, length_y, cutoff, x0, y0, kind, unwrapped, &
+    call build_neighbour_list(.false., length, length_y, cutoff, x0, y0, n_fluid, unwrapped, &
       unwrapped, strip_width, list)
-    used = skin_used(list, length, cutoff, x, y, wraps, wraps_y)
+    used = skin_used(list%built, length, cutoff, x, y, wraps, wraps_y)
   end subroutine list_skin_used
 
 end module sph_api

@@ -7,9 +7,11 @@
 !>   int64      payload bytes
 !>   payload    int32 length + the writing version's text,
 !>              int64 length + the settings as canonical key=value text,
-!>              int32 step, n (particles stored), n_fluid, n_series,
+!>              int32 step, n (particles stored), n_fluid (the fluid
+!>              particles, first), n_series,
 !>              float64 x, y, u, v, rho, p, mass, drho, ax, ay (n each),
-!>              int32 kind (n), int32 wraps, wraps_y (n each: the periods
+!>              int32 owner (n: 0 for a fluid particle, else its solid's
+!>              id), int32 wraps, wraps_y (n each: the periods
 !>              each has crossed along x and y), float64 u_last, v_last (n_fluid: the fluid
 !>              at the last snapshot, which steady_tol compares against),
 !>              float64 the times of the n_series VTK files written so far,
@@ -25,7 +27,8 @@
 !>
 !> A restart continues the record from these: the summary holds every
 !> snapshot from t = 0, and the files of the series are found beside the
-!> checkpoint.
+!> checkpoint. The solids themselves are the case's (sph_solids): a
+!> restart gives the state its case's solids.
 module sph_checkpoint
   use sph_kinds, only: dp
   use sph_particles, only: state_t
@@ -39,7 +42,7 @@ module sph_checkpoint
   public :: checkpoint_t, write_checkpoint, read_checkpoint, format_version
 
   character(len=*), parameter :: magic = 'SPHCHKPT'
-  integer, parameter :: format_version = 4
+  integer, parameter :: format_version = 5
 
   type :: checkpoint_t
     character(len=:), allocatable :: version   !< sphchannel version that wrote it
@@ -68,11 +71,11 @@ contains
     associate (state => checkpoint%state, watch => checkpoint%watch)
       n = size(state%x)
       payload = i4(len(version)) // version // text8(checkpoint%text) &
-        // i4(state%step) // i4(n) // i4(size(checkpoint%u_last)) &
+        // i4(state%step) // i4(n) // i4(state%n_fluid) &
         // i4(size(checkpoint%series_times)) &
         // r8(state%x) // r8(state%y) // r8(state%u) // r8(state%v) // r8(state%rho) &
         // r8(state%p) // r8(state%mass) // r8(state%drho) // r8(state%ax) &
-        // r8(state%ay) // transfer(int(state%kind, 4), repeat(' ', 4 * n)) &
+        // r8(state%ay) // transfer(int(state%owner, 4), repeat(' ', 4 * n)) &
         // transfer(int(state%wraps, 4), repeat(' ', 4 * n)) &
         // transfer(int(state%wraps_y, 4), repeat(' ', 4 * n)) &
         // r8(checkpoint%u_last) // r8(checkpoint%v_last) // r8(checkpoint%series_times) &
@@ -160,7 +163,8 @@ contains
       s%x = get_r8(n); s%y = get_r8(n); s%u = get_r8(n); s%v = get_r8(n)
       s%rho = get_r8(n); s%p = get_r8(n); s%mass = get_r8(n); s%drho = get_r8(n)
       s%ax = get_r8(n); s%ay = get_r8(n)
-      s%kind = transfer(take(4_8 * n), [1_4], n)
+      s%owner = transfer(take(4_8 * n), [1_4], n)
+      s%n_fluid = n_fluid
       s%wraps = transfer(take(4_8 * n), [1_4], n)
       s%wraps_y = transfer(take(4_8 * n), [1_4], n)
     end associate

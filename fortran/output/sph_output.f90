@@ -20,6 +20,7 @@ module sph_output
   use sph_stability, only: diagnosis_t, row_watch_t, watch_spread
   use sph_json, only: json_object_t, json_array_t
   use sph_files, only: output_file_t, open_output, write_line, close_output
+  use sph_report, only: solids_json
   implicit none
   private
   public :: profile_header, profile_header_of, write_profile_rows, write_state_file, write_text_file
@@ -30,6 +31,8 @@ module sph_output
     character(len=:), allocatable :: front_end, outcome
     character(len=:), allocatable :: signal           !< what interrupted it, '' for none
     integer :: steps = 0, start_step = 0, threads = 1
+    integer :: particles = 0          !< in the case's nx columns, now
+    integer :: stepped_particles = 0  !< stepped, now
     integer :: neighbour_builds = 0   !< builds of the neighbour list by this run
     real(dp) :: wall_seconds = 0, write_seconds = 0, particle_steps_per_second = 0
     character(len=:), allocatable :: restarted_from   !< the checkpoint, '' for none
@@ -138,8 +141,8 @@ contains
     call j%add_json('early_warning', early_warning_json(run%watch, case))
     call j%new_line()
     call j%add('steps', run%steps)
-    call j%add('particles', case%n_total_out)
-    call j%add('stepped_particles', case%n_total)
+    call j%add('particles', run%particles)
+    call j%add('stepped_particles', run%stepped_particles)
     call j%add('threads', run%threads)
     call j%add('neighbour_builds', run%neighbour_builds)
     call j%new_line()
@@ -158,6 +161,8 @@ contains
     call j%new_line()
     call j%add_json('settings', settings_json(case%settings_t))
     call j%add_json('derived', derived_json(case))
+    call j%new_line()
+    call j%add_json('solids', solids_json(case))
     json = j%text()
   end function summary_json
 

@@ -7,11 +7,15 @@ module sph_drive
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_exact, only: drive_t
-  use sph_particles, only: bottom_wall, top_wall
   implicit none
   private
+  public :: bottom_wall, top_wall
   public :: drive_of, body_force_at, wall_speed_at, wall_acceleration_at, &
     wall_displacement, walls_move
+
+  !> The two walls the drive moves (also their solids' kinds, sph_solids,
+  !> and the `kind` of their particles in the VTK output).
+  integer, parameter :: bottom_wall = 1, top_wall = 2
 
 contains
 
@@ -44,8 +48,8 @@ contains
     if (c%body_force_amplitude /= 0) f = f + c%body_force_amplitude * cos(c%omega * t)
   end function body_force_at
 
-  !> The speed along x of the wall of a particle kind at time t (0 for the
-  !> fluid).
+  !> The speed along x of a wall (bottom_wall or top_wall) at time t (0 for
+  !> any other kind).
   pure real(dp) function wall_speed_at(c, kind, t) result(speed)
     type(case_t), intent(in) :: c
     integer, intent(in) :: kind
@@ -60,7 +64,7 @@ contains
     end if
   end function wall_speed_at
 
-  !> du_w/dt of the wall of a particle kind (0 for the fluid and steady walls).
+  !> du_w/dt of a wall (0 for any other kind, and for a steady wall).
   pure real(dp) function wall_acceleration_at(c, kind, t) result(acceleration)
     type(case_t), intent(in) :: c
     integer, intent(in) :: kind

@@ -17,8 +17,7 @@
 module sph_flow_measures
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
-  use sph_particles, only: bottom_wall, top_wall
-  use sph_drive, only: wall_speed_at
+  use sph_drive, only: bottom_wall, top_wall, wall_speed_at
   implicit none
   private
   public :: wall_shear_estimate, flow_rate_estimate, kinetic_energy

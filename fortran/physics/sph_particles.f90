@@ -1,138 +1,137 @@
-!> Particle layout and the initial state (docs/physics.md, "Geometry"):
-!> fluid particles at ((i - 1/2) dx, (j - 1/2) dx), i = 1..columns,
-!> j = 1..ny, stored first, row by row; then the virtual particles of the
-!> bottom wall at y = -(k - 1/2) dx and of the top wall at y = L + (k - 1/2) dx,
-!> k = 1..layers, in the same columns; then the particles of the bodies,
-!> body by body, row by row (sph_bodies: a lattice point inside a body
-!> holds no fluid particle). Every particle has mass rho0 dx^2.
-!> columns is nx, or 1 when the run steps one column for the whole lattice
-!> (sph_reduction). With periodic_y there are no walls (layers = 0).
+!> The particles and the initial state (docs/physics.md, "Geometry" and
+!> "Solids"). The state holds the particles, fluid first: 1..n_fluid, then
+!> every solid's particles, solid by solid (sph_solids' order), each
+!> carrying its owner. On the lattice the fluid particles sit at
+!> ((i - 1/2) dx, (j - 1/2) dx), i = 1..columns, j = 1..ny, row by row; the
+!> virtual particles of the bottom wall at y = -(k - 1/2) dx and of the top
+!> wall at y = L + (k - 1/2) dx, k = 1..layers, in the same columns; a
+!> body's at the lattice points inside it within the kernel support of its
+!> surface, row by row (a lattice point inside a body holds no fluid
+!> particle). Every particle has mass rho0 dx^2. columns is nx, or 1 when
+!> the run steps one column for the whole lattice (sph_reduction). With
+!> periodic_y there are no walls.
+!>
+!> The counts belong to the state (n_fluid, and size(x) for all): a
+!> particle may enter (add_fluid_particles), and whatever is sized by them
+!> follows (the time stepping's scratch grows with them).
 module sph_particles
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_periodic, only: wrap_periodic
-  use sph_bodies, only: body_at
+  use sph_solids, only: solid_t, solids_of, shape_box, lattice_owner, set_solid_motion, &
+    bottom_wall, top_wall
   implicit none
   private
-  public :: fluid, bottom_wall, top_wall, body, state_t, initial_state, copy_state
+  public :: fluid, state_t, initial_state, copy_state, particle_kind, add_fluid_particles
 
-  !> Particle kinds (also the `kind` field of the VTK output).
+  !> The fluid's kind (the `kind` field of the VTK output; a solid's
+  !> particles have their solid's kind, sph_solids).
   integer, parameter :: fluid = 0
-  integer, parameter :: bottom_wall = 1
-  integer, parameter :: top_wall = 2
-  integer, parameter :: body = 3          !< a particle of a cylinder (sph_bodies)
 
   real(dp), parameter :: pi = 3.14159265358979323846_dp
 
-  !> Everything a step reads: all particles, fluid first, and the rates of
-  !> the last evaluation (kdk carries them from one step to the next).
+  !> Everything a step reads: all particles, fluid first, the solids, and
+  !> the rates of the last evaluation (kdk carries them from one step to
+  !> the next).
   type :: state_t
     integer :: step = 0
+    integer :: n_fluid = 0               !< fluid particles, 1..n_fluid
     real(dp), allocatable :: x(:), y(:), u(:), v(:), rho(:), p(:), mass(:)
     real(dp), allocatable :: drho(:), ax(:), ay(:)
-    integer, allocatable :: kind(:)
-    integer, allocatable :: wraps(:)   !< periods crossed along x (sph_periodic)
-    integer, allocatable :: wraps_y(:) !< periods crossed along y (periodic_y)
+    integer, allocatable :: owner(:)     !< 0 for a fluid particle, else its solid's id
+    integer, allocatable :: wraps(:)     !< periods crossed along x (sph_periodic)
+    integer, allocatable :: wraps_y(:)   !< periods crossed along y (periodic_y)
+    type(solid_t), allocatable :: solids(:)
   end type state_t
 
 contains
 
-  !> Fluid at rest at uniform density; virtual particles carry their wall's
-  !> speed until the wall rule sets them. `jitter` displaces the fluid
-  !> particles by up to jitter dx in each direction (a reproducible sequence).
+  !> Fluid at rest at uniform density; virtual particles carry their
+  !> solid's velocity until the wall rule sets them. `jitter` displaces the
+  !> fluid particles by up to jitter dx in each direction (a reproducible
+  !> sequence).
   subroutine initial_state(case, state)
     type(case_t), intent(in) :: case
     type(state_t), intent(out) :: state
-    integer :: i, j, k, n, owner
+    integer :: i, j, k, n, owner, n_particles
     integer(8) :: random_state
-    real(dp) :: depth
     integer, allocatable :: owner_of(:, :)     !< the body of each lattice point, 0 for none
     real(dp), allocatable :: depth_of(:, :)    !< how deep inside it
 
-    associate (nt => case%n_total)
-      allocate (state%x(nt), state%y(nt), state%u(nt), state%v(nt), state%rho(nt), &
-        state%p(nt), state%mass(nt), state%drho(nt), state%ax(nt), state%ay(nt), &
-        state%kind(nt), state%wraps(nt), state%wraps_y(nt))
-    end associate
-    state%drho = 0
-    state%ax = 0
-    state%ay = 0
-    state%wraps = 0
-    state%wraps_y = 0
+    state%solids = solids_of(case)
+    call set_solid_motion(case, state%solids, 0.0_dp)
+    allocate (owner_of(case%columns, case%ny), depth_of(case%columns, case%ny))
+    do j = 1, case%ny
+      do i = 1, case%columns
+        call lattice_owner(state%solids, shape_box(case), (i - 0.5_dp) * case%dx, &
+          (j - 0.5_dp) * case%dx, owner_of(i, j), depth_of(i, j))
+      end do
+    end do
+    state%n_fluid = count(owner_of == 0)
+    n_particles = state%n_fluid + count(owner_of > 0 .and. depth_of < case%cutoff)
+    do k = 1, size(state%solids)
+      if (any(state%solids(k)%kind == [bottom_wall, top_wall])) &
+        n_particles = n_particles + case%layers * case%columns
+    end do
+    call allocate_particles(state, n_particles)
     state%step = 0
-    associate (x => state%x, y => state%y, u => state%u, v => state%v, &
-        rho => state%rho, p => state%p, mass => state%mass, kind => state%kind)
-      random_state = 88172645463325252_8 + case%seed
-      allocate (owner_of(case%columns, case%ny), depth_of(case%columns, case%ny))
-      owner_of = 0
-      depth_of = 0
-      if (case%n_bodies > 0) then
-        do j = 1, case%ny
-          do i = 1, case%columns
-            call body_at(case, (i - 0.5_dp) * case%dx, (j - 0.5_dp) * case%dx, owner, depth)
-            owner_of(i, j) = owner
-            depth_of(i, j) = depth
+    random_state = 88172645463325252_8 + case%seed
+    n = 0
+    do j = 1, case%ny
+      do i = 1, case%columns
+        if (owner_of(i, j) > 0) cycle
+        n = n + 1
+        state%x(n) = (i - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
+        state%y(n) = (j - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
+        call wrap_periodic(state%x(n), case%period, state%wraps(n))
+        if (case%periodic_y) call wrap_periodic(state%y(n), case%height, state%wraps_y(n))
+      end do
+    end do
+    do owner = 1, size(state%solids)
+      associate (solid => state%solids(owner))
+        select case (solid%kind)
+        case (bottom_wall, top_wall)
+          do k = 1, case%layers
+            do i = 1, case%columns
+              n = n + 1
+              state%x(n) = (i - 0.5_dp) * case%dx
+              state%y(n) = -(k - 0.5_dp) * case%dx
+              if (solid%kind == top_wall) state%y(n) = case%height + (k - 0.5_dp) * case%dx
+              state%owner(n) = owner
+            end do
           end do
-        end do
-      end if
-      n = 0
-      do j = 1, case%ny
-        do i = 1, case%columns
-          if (owner_of(i, j) > 0) cycle
-          n = n + 1
-          x(n) = (i - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
-          y(n) = (j - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
-          call wrap_periodic(x(n), case%period, state%wraps(n))
-          if (case%periodic_y) call wrap_periodic(y(n), case%height, state%wraps_y(n))
-          kind(n) = fluid
-        end do
-      end do
-      do k = 1, case%layers
-        do i = 1, case%columns
-          n = n + 1
-          x(n) = (i - 0.5_dp) * case%dx
-          y(n) = -(k - 0.5_dp) * case%dx
-          kind(n) = bottom_wall
-        end do
-      end do
-      do k = 1, case%layers
-        do i = 1, case%columns
-          n = n + 1
-          x(n) = (i - 0.5_dp) * case%dx
-          y(n) = case%height + (k - 0.5_dp) * case%dx
-          kind(n) = top_wall
-        end do
-      end do
-      do k = 1, case%n_bodies
-        do j = 1, case%ny
-          do i = 1, case%columns
-            if (owner_of(i, j) /= k .or. depth_of(i, j) >= case%cutoff) cycle
-            n = n + 1
-            x(n) = (i - 0.5_dp) * case%dx
-            y(n) = (j - 0.5_dp) * case%dx
-            kind(n) = body
+        case default
+          do j = 1, case%ny
+            do i = 1, case%columns
+              if (owner_of(i, j) /= owner .or. depth_of(i, j) >= case%cutoff) cycle
+              n = n + 1
+              state%x(n) = (i - 0.5_dp) * case%dx
+              state%y(n) = (j - 0.5_dp) * case%dx
+              state%owner(n) = owner
+            end do
           end do
-        end do
+        end select
+      end associate
+    end do
+    ! The fluid at rest, the solids at their speeds at t = 0 (sph_drive:
+    ! u_wall + u_wall_amplitude cos 0).
+    state%u = 0
+    do n = state%n_fluid + 1, n_particles
+      state%u(n) = state%solids(state%owner(n))%u
+    end do
+    state%v = 0
+    ! A seeded perturbation for stability studies (zero at the walls; a
+    ! seed, not a solution of the equations).
+    if (case%perturbation_amplitude > 0) then
+      do n = 1, state%n_fluid
+        state%v(n) = case%perturbation_amplitude * case%v_ref &
+          * sin(2 * pi * case%perturbation_wavenumber * state%x(n) / case%length) &
+          * sin(pi * state%y(n) / case%height)
       end do
-      ! The fluid at rest, the walls at their speeds at t = 0 (sph_drive:
-      ! u_wall + u_wall_amplitude cos 0).
-      u = 0
-      where (kind == bottom_wall) u = case%u_bottom + case%u_bottom_amplitude
-      where (kind == top_wall) u = case%u_top + case%u_top_amplitude
-      v = 0
-      ! A seeded perturbation for stability studies (zero at the walls; a
-      ! seed, not a solution of the equations).
-      if (case%perturbation_amplitude > 0) then
-        do n = 1, case%n_fluid
-          v(n) = case%perturbation_amplitude * case%v_ref &
-            * sin(2 * pi * case%perturbation_wavenumber * x(n) / case%length) &
-            * sin(pi * y(n) / case%height)
-        end do
-      end if
-      rho = case%rho0
-      p = 0
-      mass = case%rho0 * case%dx**2
-    end associate
+    end if
+    state%rho = case%rho0
+    state%p = 0
+    state%mass = case%rho0 * case%dx**2
 
   contains
 
@@ -146,20 +145,81 @@ contains
 
   end subroutine initial_state
 
-  !> to = from, for states of the same case (copies in place, no allocation
-  !> once `to` has been given its arrays).
+  !> The particles' arrays for n particles, zeroed (owners 0: fluid).
+  subroutine allocate_particles(state, n)
+    type(state_t), intent(inout) :: state
+    integer, intent(in) :: n
+    allocate (state%x(n), state%y(n), state%u(n), state%v(n), state%rho(n), state%p(n), &
+      state%mass(n), state%drho(n), state%ax(n), state%ay(n), source=0.0_dp)
+    allocate (state%owner(n), state%wraps(n), state%wraps_y(n), source=0)
+  end subroutine allocate_particles
+
+  !> The kind of particle a (the VTK output's `kind`): fluid, or its solid's.
+  pure integer function particle_kind(state, a) result(kind)
+    type(state_t), intent(in) :: state
+    integer, intent(in) :: a
+    kind = fluid
+    if (state%owner(a) > 0) kind = state%solids(state%owner(a))%kind
+  end function particle_kind
+
+  !> Fluid particles entering the state, after its fluid and before the
+  !> solids' particles: at (x, y) with velocity (u, v), density rho0 and
+  !> mass m. Their rates are zero until the next evaluation.
+  subroutine add_fluid_particles(state, x, y, u, v, rho0, m)
+    type(state_t), intent(inout) :: state
+    real(dp), intent(in) :: x(:), y(:), u(:), v(:), rho0, m
+    type(state_t) :: old
+    integer :: nf, added, n
+
+    old = state
+    nf = old%n_fluid
+    added = size(x)
+    n = size(old%x) + added
+    deallocate (state%x, state%y, state%u, state%v, state%rho, state%p, state%mass, &
+      state%drho, state%ax, state%ay, state%owner, state%wraps, state%wraps_y)
+    call allocate_particles(state, n)
+    state%n_fluid = nf + added
+    call insert(state%x, old%x, x); call insert(state%y, old%y, y)
+    call insert(state%u, old%u, u); call insert(state%v, old%v, v)
+    call insert(state%rho, old%rho, spread(rho0, 1, added))
+    call insert(state%p, old%p, spread(0.0_dp, 1, added))
+    call insert(state%mass, old%mass, spread(m, 1, added))
+    call insert(state%drho, old%drho, spread(0.0_dp, 1, added))
+    call insert(state%ax, old%ax, spread(0.0_dp, 1, added))
+    call insert(state%ay, old%ay, spread(0.0_dp, 1, added))
+    state%owner = [old%owner(:nf), spread(0, 1, added), old%owner(nf + 1:)]
+    state%wraps = [old%wraps(:nf), spread(0, 1, added), old%wraps(nf + 1:)]
+    state%wraps_y = [old%wraps_y(:nf), spread(0, 1, added), old%wraps_y(nf + 1:)]
+
+  contains
+
+    subroutine insert(to, from, new)
+      real(dp), intent(out) :: to(:)
+      real(dp), intent(in) :: from(:), new(:)
+      to = [from(:nf), new, from(nf + 1:)]
+    end subroutine insert
+
+  end subroutine add_fluid_particles
+
+  !> to = from, for states of the same particles (copies in place, no
+  !> allocation once `to` has been given its arrays of that size).
   subroutine copy_state(from, to)
     type(state_t), intent(in) :: from
     type(state_t), intent(inout) :: to
+    if (allocated(to%x)) then
+      if (size(to%x) /= size(from%x)) deallocate (to%x)
+    end if
     if (.not. allocated(to%x)) then
       to = from
       return
     end if
     to%step = from%step
+    to%n_fluid = from%n_fluid
     to%x(:) = from%x; to%y(:) = from%y; to%u(:) = from%u; to%v(:) = from%v
     to%rho(:) = from%rho; to%p(:) = from%p; to%mass(:) = from%mass
     to%drho(:) = from%drho; to%ax(:) = from%ax; to%ay(:) = from%ay
-    to%kind(:) = from%kind; to%wraps(:) = from%wraps; to%wraps_y(:) = from%wraps_y
+    to%owner(:) = from%owner; to%wraps(:) = from%wraps; to%wraps_y(:) = from%wraps_y
+    to%solids(:) = from%solids
   end subroutine copy_state
 
 end module sph_particles

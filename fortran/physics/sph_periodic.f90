@@ -1,11 +1,28 @@
 !> The channel is periodic along x with period `length` (and, with
 !> periodic_y, along y with period height): positions are kept in
 !> [0, length) and separations are taken to the nearest image.
+!>
+!> The one rule for periodic images (docs/physics.md, "Periodic images"):
+!> the separation of two particles is that of the nearest image
+!> (separation), and where the period along x is shorter than twice the
+!> support (`images` > 0: the one-column lattice) every image m of it with
+!> |m| <= images counts too, each carrying the particle's state (image
+!> terms beyond the support are exact zeros). Where the period is at least
+!> twice the support only the nearest image can count: nearest_image_only
+!> is the check of the loops that rely on it.
 module sph_periodic
   use sph_kinds, only: dp
   implicit none
   private
-  public :: minimum_image, wrap_periodic, image_count
+  public :: periodic_box_t, minimum_image, wrap_periodic, image_count, separation, &
+    edge_periods, nearest_image_only
+
+  !> The periods of the box the particles live in.
+  type :: periodic_box_t
+    real(dp) :: length = 0      !< the period along x (every scene is periodic along x)
+    real(dp) :: length_y = 0    !< the period along y; 0: walls across y (not periodic)
+    integer :: images = 0       !< further images each way along x within the support
+  end type periodic_box_t
 
 contains
 
@@ -19,6 +36,45 @@ contains
     nearest = d
     if (abs(d) > 0.5_dp * length) nearest = d - sign(length, d)
   end function minimum_image
+
+  !> (dx, dy) = (x_i - x_j, y_i - y_j) to the nearest periodic image: along
+  !> x with period length, along y with period length_y where it is > 0.
+  !> (A period of 0 leaves that direction as it is: edge_periods.)
+  pure subroutine separation(xi, yi, xj, yj, length, length_y, dx, dy)
+    real(dp), intent(in) :: xi, yi, xj, yj, length, length_y
+    real(dp), intent(out) :: dx, dy
+    dx = xi - xj
+    if (length > 0) dx = minimum_image(dx, length)
+    dy = yi - yj
+    if (length_y > 0) dy = minimum_image(dy, length_y)
+  end subroutine separation
+
+  !> The periods separation needs for the neighbours of a particle at
+  !> (x, y) within `reach` (at least the support): the box's, or 0 along a
+  !> direction in which the particle is farther than reach from both ends
+  !> of the period. Positions are kept in [0, period), so every neighbour of
+  !> such a particle is at its plain separation already, and a pair the
+  !> wrap would change is beyond the support both wrapped and not (the
+  !> period is at least twice the support) and adds exact zeros either way:
+  !> the same numbers, a tenth fewer instructions in the pair loops.
+  pure subroutine edge_periods(box, x, y, reach, length, length_y)
+    type(periodic_box_t), intent(in) :: box
+    real(dp), intent(in) :: x, y, reach
+    real(dp), intent(out) :: length, length_y
+    length = 0
+    if (box%images > 0 .or. x < reach .or. x > box%length - reach) length = box%length
+    length_y = 0
+    if (box%length_y > 0 .and. (y < reach .or. y > box%length_y - reach)) &
+      length_y = box%length_y
+  end subroutine edge_periods
+
+  !> Whether only the nearest image of a particle can be within the
+  !> support: the period along x at least twice the support (the y period
+  !> always is: the checks refuse a body thicker than height - dx).
+  pure logical function nearest_image_only(box)
+    type(periodic_box_t), intent(in) :: box
+    nearest_image_only = box%images == 0
+  end function nearest_image_only
 
   !> A position back into [0, length); wraps counts the periods crossed
   !> (+1 forward, -1 backward), so that the unwrapped position x + wraps

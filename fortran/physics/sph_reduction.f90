@@ -18,12 +18,12 @@ module sph_reduction
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_settings, only: reduction_none
-  use sph_particles, only: state_t
+  use sph_particles, only: state_t, particle_kind
   use sph_growth, only: mode_growth, unmeasured_growth, growth_allowed
   use sph_text, only: number_text
   implicit none
   private
-  public :: choose_lattice, expand_particles, output_index
+  public :: choose_lattice, expand_particles, output_index, output_count
 
 contains
 
@@ -73,30 +73,42 @@ contains
     output_index = ((a - 1) / c%columns) * c%nx + mod(a - 1, c%columns) + 1
   end function output_index
 
-  !> The particles of the case's nx columns from the stepped ones: the
-  !> first n (n_fluid_out or n_total_out). With one column stepped, column
-  !> c of a row is the stepped particle moved by c dx (its unwrapped x is
-  !> x + wraps dx), each quantity else the same.
-  subroutine expand_particles(c, s, n, x, y, u, v, rho, p, kind)
+  !> How many particles the outputs show of the state: in the case's nx
+  !> columns, the fluid's (fluid_only) or all.
+  pure integer function output_count(c, s, fluid_only) result(n)
     type(case_t), intent(in) :: c
     type(state_t), intent(in) :: s
-    integer, intent(in) :: n
-    real(dp), intent(out) :: x(n), y(n), u(n), v(n), rho(n), p(n)
-    integer, intent(out) :: kind(n)
-    integer :: a, col, k, last
+    logical, intent(in) :: fluid_only
+    n = merge(s%n_fluid, size(s%x), fluid_only) * (c%nx / c%columns)
+  end function output_count
 
+  !> The particles of the case's nx columns from the stepped ones, the
+  !> fluid's (fluid_only) or all, in the order of the state. With one column
+  !> stepped, column c of a row is the stepped particle moved by c dx (its
+  !> unwrapped x is x + wraps dx), each quantity else the same.
+  subroutine expand_particles(c, s, fluid_only, x, y, u, v, rho, p, kind)
+    type(case_t), intent(in) :: c
+    type(state_t), intent(in) :: s
+    logical, intent(in) :: fluid_only
+    real(dp), allocatable, intent(out) :: x(:), y(:), u(:), v(:), rho(:), p(:)
+    integer, allocatable, intent(out) :: kind(:)
+    integer :: a, col, k, last, n
+
+    n = output_count(c, s, fluid_only)
+    allocate (x(n), y(n), u(n), v(n), rho(n), p(n), kind(n))
+    last = merge(s%n_fluid, size(s%x), fluid_only)
     if (c%columns == c%nx) then
       x = s%x(:n); y = s%y(:n); u = s%u(:n); v = s%v(:n)
-      rho = s%rho(:n); p = s%p(:n); kind = s%kind(:n)
+      rho = s%rho(:n); p = s%p(:n)
+      kind = [(particle_kind(s, a), a = 1, n)]
       return
     end if
-    last = merge(c%n_fluid, c%n_total, n == c%n_fluid_out)
     do a = 1, last
       do col = 0, c%nx - 1
         k = (a - 1) * c%nx + col + 1
         x(k) = modulo(s%x(a) + (s%wraps(a) + col) * c%dx, c%length)
         y(k) = s%y(a); u(k) = s%u(a); v(k) = s%v(a)
-        rho(k) = s%rho(a); p(k) = s%p(a); kind(k) = s%kind(a)
+        rho(k) = s%rho(a); p(k) = s%p(a); kind(k) = particle_kind(s, a)
       end do
     end do
   end subroutine expand_particles

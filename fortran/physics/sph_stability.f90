@@ -10,7 +10,9 @@ module sph_stability
   use sph_case_type, only: case_t
   use sph_reduction, only: output_index
   use sph_text, only: number_text, int_text
-  use sph_bodies, only: body_at
+  use sph_particles, only: state_t
+  use sph_solids, only: body, shape_box
+  use sph_shapes, only: signed_distance
   implicit none
   private
   public :: find_blow_up, diagnosis_t, row_spread, row_watch_t, watch_rows, watch_spread
@@ -106,21 +108,23 @@ contains
     end do
   end subroutine watch_rows
 
-  !> status = 0 if the fluid state is sound, else 3 with the diagnosis.
-  subroutine find_blow_up(case, step, x, y, u, v, rho, p, status, diagnosis)
+  !> status = 0 if the fluid of the state is sound, else 3 with the
+  !> diagnosis.
+  subroutine find_blow_up(case, s, status, diagnosis)
     type(case_t), intent(in) :: case
-    integer, intent(in) :: step
-    real(dp), intent(in) :: x(:), y(:), u(:), v(:), rho(:), p(:)
+    type(state_t), intent(in) :: s
     integer, intent(out) :: status
     type(diagnosis_t), intent(out) :: diagnosis
-    integer :: i, worst, body
+    integer :: i, worst, inside, step
     real(dp) :: value, threshold, speed_limit, depth
     character(len=16) :: criterion
     character(len=1024) :: text
 
     status = 0
     worst = 0
-    associate (n => case%n_fluid)
+    step = s%step
+    associate (n => s%n_fluid, x => s%x, y => s%y, u => s%u, v => s%v, rho => s%rho, &
+        p => s%p)
       do i = 1, n
         if (.not. (abs(x(i)) < huge(1.0_dp) .and. abs(y(i)) < huge(1.0_dp) &
             .and. abs(u(i)) < huge(1.0_dp) .and. abs(v(i)) < huge(1.0_dp) &
@@ -160,16 +164,16 @@ contains
       end if
       if (worst == 0 .and. case%n_bodies > 0) then
         do i = 1, n
-          call body_at(case, x(i), y(i), body, depth)
+          call deepest_inside(i, inside, depth)
           if (depth > 0.5_dp * case%cutoff) then
             worst = i
             criterion = 'inside body'
             value = depth
             threshold = 0.5_dp * case%cutoff
             text = 'a fluid particle is ' // trim(number_text(depth / case%dx)) &
-              // ' dx inside body ' // trim(int_text(body)) // ', past half the kernel' &
-              // ' support: the body''s particles did not hold it (the step is far too' &
-              // ' large, or the particle distribution broke down)'
+              // ' dx inside body ' // trim(int_text(s%solids(inside)%number)) &
+              // ', past half the kernel support: the body''s particles did not hold it' &
+              // ' (the step is far too large, or the particle distribution broke down)'
             exit
           end if
         end do
@@ -193,8 +197,8 @@ contains
     text = 'unstable run: ' // trim(criterion) // ' at step ' // trim(int_text(step)) &
       // ', t = ' // trim(number_text(step * case%dt_used)) // ' s, fluid particle ' &
       // trim(int_text(output_index(case, worst))) // ' at (x, y) = (' &
-      // trim(number_text(x(worst))) &
-      // ', ' // trim(number_text(y(worst))) // ') m: ' // trim(text) &
+      // trim(number_text(s%x(worst))) &
+      // ', ' // trim(number_text(s%y(worst))) // ') m: ' // trim(text) &
       // '. dt = ' // trim(number_text(case%dt_used)) // ' s is ' &
       // trim(number_text(case%dt_used / case%dt_viscous)) // ' of the viscous and ' &
       // trim(number_text(case%dt_used / case%dt_acoustic)) // ' of the acoustic limit.'
@@ -209,11 +213,32 @@ contains
     diagnosis%step = step
     diagnosis%time = step * case%dt_used
     diagnosis%particle = output_index(case, worst)
-    diagnosis%x = x(worst); diagnosis%y = y(worst)
-    diagnosis%u = u(worst); diagnosis%v = v(worst)
-    diagnosis%rho = rho(worst); diagnosis%p = p(worst)
+    diagnosis%x = s%x(worst); diagnosis%y = s%y(worst)
+    diagnosis%u = s%u(worst); diagnosis%v = s%v(worst)
+    diagnosis%rho = s%rho(worst); diagnosis%p = s%p(worst)
     diagnosis%value = value; diagnosis%threshold = threshold
     diagnosis%message = trim(text)
+
+  contains
+
+    !> The body fluid particle i is deepest inside, and how deep (0 for none).
+    subroutine deepest_inside(i, inside, depth)
+      integer, intent(in) :: i
+      integer, intent(out) :: inside
+      real(dp), intent(out) :: depth
+      real(dp) :: d, nx, ny
+      integer :: k
+      inside = 0
+      depth = 0
+      do k = 1, size(s%solids)
+        if (s%solids(k)%kind /= body) cycle
+        call signed_distance(s%solids(k)%shape, shape_box(case), s%x(i), s%y(i), d, nx, ny)
+        if (-d > depth) then
+          inside = k
+          depth = -d
+        end if
+      end do
+    end subroutine deepest_inside
 
   end subroutine find_blow_up
 

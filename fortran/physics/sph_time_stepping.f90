@@ -25,20 +25,20 @@ module sph_time_stepping
     tuner_after_step, tuner_leave
   use sph_case_type, only: case_t
   use sph_particles, only: state_t, copy_state
-  use sph_neighbours, only: neighbour_list_t, build_neighbour_list, list_still_valid, &
-    tuned_skin
-  use sph_settings, only: integrator_kdk, neighbour_search_all_pair, continuity_form_volume
-  use sph_walls, only: update_virtual_particles, move_walls
+  use sph_neighbours, only: neighbour_list_t, build_neighbour_list
+  use sph_verlet, only: list_still_valid, tuned_skin
+  use sph_settings, only: integrator_kdk, neighbour_search_all_pair
+  use sph_walls, only: update_virtual_particles, move_solids
   use sph_drive, only: body_force_at
-  use sph_equations, only: fluid_rates, continuity_increment, &
-    summation_density, pressure_of_density, size_pair_scratch, col_volume
+  use sph_equations, only: pair_scratch_t, fit_pair_scratch, fluid_rates, pressure_of_density
+  use sph_density, only: continuity_increment, summation_density
   use sph_kernels, only: kernel_table_t, build_kernel_table
-  use sph_periodic, only: wrap_periodic
+  use sph_periodic, only: periodic_box_t, wrap_periodic
   use sph_stability, only: find_blow_up, diagnosis_t, row_watch_t, watch_rows
   use sph_text, only: number_text
   implicit none
   private
-  public :: stepper_t, start_stepper, advance
+  public :: stepper_t, start_stepper, advance, periodic_box
   public :: explicit_density_limit
 
   !> euler updates the density from the velocities before the kick while
@@ -55,20 +55,19 @@ module sph_time_stepping
   !> Steps between looks at the clock when advance has a deadline.
   integer, parameter :: clock_every = 8
 
-  !> What a run keeps between steps besides the state: the neighbour list,
-  !> the kernel table and scratch (allocated once, never per step).
+  !> What a run keeps between steps besides the state: the periods, the
+  !> neighbour list, the kernel table and scratch (allocated once, and
+  !> again only when the state's counts grow: fit_scratch; never per step).
   type :: stepper_t
+    type(periodic_box_t) :: box
     type(neighbour_list_t) :: list
     type(kernel_table_t) :: table
-    real(dp), allocatable :: particles(:, :)   !< the pair pass's columns (sph_equations)
-    real(dp), allocatable :: pair_terms(:, :)  !< what it keeps of each pair (sph_equations)
-    ! Scratch, each for one purpose: n_fluid each, du and dv n_total.
+    type(pair_scratch_t) :: pairs              !< the pair passes' (sph_equations)
+    ! Scratch, each for one purpose, n_fluid each.
     real(dp), allocatable :: u_half(:), v_half(:), rho_half(:)  !< kdk: after the first kick
     real(dp), allocatable :: du(:), dv(:)      !< euler: the kick, for the density after it
-                                               !< (zeros past the fluid)
     real(dp), allocatable :: drho_kick(:)      !< ... and the continuity rate's increment
     real(dp), allocatable :: rho_summed(:)     !< the density by summation
-    real(dp), allocatable :: grad_cx(:), grad_cy(:)  !< the concentration gradient (shifting)
     real(dp), allocatable :: share(:)          !< continuity_increment's pair shares
     type(state_t) :: good                      !< the last state that passed the checks
     type(row_watch_t) :: watch                 !< the early warning (sph_stability)
@@ -86,6 +85,15 @@ module sph_time_stepping
 contains
 
 
+  !> The periods of the stepped lattice (sph_periodic).
+  pure function periodic_box(case) result(box)
+    type(case_t), intent(in) :: case
+    type(periodic_box_t) :: box
+    box%length = case%period
+    box%length_y = case%period_y
+    box%images = case%images
+  end function periodic_box
+
   !> Prepares the stepping of `state`. With rates_known (a restart of kdk),
   !> the state's rates are those of its last step and are kept.
   subroutine start_stepper(case, state, work, rates_known)
@@ -94,27 +102,47 @@ contains
     type(stepper_t), intent(out) :: work
     logical, intent(in) :: rates_known
 
-    call start_tuner(work%tuner, case%n_total)
+    call start_tuner(work%tuner, size(state%x))
+    work%box = periodic_box(case)
     work%all_pair = case%neighbour_search_kind == neighbour_search_all_pair
     work%skin = 0
     if (.not. work%all_pair) work%skin = case%skin
     if (.not. work%all_pair .and. case%skin_factor == 0) work%skin = auto_skin_start * case%h
     work%reach = case%cutoff + work%skin
-    work%build_step = state%step
-    call build_neighbour_list(work%all_pair, case%period, case%period_y, work%reach, state%x, &
-      state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
+    call build_list(case, state, work)
     call build_kernel_table(case%kernel_id, case%h, (case%eta_factor * case%h)**2, &
       work%table)
-    associate (nf => case%n_fluid)
-      allocate (work%u_half(nf), work%v_half(nf), work%rho_half(nf), &
-        work%drho_kick(nf), work%rho_summed(nf), work%grad_cx(nf), work%grad_cy(nf))
-    end associate
-    ! The kick moves the fluid only: the virtual particles' entries stay 0.
-    allocate (work%du(case%n_total), work%dv(case%n_total), source=0.0_dp)
+    call fit_scratch(state, work)
     if (case%integrator_kind == integrator_kdk .and. .not. rates_known) &
       call evaluate_rates(case, state%step * case%dt_used, state, work)
     call copy_state(state, work%good)
   end subroutine start_stepper
+
+  !> The neighbour list built for the state's particles where they are now.
+  subroutine build_list(case, state, work)
+    type(case_t), intent(in) :: case
+    type(state_t), intent(in) :: state
+    type(stepper_t), intent(inout) :: work
+    call build_neighbour_list(work%all_pair, case%period, case%period_y, work%reach, state%x, &
+      state%y, state%n_fluid, state%wraps, state%wraps_y, case%dx, work%list)
+    work%build_step = state%step
+  end subroutine build_list
+
+  !> The scratch sized for the state's counts: as it was, unless they grew
+  !> or shrank (a particle entered or left: then the list is rebuilt too).
+  subroutine fit_scratch(state, work)
+    type(state_t), intent(in) :: state
+    type(stepper_t), intent(inout) :: work
+    integer :: nf
+    nf = state%n_fluid
+    if (allocated(work%u_half)) then
+      if (size(work%u_half) == nf) return
+      deallocate (work%u_half, work%v_half, work%rho_half, work%du, work%dv, &
+        work%drho_kick, work%rho_summed)
+    end if
+    allocate (work%u_half(nf), work%v_half(nf), work%rho_half(nf), work%du(nf), &
+      work%dv(nf), work%drho_kick(nf), work%rho_summed(nf))
+  end subroutine fit_scratch
 
   !> Advances the state to `target_step` (steps of case%dt_used), or until
   !> the clock passes `deadline` (system_clock counts; 0 = none), whichever
@@ -134,6 +162,11 @@ contains
     integer(8) :: now
 
     status = 0
+    if (work%list%n_fluid /= state%n_fluid .or. size(work%list%built%x0) /= size(state%x)) then
+      ! Particles entered or left since the last step.
+      call build_list(case, state, work)
+      call fit_scratch(state, work)
+    end if
     call tuner_enter(work%tuner)
     do while (state%step < target_step)
       if (case%integrator_kind == integrator_kdk) then
@@ -149,8 +182,7 @@ contains
         if (mod(state%step, case%reinit_interval) == 0) call reinitialise_density(case, state, work)
       end if
       if (mod(state%step, case%check_interval) == 0 .or. state%step == target_step) then
-        call find_blow_up(case, state%step, state%x, state%y, state%u, state%v, &
-          state%rho, state%p, status, diagnosis)
+        call find_blow_up(case, state, status, diagnosis)
         if (status /= 0) then
           call copy_state(work%good, state)
           exit
@@ -161,7 +193,7 @@ contains
           if (work%mach_warned) exit
         end if
         if (case%watch_rows .and. .not. work%watch%warned) then
-          call watch_rows(case, work%watch, state%step * case%dt_used, state%u(:case%n_fluid))
+          call watch_rows(case, work%watch, state%step * case%dt_used, state%u(:state%n_fluid))
           ! Back to the driver, which reports the warning at once.
           if (work%watch%warned) exit
         end if
@@ -183,8 +215,7 @@ contains
     type(state_t), intent(in) :: state
     type(stepper_t), intent(inout) :: work
     if (work%all_pair) then
-      call build_neighbour_list(.true., case%period, case%period_y, work%reach, state%x, &
-        state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
+      call build_list(case, state, work)
     else
       call rebuild_if_moved(case, state, work)
     end if
@@ -200,16 +231,14 @@ contains
     type(state_t), intent(in) :: state
     type(stepper_t), intent(inout) :: work
     real(dp) :: used
-    if (list_still_valid(work%list, case%period, case%cutoff, work%skin, state%x, state%y, &
-      state%wraps, state%wraps_y, used)) return
+    if (list_still_valid(work%list%built, case%period, case%cutoff, work%skin, state%x, &
+      state%y, state%wraps, state%wraps_y, used)) return
     if (case%skin_factor == 0) then
       work%skin = tuned_skin(case%cutoff, used / max(1, state%step - work%build_step), &
         auto_skin_lowest * case%h, auto_skin_highest * case%h)
       work%reach = case%cutoff + work%skin
     end if
-    call build_neighbour_list(.false., case%period, case%period_y, work%reach, state%x, &
-      state%y, state%kind, state%wraps, state%wraps_y, case%dx, work%list)
-    work%build_step = state%step
+    call build_list(case, state, work)
   end subroutine rebuild_if_moved
 
   !> Warns once if the fluid moves faster than 0.1 c: V_ref (and c with it)
@@ -220,7 +249,7 @@ contains
     type(state_t), intent(in) :: state
     type(stepper_t), intent(inout) :: work
     real(dp) :: speed
-    speed = sqrt(maxval(state%u(:case%n_fluid)**2 + state%v(:case%n_fluid)**2))
+    speed = sqrt(maxval(state%u(:state%n_fluid)**2 + state%v(:state%n_fluid)**2))
     if (.not. (speed > 0.1_dp * case%c)) return
     work%mach_warned = .true.
     work%mach_message = 'warning: the fluid reaches Mach ' // number_text(speed / case%c) &
@@ -237,17 +266,16 @@ contains
     type(state_t), intent(inout) :: state
     type(stepper_t), intent(inout) :: work
 
-    call update_virtual_particles(case, work%table, work%list, t, state%x, state%y, &
-      state%u, state%v, state%rho, state%p, state%mass, state%kind)
-    call size_pair_scratch(case%n_total, work%list%n_pairs, work%particles, work%pair_terms)
+    call update_virtual_particles(case, work%box, work%table, work%list, t, state)
+    call fit_pair_scratch(state, work%list, work%pairs)
     if (case%semi_implicit_density) then
       if (allocated(work%share)) then
         if (size(work%share) < work%list%n_pairs) deallocate (work%share)
       end if
-      if (.not. allocated(work%share)) allocate (work%share(size(work%pair_terms, 1)))
+      if (.not. allocated(work%share)) allocate (work%share(size(work%pairs%inner, 1)))
     end if
-    call fluid_rates(case, work%table, work%list, body_force_at(case, t), state, &
-      work%particles, work%pair_terms, work%grad_cx, work%grad_cy)
+    call fluid_rates(case, work%box, work%table, work%list, body_force_at(case, t), state, &
+      work%pairs)
   end subroutine evaluate_rates
 
   subroutine euler_step(case, state, work)
@@ -262,18 +290,16 @@ contains
     call evaluate_rates(case, t, state, work)
     if (case%semi_implicit_density) then
       ! The density from the velocities after the kick: drho(v + dt a).
-      work%du(:case%n_fluid) = dt * state%ax(:case%n_fluid)
-      work%dv(:case%n_fluid) = dt * state%ay(:case%n_fluid)
-      call continuity_increment(case, work%list, work%du, work%dv, state, &
-        merge(work%particles(:, col_volume), state%mass, &
-        case%continuity_form_kind == continuity_form_volume), &
-        work%pair_terms, work%share, work%drho_kick)
+      work%du = dt * state%ax(:state%n_fluid)
+      work%dv = dt * state%ay(:state%n_fluid)
+      call continuity_increment(case, work%box, work%list, work%du, work%dv, state, &
+        work%pairs, work%share, work%drho_kick)
     end if
     associate (x => state%x, y => state%y, u => state%u, v => state%v, &
         rho => state%rho, p => state%p, ax => state%ax, ay => state%ay, &
         drho => state%drho)
-      !$omp parallel do schedule(static) if (case%n_total >= parallel_min_particles)
-      do i = 1, case%n_fluid
+      !$omp parallel do schedule(static) if (size(x) >= parallel_min_particles)
+      do i = 1, state%n_fluid
         u(i) = u(i) + dt * ax(i)
         v(i) = v(i) + dt * ay(i)
         x(i) = x(i) + dt * u(i)
@@ -285,7 +311,7 @@ contains
       end do
       !$omp end parallel do
     end associate
-    call move_walls(case, t, dt, state%x, state%kind, state%wraps)
+    call move_solids(case, t, dt, state)
     if (case%shift_particles) call shift_particles(case, state, work)
   end subroutine euler_step
 
@@ -296,9 +322,8 @@ contains
     type(state_t), intent(inout) :: state
     type(stepper_t), intent(inout) :: work
     integer :: i
-    call summation_density(case, work%table, work%list, state%x, state%y, state%mass, &
-      work%rho_summed)
-    do i = 1, case%n_fluid
+    call summation_density(case, work%box, work%table, work%list, state, work%rho_summed)
+    do i = 1, state%n_fluid
       state%rho(i) = work%rho_summed(i)
       state%p(i) = pressure_of_density(state%rho(i), case%rho0, case%c)
     end do
@@ -316,10 +341,10 @@ contains
     integer :: i
 
     step = case%shift_diffusivity * case%dt_used
-    do i = 1, case%n_fluid
-      state%x(i) = state%x(i) - step * work%grad_cx(i)
+    do i = 1, state%n_fluid
+      state%x(i) = state%x(i) - step * work%pairs%grad_cx(i)
       call wrap_periodic(state%x(i), case%period, state%wraps(i))
-      state%y(i) = state%y(i) - step * work%grad_cy(i)
+      state%y(i) = state%y(i) - step * work%pairs%grad_cy(i)
       if (case%periodic_y) call wrap_periodic(state%y(i), case%period_y, state%wraps_y(i))
     end do
   end subroutine shift_particles
@@ -337,8 +362,8 @@ contains
         rho => state%rho, p => state%p, ax => state%ax, ay => state%ay, &
         drho => state%drho, u_half => work%u_half, v_half => work%v_half, &
         rho_half => work%rho_half)
-      !$omp parallel do schedule(static) if (case%n_total >= parallel_min_particles)
-      do i = 1, case%n_fluid
+      !$omp parallel do schedule(static) if (size(x) >= parallel_min_particles)
+      do i = 1, state%n_fluid
         u_half(i) = u(i) + 0.5_dp * dt * ax(i)
         v_half(i) = v(i) + 0.5_dp * dt * ay(i)
         rho_half(i) = rho(i) + 0.5_dp * dt * drho(i)
@@ -353,8 +378,8 @@ contains
         p(i) = pressure_of_density(rho(i), case%rho0, case%c)
       end do
       !$omp end parallel do
-      call move_walls(case, t, dt, x, state%kind, state%wraps)
     end associate
+    call move_solids(case, t, dt, state)
     ! The rates at the drifted positions, with the list for them: the drift
     ! may have brought pairs within the support (with no skin, the all-pair
     ! search misses every one of them).
@@ -363,8 +388,8 @@ contains
     associate (u => state%u, v => state%v, rho => state%rho, p => state%p, ax => state%ax, &
         ay => state%ay, drho => state%drho, u_half => work%u_half, v_half => work%v_half, &
         rho_half => work%rho_half)
-      !$omp parallel do schedule(static) if (case%n_total >= parallel_min_particles)
-      do i = 1, case%n_fluid
+      !$omp parallel do schedule(static) if (size(u) >= parallel_min_particles)
+      do i = 1, state%n_fluid
         u(i) = u_half(i) + 0.5_dp * dt * ax(i)
         v(i) = v_half(i) + 0.5_dp * dt * ay(i)
         rho(i) = rho_half(i) + 0.5_dp * dt * drho(i)

@@ -14,7 +14,9 @@ module sph_measures
   use sph_stability, only: row_spread
   use sph_kernels, only: kernel_table_t
   use sph_neighbours, only: neighbour_list_t
-  use sph_body_forces, only: solid_forces
+  use sph_solid_forces, only: solid_forces
+  use sph_solids, only: body, bottom_wall, top_wall
+  use sph_periodic, only: periodic_box_t
   use, intrinsic :: ieee_arithmetic, only: ieee_value, ieee_quiet_nan
   implicit none
   private
@@ -25,20 +27,21 @@ contains
   !> The measures of the state at its step; u_last, v_last: the fluid's
   !> velocities at the snapshot before (for the change), last: the record
   !> of that snapshot (with a body, for the change; absent at the first),
-  !> t_output: the output time asked for; table and list: the run's kernel
-  !> table and neighbour list (for the body forces).
-  function measure_snapshot(c, s, u_last, v_last, t_output, table, list, last) result(r)
+  !> t_output: the output time asked for; box, table and list: the run's
+  !> periods, kernel table and neighbour list (for the solids' forces).
+  function measure_snapshot(c, s, u_last, v_last, t_output, box, table, list, last) result(r)
     type(case_t), intent(in) :: c
     type(state_t), intent(in) :: s
     real(dp), intent(in) :: u_last(:), v_last(:), t_output
+    type(periodic_box_t), intent(in) :: box
     type(kernel_table_t), intent(in) :: table
     type(neighbour_list_t), intent(in) :: list
     type(snapshot_record_t), intent(in), optional :: last
     type(snapshot_record_t) :: r
     integer :: nf, k
-    real(dp) :: nan, on_walls(2, 2)
+    real(dp) :: nan, forces(2, size(s%solids))
 
-    nf = c%n_fluid
+    nf = s%n_fluid
     r%t = s%step * c%dt_used
     r%t_output = t_output
     r%step = s%step
@@ -64,11 +67,17 @@ contains
     r%l2 = nan; r%linf = nan
     r%tau_bottom = nan; r%tau_top = nan; r%tau_bottom_exact = nan; r%tau_top_exact = nan
     r%flow_rate_exact = nan; r%tau_error = nan; r%flow_rate_error = nan; r%spread = nan
-    call solid_forces(c, table, list, r%t, s, r%body_forces, on_walls)
-    if (.not. c%periodic_y) then
-      r%wall_friction_bottom = on_walls(1, 1)
-      r%wall_friction_top = on_walls(1, 2)
-    end if
+    call solid_forces(c, box, table, list, r%t, s, forces)
+    do k = 1, size(s%solids)
+      select case (s%solids(k)%kind)
+      case (body)
+        r%body_forces(:, s%solids(k)%number) = forces(:, k)
+      case (bottom_wall)
+        r%wall_friction_bottom = forces(1, k)
+      case (top_wall)
+        r%wall_friction_top = forces(1, k)
+      end select
+    end do
     if (c%periodic_y .and. c%n_bodies == 1 .and. .not. c%oscillating) &
       r%drag_coefficient = c%body_force * c%length * c%height**2 / (c%nu * r%flow_rate)
     ! The change: the largest relative change of the flow rate and of each

@@ -67,9 +67,10 @@ contains
         return
       end if
     end do
-    if (size(checkpoint%state%x) /= case%n_total .or. size(checkpoint%u_last) /= case%n_fluid) then
-      message = 'checkpoint ' // path // ' holds ' // int_text(size(checkpoint%state%x)) &
-        // ' stepped particles, this run steps ' // int_text(case%n_total) // ' ('
+    if (old%columns /= case%columns) then
+      message = 'checkpoint ' // path // ' holds a run of ' // int_text(old%columns) &
+        // merge(' column ', ' columns', old%columns == 1) // ', this run steps ' &
+        // int_text(case%columns) // ' ('
       if (case%columns == case%nx) then
         message = message // 'all ' // int_text(case%nx) // ' columns: ' &
           // case%reduction_note // '); set reduction = ''none'' for both runs'

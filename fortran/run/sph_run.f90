@@ -19,7 +19,8 @@
 module sph_run
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
-  use sph_particles, only: initial_state, copy_state
+  use sph_particles, only: initial_state, copy_state, add_fluid_particles
+  use sph_solids, only: solids_of, set_solid_motion
   use sph_time_stepping, only: start_stepper, advance
   use sph_stability, only: find_blow_up
   use sph_reduction, only: expand_particles
@@ -37,7 +38,7 @@ module sph_run
   use sph_text, only: number_text, int_text, sci, column
   implicit none
   private
-  public :: run_t, start_run, step_run, interrupt_run, fluid_state, restart_case
+  public :: run_t, start_run, step_run, interrupt_run, fluid_state, restart_case, add_fluid
   public :: event_chunk, event_snapshot, event_finished, event_unstable, event_failed, &
     event_interrupted
 
@@ -65,7 +66,7 @@ contains
     character(len=:), allocatable, intent(out) :: message
     type(checkpoint_t) :: checkpoint
     integer(8) :: t0
-    integer :: nf, kept_series
+    integer :: kept_series
 
     run%case = case
     run%out_dir = out_dir
@@ -78,7 +79,6 @@ contains
     run%restarted_from = restart
     run%checkpoint = ''
     run%signal = ''
-    nf = case%n_fluid
     call output_schedule(case, run%out_steps, run%out_times)
     allocate (run%records(size(run%out_steps)))
     if (len(restart) > 0) then
@@ -97,14 +97,16 @@ contains
     t0 = clock()
     if (len(restart) > 0) then
       run%state = checkpoint%state
+      run%state%solids = solids_of(case)
+      call set_solid_motion(case, run%state%solids, run%state%step * case%dt_used)
       run%u_last = checkpoint%u_last
       run%v_last = checkpoint%v_last
       run%watch_reported = checkpoint%watch%warned
     else
       allocate (run%series_times(0), run%series_listed(0))
       call initial_state(case, run%state)
-      run%u_last = run%state%u(:nf)
-      run%v_last = run%state%v(:nf)
+      run%u_last = run%state%u(:run%state%n_fluid)
+      run%v_last = run%state%v(:run%state%n_fluid)
     end if
     run%start_step = run%state%step
     run%next_out = 1 + count(run%out_steps <= run%state%step)
@@ -229,8 +231,7 @@ contains
       event = outcome_event(run%outcome)
       return
     end if
-    call find_blow_up(run%case, run%state%step, run%state%x, run%state%y, run%state%u, &
-      run%state%v, run%state%rho, run%state%p, status, run%diagnosis)
+    call find_blow_up(run%case, run%state, status, run%diagnosis)
     if (status /= 0) then
       call copy_state(run%work%good, run%state)
       call blow_up(run, event)
@@ -248,16 +249,27 @@ contains
     if (run%files) run%line = run%line // '; continue with --restart ' // run%checkpoint
   end subroutine interrupt_run
 
-  !> The fluid as it is now, in the case's nx columns (arrays of
-  !> n_fluid_out).
+  !> The fluid as it is now, in the case's nx columns.
   subroutine fluid_state(run, x, y, u, v, rho, p)
     type(run_t), intent(in) :: run
-    real(dp), intent(out) :: x(:), y(:), u(:), v(:), rho(:), p(:)
+    real(dp), allocatable, intent(out) :: x(:), y(:), u(:), v(:), rho(:), p(:)
     integer, allocatable :: kind(:)
-    allocate (kind(run%case%n_fluid_out))
-    call expand_particles(run%case, run%state, run%case%n_fluid_out, x, y, u, v, rho, p, &
-      kind)
+    call expand_particles(run%case, run%state, .true., x, y, u, v, rho, p, kind)
   end subroutine fluid_state
+
+  !> Fluid particles entering the run between steps, at (x, y) with
+  !> velocity (u, v), density rho0 and a lattice particle's mass (as an
+  !> inflow would add them; the tests use it to change the counts). The
+  !> next step rebuilds the neighbour list and grows the scratch.
+  subroutine add_fluid(run, x, y, u, v)
+    type(run_t), intent(inout) :: run
+    real(dp), intent(in) :: x(:), y(:), u(:), v(:)
+    associate (c => run%case)
+      call add_fluid_particles(run%state, x, y, u, v, c%rho0, c%rho0 * c%dx**2)
+    end associate
+    run%u_last = [run%u_last, u]
+    run%v_last = [run%v_last, v]
+  end subroutine add_fluid
 
 
   subroutine take_snapshot(run, status, message)
@@ -268,16 +280,17 @@ contains
 
     status = 0
     message = ''
-    nf = run%case%n_fluid
+    nf = run%state%n_fluid
     run%n_done = run%n_done + 1
     run%next_out = run%next_out + 1
     if (run%n_done > 1) then
       run%records(run%n_done) = measure_snapshot(run%case, run%state, run%u_last, &
-        run%v_last, run%out_times(run%next_out - 1), run%work%table, run%work%list, &
-        run%records(run%n_done - 1))
+        run%v_last, run%out_times(run%next_out - 1), run%work%box, run%work%table, &
+        run%work%list, run%records(run%n_done - 1))
     else
       run%records(run%n_done) = measure_snapshot(run%case, run%state, run%u_last, &
-        run%v_last, run%out_times(run%next_out - 1), run%work%table, run%work%list)
+        run%v_last, run%out_times(run%next_out - 1), run%work%box, run%work%table, &
+        run%work%list)
     end if
     associate (record => run%records(run%n_done))
       run%u_last = run%state%u(:nf)

@@ -17,6 +17,7 @@ module sph_run_files
   use sph_provenance, only: provenance_json
   use sph_build_info, only: build_version
   use sph_text, only: number_text
+  use sph_reduction, only: output_count
   implicit none
   private
   public :: prepare_folder, continue_record, write_snapshot_files, write_series_file, &
@@ -113,7 +114,9 @@ contains
     same_folder = same_path(earlier, run%out_dir)
     missing = .false.
     if (run%case%write_profiles) then
-      wanted = 1 + int(run%n_done, 8) * run%case%n_fluid_out
+      ! (A snapshot's rows are its fluid particles: as many as now, since
+      ! no particle enters or leaves a run from a case file.)
+      wanted = 1 + int(run%n_done, 8) * output_count(run%case, run%state, .true.)
       call copy_lines(earlier // '/profiles.csv', run%profiles, wanted, copied)
       if (copied /= wanted) then
         missing = run%n_done > 0
@@ -162,7 +165,7 @@ contains
     logical :: ok
 
     t = run%state%step * run%case%dt_used
-    call output_particles(run, run%case%n_total_out, x, y, u, v, rho, p, kind, u_exact)
+    call output_particles(run, .false., x, y, u, v, rho, p, kind, u_exact)
     n = size(run%series_times)
     call write_vtu(run%out_dir // '/' // vtu_name(n), t, x, y, u, v, rho, p, u_exact, kind, &
       ok, message)
@@ -187,7 +190,7 @@ contains
     t0 = clock()
     associate (c => run%case)
       if (c%write_profiles) then
-        call output_particles(run, c%n_fluid_out, x, y, u, v, rho, p, kind, u_exact)
+        call output_particles(run, .true., x, y, u, v, rho, p, kind, u_exact)
         call write_profile_rows(run%profiles, run%state%step * c%dt_used, x, y, u, v, rho, &
           p, u_exact)
         if (.not. run%profiles%ok) then
@@ -212,7 +215,7 @@ contains
     integer(8) :: t0
 
     t0 = clock()
-    call output_particles(run, run%case%n_fluid_out, x, y, u, v, rho, p, kind, u_exact)
+    call output_particles(run, .true., x, y, u, v, rho, p, kind, u_exact)
     call write_state_file(run%out_dir // '/last_good_state.csv', &
       run%state%step * run%case%dt_used, x, y, u, v, rho, p, ok, message)
     if (ok) call write_text_file(run%out_dir // '/diagnosis.json', &
@@ -287,6 +290,8 @@ contains
     summary%outcome = run%outcome
     summary%signal = run%signal
     summary%steps = run%state%step
+    summary%particles = output_count(run%case, run%state, .false.)
+    summary%stepped_particles = size(run%state%x)
     summary%start_step = run%start_step
     summary%threads = run%threads
     summary%neighbour_builds = run%work%list%builds
@@ -308,7 +313,7 @@ contains
     type(run_t), intent(in) :: run
     rate = 0
     if (run%state%step > run%start_step) rate = real(run%state%step - run%start_step, dp) &
-      * run%case%n_total / max(run%wall_seconds, 1.0e-9_dp)
+      * size(run%state%x) / max(run%wall_seconds, 1.0e-9_dp)
   end function steps_per_second
 
 end module sph_run_files

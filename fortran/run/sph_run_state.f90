@@ -11,7 +11,7 @@ module sph_run_state
   use sph_files, only: output_file_t
   use sph_drive, only: drive_of, wall_speed_at
   use sph_exact, only: exact_velocity
-  use sph_reduction, only: expand_particles
+  use sph_reduction, only: expand_particles, output_count
   use sph_text, only: json_string
   implicit none
   private
@@ -68,28 +68,27 @@ contains
   end subroutine add_warning
 
   !> The particles every output shows: the case's nx columns, the fluid's
-  !> (n = n_fluid_out) or all (n = n_total_out), with the exact u at each
-  !> (for a virtual particle, its wall's speed; none for a scene with a body).
-  subroutine output_particles(run, n, x, y, u, v, rho, p, kind, u_exact)
+  !> (fluid_only) or all, with the exact u at each (for a virtual particle,
+  !> its wall's speed; none for a scene with a body).
+  subroutine output_particles(run, fluid_only, x, y, u, v, rho, p, kind, u_exact)
     type(run_t), intent(in) :: run
-    integer, intent(in) :: n
+    logical, intent(in) :: fluid_only
     real(dp), allocatable, intent(out) :: x(:), y(:), u(:), v(:), rho(:), p(:), u_exact(:)
     integer, allocatable, intent(out) :: kind(:)
     integer :: nf, a
     real(dp) :: t
 
-    allocate (x(n), y(n), u(n), v(n), rho(n), p(n), kind(n))
-    call expand_particles(run%case, run%state, n, x, y, u, v, rho, p, kind)
+    call expand_particles(run%case, run%state, fluid_only, x, y, u, v, rho, p, kind)
     if (.not. run%case%exact_known) then
       allocate (u_exact(0))     ! no exact solution: no such column
       return
     end if
-    allocate (u_exact(n))
+    allocate (u_exact(size(x)))
     associate (c => run%case)
-      nf = min(n, c%n_fluid_out)
+      nf = output_count(c, run%state, .true.)
       t = run%state%step * c%dt_used
       call exact_velocity(drive_of(c), y(:nf), t, u_exact(:nf))
-      do a = nf + 1, n
+      do a = nf + 1, size(x)
         u_exact(a) = wall_speed_at(c, kind(a), t)
       end do
     end associate

@@ -225,7 +225,7 @@ def generate(settings: list[dict], source: str) -> str:
         "  implicit none",
         "  private",
         "  public :: settings_t, default_settings, assign_setting, check_settings",
-        "  public :: settings_json, settings_text, setting_value",
+        "  public :: settings_json, settings_text, setting_value, setting_list_size",
         "  public :: setting_count, setting_names, setting_groups, setting_types, group_names",
         "  public :: setting_restart, choice_index",
         "",
@@ -335,6 +335,16 @@ def generate(settings: list[dict], source: str) -> str:
     out += [f"    case ({k}); text = {value_entry(s)}" for k, s in enumerate(settings, start=1)]
     out += ["    case default", "      text = ''", "    end select",
             "  end function setting_value", "",
+            "  !> How many values setting k lists (a reals setting), -1 for another type.",
+            "  pure integer function setting_list_size(s, k) result(n)",
+            "    type(settings_t), intent(in) :: s",
+            "    integer, intent(in) :: k",
+            "    n = -1",
+            "    select case (k)"]
+    out += [f"    case ({k}); n = size(s%{s['name']})" for k, s in enumerate(settings, start=1)
+            if s["type"] == "reals"]
+    out += ["    end select",
+            "  end function setting_list_size", "",
             "  !> Every setting as canonical key=value lines: read back as overrides",
             "  !> they give the same settings bit for bit.",
             "  function settings_text(s) result(text)",

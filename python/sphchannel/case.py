@@ -82,6 +82,13 @@ class Case:
     checkpoint : str
         The checkpoint the case was read from (:func:`load_restart`), which
         :func:`sphchannel.run` continues from; '' for a case from a file.
+    solids : list of dict
+        The solids: the walls (none with periodic_y), then the bodies, each
+        {"id", "name", "kind" (its particles' kind in the VTK files),
+        "shape", "area", "moment" (the polar second moment of area about the
+        reference point), "reference_point", "outline": {"x", "y"}} (a
+        body's closed outline counter-clockwise, a wall's line over the
+        period), as the core makes them (``fortran/physics/sph_shapes.f90``).
     """
 
     path: str
@@ -91,6 +98,7 @@ class Case:
     text: str = field(repr=False)
     overrides: tuple[str, ...] = ()
     checkpoint: str = ""
+    solids: list[dict[str, Any]] = field(default_factory=list, repr=False)
 
     @property
     def name(self) -> str:
@@ -210,7 +218,7 @@ def _load(path: str, overrides: str, source: str) -> Case:
 def _case_of_reply(n_reply: int) -> Case:
     data = _native.reply_json(n_reply)
     return Case(path=data["source"], settings=data["settings"], derived=data["derived"],
-                report=data["report"], text=data["text"])
+                report=data["report"], text=data["text"], solids=data["solids"])
 
 
 def case_from_text(text: str, source: str = "") -> Case:

@@ -27,7 +27,7 @@ class OutputFolderError(ValueError):
 PROFILE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p", "u_exact")
 STATE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p")
 #: The checkpoint layout read_checkpoint reads (fortran/output/sph_checkpoint.f90).
-CHECKPOINT_FORMAT = 4
+CHECKPOINT_FORMAT = 5
 
 
 def read_profiles(path: Path) -> dict[float, dict[str, np.ndarray]]:
@@ -81,11 +81,13 @@ def read_pvd(path: Path) -> list[tuple[float, Path]]:
 
 def read_checkpoint(path: Path) -> dict[str, Any]:
     """checkpoint.sphc as {"version", "text", "step", "x", "y", "u", "v",
-    "rho", "p", "mass", "drho", "ax", "ay", "kind", "wraps", "wraps_y", "u_last",
+    "rho", "p", "mass", "drho", "ax", "ay", "owner", "wraps", "wraps_y", "u_last",
     "v_last", "series_times", "source", "records", "warnings", "watch",
     "mach_warned"} (of
-    the particles stepped; records: one row of numbers a snapshot), after
-    checking its CRC-32 (layout: ``fortran/output/sph_checkpoint.f90``)."""
+    the particles stepped, the n_fluid fluid particles first; owner: 0 for
+    a fluid particle, else its solid's id; records: one row of numbers a
+    snapshot), after checking its CRC-32 (layout:
+    ``fortran/output/sph_checkpoint.f90``)."""
     raw = Path(path).read_bytes()
     if raw[:8] != b"SPHCHKPT":
         raise ValueError(f"{path} is not a sphchannel checkpoint")
@@ -116,7 +118,8 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
     out["step"], n, n_fluid, n_series = struct.unpack("<4i", take("4i"))
     for name in ("x", "y", "u", "v", "rho", "p", "mass", "drho", "ax", "ay"):
         out[name] = np.frombuffer(take("d", n), dtype="<f8")
-    out["kind"] = np.frombuffer(take("i", n), dtype="<i4")
+    out["n_fluid"] = n_fluid
+    out["owner"] = np.frombuffer(take("i", n), dtype="<i4")
     out["wraps"] = np.frombuffer(take("i", n), dtype="<i4")
     out["wraps_y"] = np.frombuffer(take("i", n), dtype="<i4")
     out["u_last"] = np.frombuffer(take("d", n_fluid), dtype="<f8")
@@ -171,11 +174,13 @@ def load_output(folder: str | Path) -> Result:
     folder = Path(folder)
     summary = read_summary(folder)
     case = Case(path=summary["case"], settings=summary["settings"],
-                derived=summary["derived"], report="", text=settings_as_text(summary["settings"]))
+                derived=summary["derived"], report="", text=settings_as_text(summary["settings"]),
+                solids=summary.get("solids", []))
     result = Result(case=case, errors=summary["snapshots"], steps=summary["steps"],
                     wall_seconds=summary["wall_seconds"],
                     write_seconds=summary["write_seconds"], threads=summary["threads"],
                     neighbour_builds=summary.get("neighbour_builds", 0),
+                    stepped_particles=summary.get("stepped_particles", 0),
                     outcome=summary["outcome"], out=folder,
                     checkpoint=Path(summary["checkpoint"]) if summary["checkpoint"] else None,
                     restarted_from=(Path(summary["restarted_from"]["checkpoint"])

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .case import Case
 from .exact import exact_velocity, exact_wall_measures
 from .runner import OutputError, Result
 
@@ -93,6 +94,28 @@ KIND_NAMES = {0: "fluid", 1: "bottom wall (virtual)", 2: "top wall (virtual)",
               3: "body (virtual)"}
 
 
+def draw_solids(ax, case: Case) -> None:
+    """The solids' outlines as the core gives them (``case.solids``), in mm:
+    each wall's line, each body's closed outline, with its periodic images
+    where it crosses the cell's edges."""
+    length = case.settings["length"]
+    height = case.settings["height"] if case.settings.get("periodic_y", False) else 0.0
+    for solid in case.solids:
+        x = np.asarray(solid["outline"]["x"])
+        y = np.asarray(solid["outline"]["y"])
+        if x.size > 2:
+            x, y = np.append(x, x[0]), np.append(y, y[0])
+        for shift_x in (-length, 0.0, length):
+            for shift_y in ((-height, 0.0, height) if height else (0.0,)):
+                moved_x, moved_y = x + shift_x, y + shift_y
+                if x.size > 2 and not (np.any((moved_x > 0) & (moved_x < length))
+                                       and (not height or np.any((moved_y > 0)
+                                                                 & (moved_y < height)))):
+                    continue
+                ax.plot(1e3 * moved_x, 1e3 * moved_y, color="k", lw=0.8)
+    ax.set_xlim(0, 1e3 * length)
+
+
 def plot_particles(first: dict, last: dict, result: Result, path: Path) -> None:
     """The particle distributions (the paper's Fig. 1): left, the initial
     lattice by kind (fluid and each wall's virtual layers); right, the last
@@ -101,7 +124,6 @@ def plot_particles(first: dict, last: dict, result: Result, path: Path) -> None:
     reads them."""
     plt = _pyplot()
     case = result.case
-    height = case.settings["height"]
     size = float(np.clip(8000 / first["x"].size, 0.5, 12))
     fig, axes = plt.subplots(1, 2, figsize=(10, 7), sharey=True)
     for kind, colour in KIND_COLOURS.items():
@@ -125,13 +147,7 @@ def plot_particles(first: dict, last: dict, result: Result, path: Path) -> None:
     axes[1].set_title(f"t = {last['t']:g} s, coloured by u (squares: virtual particles)",
                       fontsize=9)
     for ax in axes:
-        if not case.settings.get("periodic_y", False):
-            for wall in (0.0, 1e3 * height):
-                ax.axhline(wall, color="k", lw=0.8)
-        for x, y, a in zip(case.settings.get("body_x", []), case.settings.get("body_y", []),
-                           case.settings.get("body_radius", [])):
-            ax.add_patch(plt.Circle((1e3 * x, 1e3 * y), 1e3 * a, fill=False, color="k",
-                                    lw=0.8))
+        draw_solids(ax, case)
         ax.set_xlabel("x [mm]")
         ax.set_aspect("equal")
     axes[0].set_ylabel("y [mm]")

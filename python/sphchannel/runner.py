@@ -55,6 +55,7 @@ class Result:
     ``wall_seconds`` counts the stepping, ``write_seconds`` the files,
     ``neighbour_builds`` the builds of the neighbour list (this run's);
     ``final_line`` is the timing line the command line prints;
+    ``stepped_particles`` the particles the core stepped at the end;
     ``checkpoint`` the last checkpoint written (with ``out``); ``start_step``
     the step the run started from (a restart's checkpoint). ``warnings``
     holds the text of each warning; ``early_warning`` the numbers of the
@@ -79,6 +80,7 @@ class Result:
     start_step: int = 0
     warnings: list[str] = field(default_factory=list)
     early_warning: dict[str, float] | None = None
+    stepped_particles: int = 0
 
     @property
     def particle_steps_per_second(self) -> float:
@@ -87,7 +89,7 @@ class Result:
         steps = self.steps - self.start_step
         if steps <= 0:
             return 0.0
-        return steps * self.case.derived["n_stepped"] / max(self.wall_seconds, 1e-9)
+        return steps * self.stepped_particles / max(self.wall_seconds, 1e-9)
 
     def __repr__(self) -> str:
         times = [e["t"] for e in self.errors]
@@ -164,7 +166,6 @@ class _Run:
             raise CaseError(_native.reply(n_reply))
         self.handle = handle
         self.start_step = step
-        self.n_fluid = case.derived["n_fluid"]
         self.dt = case.derived["dt"]
 
     def step(self, max_seconds: float) -> dict:
@@ -175,8 +176,8 @@ class _Run:
         _, n_reply = _native.api.run_interrupt(self.handle, _native.encode(signal))
         return json.loads(_native.reply(n_reply))
 
-    def fluid(self, step: int) -> Snapshot:
-        x, y, u, v, rho, p, status = _native.api.run_fluid(self.handle, self.n_fluid)
+    def fluid(self, step: int, n_fluid: int) -> Snapshot:
+        x, y, u, v, rho, p, status = _native.api.run_fluid(self.handle, n_fluid)
         if status != _native.STATUS_OK:
             raise RuntimeError("the core has no such run")
         return Snapshot(t=step * self.dt, step=step, x=x, y=y, u=u, v=v, rho=rho, p=p)
@@ -299,6 +300,7 @@ def _take(reply: dict, core: _Run, result: Result, n_steps: int,
     result.write_seconds = reply["write_seconds"]
     result.threads = reply["threads"]
     result.neighbour_builds = reply["neighbour_builds"]
+    result.stepped_particles = reply["n_stepped"]
     result.checkpoint = Path(reply["checkpoint"]) if reply["checkpoint"] else None
     event = reply["event"]
     result.early_warning = reply["early_warning"]
@@ -310,7 +312,7 @@ def _take(reply: dict, core: _Run, result: Result, n_steps: int,
         if progress is not None:
             progress(result.steps, n_steps, result)
     elif event == "snapshot":
-        snap = core.fluid(reply["step"])
+        snap = core.fluid(reply["step"], reply["n_fluid"])
         errors = {k: reply[k] for k in measure_names()}
         result.snapshots.append(snap)
         result.errors.append(errors)
@@ -325,7 +327,8 @@ def _take(reply: dict, core: _Run, result: Result, n_steps: int,
     elif event == "unstable":
         # The core keeps the last state that passed the checks.
         result.outcome = "unstable"
-        raise UnstableRun(reply["diagnosis"], core.fluid(reply["steps"]), result)
+        raise UnstableRun(reply["diagnosis"], core.fluid(reply["steps"], reply["n_fluid"]),
+                          result)
     elif event == "interrupted":
         result.outcome = "interrupted"
         raise RunInterrupted(reply["line"], result, signal)

@@ -1,0 +1,152 @@
+!> The density beyond the rates of a step (docs/physics.md, "Time stepping"
+!> and "Density re-initialisation"): the continuity rate at the kicked
+!> velocities (the semi-implicit density), and the density from the
+!> particles' arrangement (summation, with its value on the lattice).
+module sph_density
+  use sph_kinds, only: dp
+  use sph_threads, only: parallel_min_particles
+  use sph_case_type, only: case_t
+  use sph_kernels, only: kernel_table_t, table_value, kernel_support, kernel_values
+  use sph_particles, only: state_t
+  use sph_neighbours, only: neighbour_list_t, relation_t
+  use sph_periodic, only: periodic_box_t, separation
+  use sph_walls, only: mirror_factor
+  use sph_equations, only: pair_scratch_t, col_weight, term_geo_x, term_geo_y
+  use sph_settings, only: wall_rule_mirror, continuity_form_volume
+  implicit none
+  private
+  public :: continuity_increment, summation_density, density_lattice_sum
+
+contains
+
+  !> The continuity rate at the velocities v + dv, from the rate at v that
+  !> fluid_rates gave (drho): the rate is linear in the velocities, so
+  !>   drho_i(v + dv) = drho_i(v) + sum_j w_j dv_ij . F_ij x_ij
+  !> with the pair geometry F x_ij that fluid_rates kept (docs/physics.md,
+  !> "Time stepping"). dv is the fluid's (n_fluid): a solid particle keeps
+  !> its velocity, so a contact pair's dv_ib is dv_i (times beta under the
+  !> mirror rule). share (>= the inner pairs) and increment (n_fluid) are
+  !> scratch.
+  subroutine continuity_increment(c, box, list, du, dv, s, scratch, share, increment)
+    type(case_t), intent(in) :: c
+    type(periodic_box_t), intent(in) :: box
+    type(neighbour_list_t), intent(in) :: list
+    real(dp), intent(in) :: du(:), dv(:)
+    type(state_t), intent(inout) :: s          !< its drho is incremented
+    type(pair_scratch_t), intent(in) :: scratch
+    real(dp), intent(inout) :: share(:), increment(:)
+    integer :: i, j, k, kp, b
+    real(dp) :: d, sum_d, beta
+    logical :: mirror
+
+    mirror = c%wall_rule_kind == wall_rule_mirror
+    associate (weight => scratch%q(:, col_weight), terms => scratch%inner, &
+        inner => list%inner, contact => list%contact)
+      !$omp parallel do schedule(static) private(j, k, kp, b, d, sum_d, beta) &
+      !$omp&   if (size(s%x) >= parallel_min_particles)
+      do i = 1, s%n_fluid
+        sum_d = 0
+        do k = list%split(i), inner%start(i + 1) - 1
+          j = inner%index(k)
+          kp = k + list%upper_base(i) - list%split(i)
+          d = (du(i) - du(j)) * terms(kp, term_geo_x) + (dv(i) - dv(j)) * terms(kp, term_geo_y)
+          sum_d = sum_d + weight(j) * d
+          share(kp) = weight(i) * d
+        end do
+        do k = contact%start(i), contact%start(i + 1) - 1
+          b = contact%index(k)
+          d = du(i) * scratch%contact(k, 1) + dv(i) * scratch%contact(k, 2)
+          if (mirror) then
+            beta = mirror_factor(c, box, s%solids(s%owner(b)), s%x(i), s%y(i), s%x(b), s%y(b))
+            d = beta * d
+          end if
+          sum_d = sum_d + weight(b) * d
+        end do
+        increment(i) = sum_d
+      end do
+      !$omp end parallel do
+      !$omp parallel do schedule(static) private(k, sum_d) &
+      !$omp&   if (size(s%x) >= parallel_min_particles)
+      do j = 1, s%n_fluid
+        sum_d = increment(j)
+        do k = inner%start(j), list%split(j) - 1
+          sum_d = sum_d + share(list%partner(k))
+        end do
+        if (c%continuity_form_kind == continuity_form_volume) sum_d = s%rho(j) * sum_d
+        s%drho(j) = s%drho(j) + sum_d
+      end do
+      !$omp end parallel do
+    end associate
+  end subroutine continuity_increment
+
+  !> sum_j W_ij dx^2 over the infinite initial lattice, self included: the
+  !> density summation's value on the lattice over rho0 (1 to within 1e-4).
+  real(dp) function density_lattice_sum(kernel, h_factor) result(total)
+    integer, intent(in) :: kernel
+    real(dp), intent(in) :: h_factor
+    integer :: i, j, reach
+    real(dp) :: w(1)
+    reach = ceiling(kernel_support(kernel) * h_factor) + 1
+    total = 0
+    do j = -reach, reach
+      do i = -reach, reach
+        call kernel_values(kernel, h_factor, [real(i * i + j * j, dp)], w)
+        total = total + w(1)
+      end do
+    end do
+  end function density_lattice_sum
+
+  !> The density of the fluid particles from their arrangement (docs/physics.md,
+  !> "Density re-initialisation"): the summation sum_j m_j W_ij over the
+  !> fluid and solid neighbours, j = i and its images included, divided by
+  !> its value on the initial lattice, so that the lattice has rho0
+  !> exactly. (Shepard's normalised form, sum m_j W_ij / sum V_j W_ij, keeps
+  !> a drifted mean density; this does not.)
+  subroutine summation_density(case, box, table, list, s, new_rho)
+    type(case_t), intent(in) :: case
+    type(periodic_box_t), intent(in) :: box
+    type(kernel_table_t), intent(in) :: table
+    type(neighbour_list_t), intent(in) :: list
+    type(state_t), intent(in) :: s
+    real(dp), intent(out) :: new_rho(:)
+    integer :: i, m
+    real(dp) :: sum_m
+
+    !$omp parallel do schedule(static) private(m, sum_m) &
+    !$omp&   if (size(s%x) >= parallel_min_particles)
+    do i = 1, s%n_fluid
+      sum_m = s%mass(i) * table_value(table, 0.0_dp)
+      ! The particle's own images (cancelling in the forces) count here.
+      do m = 1, box%images
+        sum_m = sum_m + 2 * s%mass(i) * table_value(table, (m * box%length)**2)
+      end do
+      ! Its fluid neighbours, then its solid ones.
+      call add_masses(box, table, s, i, list%inner, sum_m)
+      call add_masses(box, table, s, i, list%contact, sum_m)
+      new_rho(i) = sum_m * case%density_sum_scale
+    end do
+    !$omp end parallel do
+  end subroutine summation_density
+
+  !> total += sum_j m_j W_ij over particle i's row of a relation, every
+  !> periodic image of j included.
+  pure subroutine add_masses(box, table, s, i, rows, total)
+    type(periodic_box_t), intent(in) :: box
+    type(kernel_table_t), intent(in) :: table
+    type(state_t), intent(in) :: s
+    integer, intent(in) :: i
+    type(relation_t), intent(in) :: rows
+    real(dp), intent(inout) :: total
+    integer :: j, k, m
+    real(dp) :: dx0, dx, dy
+    do k = rows%start(i), rows%start(i + 1) - 1
+      j = rows%index(k)
+      call separation(s%x(i), s%y(i), s%x(j), s%y(j), box%length, box%length_y, dx0, dy)
+      do m = -box%images, box%images
+        dx = dx0 + m * box%length
+        total = total + s%mass(j) * table_value(table, dx * dx + dy**2)
+      end do
+    end do
+  end subroutine add_masses
+
+end module sph_density
