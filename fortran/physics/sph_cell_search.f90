@@ -6,7 +6,7 @@
 !> and the forces need). Both searches find the same neighbours.
 module sph_cell_search
   use sph_kinds, only: dp
-  use sph_periodic, only: separation
+  use sph_periodic, only: periodic_box_t, wrapping_t, separation, wrap_everywhere
   implicit none
   private
   public :: cell_grid_t, bin_particles, scan_particle, sort_ints
@@ -106,7 +106,12 @@ contains
     integer :: columns(2 * cells_along_x + 1), n_columns, rows(2 * cells_along_y + 1), n_rows
     real(dp) :: reach2, xi, yi, dx, dy
     logical :: fluid_i
+    type(periodic_box_t) :: box
+    type(wrapping_t) :: wrap
 
+    box%length = length
+    box%length_y = length_y
+    wrap = wrap_everywhere(box)
     found = 0
     reach2 = reach * reach
     xi = x(i); yi = y(i)
@@ -156,7 +161,7 @@ contains
         end do
         m = m + 1
         do p = grid%cell_start(first), grid%cell_start(last + 1) - 1
-          call separation(xi, yi, grid%member_x(p), grid%member_y(p), length, length_y, dx, dy)
+          call separation(box, wrap, xi, yi, grid%member_x(p), grid%member_y(p), dx, dy)
           if (.not. (dx * dx + dy * dy < reach2)) cycle   ! a NaN is no neighbour
           if (.not. (fluid_i .or. grid%member_fluid(p))) cycle
           j = grid%cell_members(p)
@@ -175,7 +180,7 @@ contains
       integer, intent(in) :: j
       if (j == i) return
       if (.not. fluid_i .and. j > n_fluid) return
-      call separation(xi, yi, x(j), y(j), length, length_y, dx, dy)
+      call separation(box, wrap, xi, yi, x(j), y(j), dx, dy)
       if (.not. (dx * dx + dy * dy < reach2)) return   ! a NaN is no neighbour
       found = found + 1
       if (found <= size(row)) row(found) = j

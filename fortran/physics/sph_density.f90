@@ -9,7 +9,7 @@ module sph_density
   use sph_kernels, only: kernel_table_t, table_value, kernel_support, kernel_values
   use sph_particles, only: state_t
   use sph_neighbours, only: neighbour_list_t, relation_t
-  use sph_periodic, only: periodic_box_t, separation
+  use sph_periodic, only: periodic_box_t, separation, wrap_everywhere
   use sph_walls, only: mirror_factor
   use sph_equations, only: pair_scratch_t, col_weight, term_geo_x, term_geo_y
   use sph_settings, only: wall_rule_mirror, continuity_form_volume
@@ -141,7 +141,7 @@ contains
     real(dp) :: dx0, dx, dy
     do k = rows%start(i), rows%start(i + 1) - 1
       j = rows%index(k)
-      call separation(s%x(i), s%y(i), s%x(j), s%y(j), box%length, box%length_y, dx0, dy)
+      call separation(box, wrap_everywhere(box), s%x(i), s%y(i), s%x(j), s%y(j), dx0, dy)
       do m = -box%images, box%images
         dx = dx0 + m * box%length
         total = total + s%mass(j) * table_value(table, dx * dx + dy**2)

@@ -30,11 +30,11 @@ module sph_equations
   use sph_threads, only: parallel_min_particles
   use sph_case_type, only: case_t
   use sph_kernels, only: kernel_table_t, table_force, table_interval, kernel_support, &
-    kernel_gradient_factors, table_intervals
+    kernel_gradient_factors
   use sph_particles, only: state_t
   use sph_solids, only: body, velocity_at
   use sph_neighbours, only: neighbour_list_t
-  use sph_periodic, only: periodic_box_t, separation, edge_periods
+  use sph_periodic, only: periodic_box_t, wrapping_t, separation, wrapping_near, wrap_everywhere
   use sph_walls, only: mirror_factor
   use sph_settings, only: wall_rule_mirror, continuity_form_volume
   implicit none
@@ -45,8 +45,8 @@ module sph_equations
   !> Columns of the particles the pair passes read (a row a particle, set
   !> each step by fluid_rates): position, velocity, P / rho^2, 1 / rho, m,
   !> the continuity weight w (m, or m / rho for 'volume'), the volume
-  !> m / rho, and the velocity in the continuity term (the particle's own;
-  !> a body particle's, its body's).
+  !> m / rho, and a solid particle's velocity in the continuity term (its
+  !> own, the virtual one, for a wall; its body's for a body).
   integer, parameter :: col_x = 1, col_y = 2, col_u = 3, col_v = 4, col_p_rho2 = 5, &
     col_inv_rho = 6, col_mass = 7, col_weight = 8, col_volume = 9, col_u_div = 10, &
     col_v_div = 11, n_columns = 11
@@ -59,22 +59,30 @@ module sph_equations
   integer, parameter :: term_div = 1, term_ax = 2, term_ay = 3, term_geo_x = 4, &
     term_geo_y = 5, n_terms = 5
 
-  !> The terms of one pair: the continuity term D = v_ij . x_ij F (with the
-  !> continuity velocities), the accelerations' A and B, and the geometry
-  !> F x_ij (gx, gy), each summed over the images (image_terms).
+  !> One pair (i, j): what its terms are made of (its separation x_ij to
+  !> the nearest image, its velocity differences in the viscous term and in
+  !> the continuity term, p_sum = P_i/rho_i^2 + P_j/rho_j^2 and visc = nu s
+  !> (1/rho_i + 1/rho_j), since (mu_i + mu_j) / (rho_i rho_j) = nu (1/rho_i
+  !> + 1/rho_j)), and the terms (nearest_terms, image_terms): the continuity
+  !> term d = v_ij . x_ij F, the accelerations' a and b (inner_pairs) and the
+  !> geometry F x_ij (gx, gy).
   type :: pair_t
+    real(dp) :: x = 0, y = 0, u = 0, v = 0, cu = 0, cv = 0, p_sum = 0, visc = 0
     real(dp) :: d = 0, a = 0, b = 0, gx = 0, gy = 0
   end type pair_t
 
   !> The pair passes' scratch, sized by the counts of the state and the list
   !> (fit_pair_scratch): the particles' columns, the inner pairs' terms,
-  !> the contact pairs' geometry, and the fluid's concentration gradient
-  !> grad C_i = sum_j V_j grad_i W_ij (shifting; zeros without).
+  !> the contact pairs' geometry, the fluid's concentration gradient
+  !> grad C_i = sum_j V_j grad_i W_ij (shifting; zeros without), and on the
+  !> one-column lattice the sums over each pair's images of F, F dx and G
+  !> (tabulate_images; no rows where only the nearest image counts).
   type :: pair_scratch_t
     real(dp), allocatable :: q(:, :)          !< (particles, n_columns)
     real(dp), allocatable :: inner(:, :)      !< (>= inner pairs, n_terms)
     real(dp), allocatable :: contact(:, :)    !< (>= contact pairs, 2): F x_ib
     real(dp), allocatable :: grad_cx(:), grad_cy(:)   !< (fluid particles)
+    real(dp), allocatable :: inner_images(:, :), contact_images(:, :)  !< (pairs, 3)
   end type pair_scratch_t
 
 contains
@@ -116,7 +124,8 @@ contains
   !> Sizes the scratch for the state's particles and the list's pairs, with
   !> room for 1/8 more pairs so that rebuilt lists rarely reallocate; it
   !> grows when the counts grow.
-  subroutine fit_pair_scratch(s, list, scratch)
+  subroutine fit_pair_scratch(box, s, list, scratch)
+    type(periodic_box_t), intent(in) :: box
     type(state_t), intent(in) :: s
     type(neighbour_list_t), intent(in) :: list
     type(pair_scratch_t), intent(inout) :: scratch
@@ -131,6 +140,8 @@ contains
     call fit_rows(scratch%inner, list%n_pairs, n_terms)
     n_contact = list%contact%start(size(list%contact%start)) - 1
     call fit_rows(scratch%contact, n_contact, 2)
+    call fit_rows(scratch%inner_images, merge(list%n_pairs, 0, box%images > 0), 3)
+    call fit_rows(scratch%contact_images, merge(n_contact, 0, box%images > 0), 3)
 
   contains
 
@@ -169,21 +180,24 @@ contains
     type(state_t), intent(inout) :: s        !< its rates drho, ax, ay are set
     type(pair_scratch_t), intent(inout) :: scratch
     integer :: i, j, k, n, nf
-    real(dp) :: sums(5)
-    logical :: volume_form, gradient
+    real(dp) :: sums(3)
+    logical :: volume_form
+    type(wrapping_t) :: wrap
 
     n = size(s%x)
     nf = s%n_fluid
     volume_form = c%continuity_form_kind == continuity_form_volume
-    gradient = c%shift_particles
     call fill_columns(s, volume_form, scratch%q)
+    if (box%images > 0) call tabulate_images(box, table, list, scratch)
 
-    !$omp parallel do schedule(static) private(sums) if (n >= parallel_min_particles)
+    !$omp parallel do schedule(static) private(sums, wrap) if (n >= parallel_min_particles)
     do i = 1, nf
-      call inner_pairs(c, box, table, list, i, scratch%q, scratch%inner, sums)
-      call contact_pairs(c, box, table, list, i, s, scratch%q, scratch%contact, sums)
+      wrap = wrapping_near(box, s%x(i), s%y(i), c%cutoff)
+      call inner_pairs(c, box, wrap, table, list, i, scratch%q, scratch%inner, &
+        scratch%inner_images, sums)
+      call contact_pairs(c, box, wrap, table, list, i, s, scratch%q, scratch%contact, &
+        scratch%contact_images, sums)
       s%drho(i) = sums(1); s%ax(i) = sums(2); s%ay(i) = sums(3)
-      scratch%grad_cx(i) = sums(4); scratch%grad_cy(i) = sums(5)
     end do
     !$omp end parallel do
 
@@ -200,24 +214,46 @@ contains
         s%drho(j) = sums(1)
         s%ax(j) = sums(2) + body_force
         s%ay(j) = sums(3)
-        if (gradient) then
-          ! The pair (i, j) keeps F x_ij = -F x_ji.
-          sums(4:5) = [scratch%grad_cx(j), scratch%grad_cy(j)]
-          do k = rows%start(j), list%split(j) - 1
-            sums(4) = sums(4) - scratch%q(rows%index(k), col_volume) &
-              * inner(list%partner(k), term_geo_x)
-            sums(5) = sums(5) - scratch%q(rows%index(k), col_volume) &
-              * inner(list%partner(k), term_geo_y)
-          end do
-          scratch%grad_cx(j) = sums(4)
-          scratch%grad_cy(j) = sums(5)
-        end if
       end associate
+      if (c%shift_particles) call concentration_gradient(list, j, scratch)
     end do
     !$omp end parallel do
   end subroutine fluid_rates
 
-  !> The particles' columns (col_*) from the state.
+  !> grad C_j = sum_i V_i grad_j W_ji of fluid particle j over its fluid and
+  !> solid neighbours, from the pair geometry F x_ji the pass kept: its own
+  !> pairs (j, i > j), its contact pairs, then the pairs (i, j) its
+  !> neighbours i < j keep (F x_ij = -F x_ji).
+  subroutine concentration_gradient(list, j, scratch)
+    type(neighbour_list_t), intent(in) :: list
+    integer, intent(in) :: j
+    type(pair_scratch_t), intent(inout) :: scratch
+    real(dp) :: sum_cx, sum_cy
+    integer :: k, kp
+    sum_cx = 0; sum_cy = 0
+    associate (inner => scratch%inner, rows => list%inner, q => scratch%q, &
+        contact => list%contact)
+      do k = list%split(j), rows%start(j + 1) - 1
+        kp = k + list%upper_base(j) - list%split(j)
+        sum_cx = sum_cx + q(rows%index(k), col_volume) * inner(kp, term_geo_x)
+        sum_cy = sum_cy + q(rows%index(k), col_volume) * inner(kp, term_geo_y)
+      end do
+      do k = contact%start(j), contact%start(j + 1) - 1
+        sum_cx = sum_cx + q(contact%index(k), col_volume) * scratch%contact(k, 1)
+        sum_cy = sum_cy + q(contact%index(k), col_volume) * scratch%contact(k, 2)
+      end do
+      do k = rows%start(j), list%split(j) - 1
+        sum_cx = sum_cx - q(rows%index(k), col_volume) * inner(list%partner(k), term_geo_x)
+        sum_cy = sum_cy - q(rows%index(k), col_volume) * inner(list%partner(k), term_geo_y)
+      end do
+    end associate
+    scratch%grad_cx(j) = sum_cx
+    scratch%grad_cy(j) = sum_cy
+  end subroutine concentration_gradient
+
+  !> The particles' columns (col_*) from the state (the continuity velocity
+  !> of the solid particles only: the fluid's is its velocity, which the
+  !> pair loops read).
   subroutine fill_columns(s, volume_form, q)
     type(state_t), intent(in) :: s
     logical, intent(in) :: volume_form
@@ -235,37 +271,41 @@ contains
       q(j, col_mass) = s%mass(j)
       q(j, col_volume) = s%mass(j) / s%rho(j)
       q(j, col_weight) = merge(q(j, col_volume), s%mass(j), volume_form)
-      q(j, col_u_div) = s%u(j)
-      q(j, col_v_div) = s%v(j)
-      if (s%owner(j) > 0) then
-        if (s%solids(s%owner(j))%kind == body) call velocity_at(s%solids(s%owner(j)), &
-          s%x(j), s%y(j), q(j, col_u_div), q(j, col_v_div))
-      end if
     end do
     !$omp end parallel do
+    do j = s%n_fluid + 1, size(s%x)
+      associate (solid => s%solids(s%owner(j)))
+        q(j, col_u_div) = s%u(j)
+        q(j, col_v_div) = s%v(j)
+        if (solid%kind == body) call velocity_at(solid, s%x(j), s%y(j), q(j, col_u_div), &
+          q(j, col_v_div))
+      end associate
+    end do
   end subroutine fill_columns
 
   !> Pass 1 of fluid particle i over its fluid neighbours j > i. With
   !> D = v_ij . x_ij F,
   !> A = (P_i/rho_i^2 + P_j/rho_j^2) F dx - nu s (1/rho_i + 1/rho_j) G u_ij
   !> (B likewise along y), each summed over the periodic images of j
-  !> (image_terms): i gets (w_j D, -m_j A, -m_j B) and j gets (w_i D, m_i A,
+  !> (pair_terms): i gets (w_j D, -m_j A, -m_j B) and j gets (w_i D, m_i A,
   !> m_i B), with w = m ('mass') or m / rho ('volume'), kept in terms by
   !> pair number. sums: i's continuity rate, accelerations and (with
   !> shifting) concentration gradient so far, from these pairs alone.
-  subroutine inner_pairs(c, box, table, list, i, q, terms, sums)
+  subroutine inner_pairs(c, box, wrap, table, list, i, q, terms, images, sums)
     type(case_t), intent(in) :: c
     type(periodic_box_t), intent(in) :: box
+    type(wrapping_t), intent(in) :: wrap   !< i's (wrapping_near)
     type(kernel_table_t), intent(in) :: table
     type(neighbour_list_t), intent(in) :: list
     integer, intent(in) :: i
     real(dp), contiguous, intent(in) :: q(:, :)          !< the particles (fluid_rates)
     real(dp), contiguous, intent(inout) :: terms(:, :)   !< the inner pairs' terms
-    real(dp), intent(out) :: sums(5)
-    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, nu_s, x_ij, y_ij, period, period_y
-    real(dp) :: sum_div, sum_ax, sum_ay, sum_cx, sum_cy, inv_step, beyond
-    type(pair_t) :: t
-    logical :: nearest, keep_geometry, gradient
+    real(dp), contiguous, intent(in) :: images(:, :)     !< their image sums (tabulate_images)
+    real(dp), intent(out) :: sums(3)
+    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, wi, nu_s, x_ij, y_ij, f, g
+    real(dp) :: sum_div, sum_ax, sum_ay, beyond_r2
+    type(pair_t) :: p
+    logical :: keep_geometry, one_image
     integer :: j, k, kp, k_first
 
     xi = q(i, col_x); yi = q(i, col_y); ui = q(i, col_u); vi = q(i, col_v)
@@ -274,24 +314,22 @@ contains
     ! The case's numbers as locals (else read again at every pair).
     nu_s = c%nu * c%viscous_scale
     keep_geometry = c%semi_implicit_density .or. c%shift_particles
-    gradient = c%shift_particles
-    nearest = box%images == 0
-    inv_step = table%inv_step
-    beyond = real(table_intervals, dp)
-    call edge_periods(box, xi, yi, c%cutoff, period, period_y)
+    one_image = box%images == 0
+    beyond_r2 = table%beyond_r2
     k_first = list%split(i)
     ! The sums in locals (sums may be the caller's array, which the stores
     ! into terms could alias: they would go through memory).
-    sum_div = 0; sum_ax = 0; sum_ay = 0; sum_cx = 0; sum_cy = 0
+    sum_div = 0; sum_ax = 0; sum_ay = 0
     associate (nbr => list%inner%index)
       do k = k_first, list%inner%start(i + 1) - 1
         j = nbr(k)
         kp = k + list%upper_base(i) - k_first     ! the pair's number
-        call separation(xi, yi, q(j, col_x), q(j, col_y), period, period_y, x_ij, y_ij)
-        if (nearest .and. (x_ij * x_ij + y_ij * y_ij) * inv_step >= beyond) then
+        call separation(box, wrap, xi, yi, q(j, col_x), q(j, col_y), x_ij, y_ij)
+        if (x_ij * x_ij + y_ij * y_ij >= beyond_r2) then
           ! A pair in the list's skin, beyond the support: the table's last
           ! node, where F = G = 0, so every term is an exact zero and adds
-          ! nothing to any sum. Stored as zeros, without the lookups.
+          ! nothing to any sum (nor do its further images, which lie
+          ! farther). Stored as zeros, without the lookups.
           terms(kp, term_div) = 0
           terms(kp, term_ax) = 0
           terms(kp, term_ay) = 0
@@ -301,27 +339,30 @@ contains
           end if
           cycle
         end if
-        t = image_terms(table, box, x_ij, y_ij, ui - q(j, col_u), vi - q(j, col_v), &
-          ui - q(j, col_u), vi - q(j, col_v), pi_i + q(j, col_p_rho2), &
-          nu_s * (inv_rho_i + q(j, col_inv_rho)))
+        p%x = x_ij; p%y = y_ij
+        p%u = ui - q(j, col_u); p%v = vi - q(j, col_v); p%cu = p%u; p%cv = p%v
+        p%p_sum = pi_i + q(j, col_p_rho2)
+        p%visc = nu_s * (inv_rho_i + q(j, col_inv_rho))
+        if (one_image) then
+          call table_force(table, x_ij * x_ij + y_ij * y_ij, f, g)
+          call nearest_terms(f, g, p)
+        else
+          call image_terms(images(kp, 1), images(kp, 2), images(kp, 3), p)
+        end if
         if (keep_geometry) then
-          terms(kp, term_geo_x) = t%gx
-          terms(kp, term_geo_y) = t%gy
+          terms(kp, term_geo_x) = p%gx
+          terms(kp, term_geo_y) = p%gy
         end if
-        if (gradient) then
-          sum_cx = sum_cx + q(j, col_volume) * t%gx
-          sum_cy = sum_cy + q(j, col_volume) * t%gy
-        end if
-        sum_div = sum_div + q(j, col_weight) * t%d
-        sum_ax = sum_ax - q(j, col_mass) * t%a
-        sum_ay = sum_ay - q(j, col_mass) * t%b
+        sum_div = sum_div + q(j, col_weight) * p%d
+        sum_ax = sum_ax - q(j, col_mass) * p%a
+        sum_ay = sum_ay - q(j, col_mass) * p%b
         ! j's share.
-        terms(kp, term_div) = wi * t%d
-        terms(kp, term_ax) = mi * t%a
-        terms(kp, term_ay) = mi * t%b
+        terms(kp, term_div) = wi * p%d
+        terms(kp, term_ax) = mi * p%a
+        terms(kp, term_ay) = mi * p%b
       end do
     end associate
-    sums = [sum_div, sum_ax, sum_ay, sum_cx, sum_cy]
+    sums = [sum_div, sum_ax, sum_ay]
   end subroutine inner_pairs
 
   !> Pass 1 of fluid particle i over its solid neighbours b, continuing
@@ -330,37 +371,36 @@ contains
   !> (the wall's particle carries v_wall). A solid particle takes no share;
   !> the pair's geometry F x_ib is kept in geometry, by its contact entry
   !> (the semi-implicit density).
-  subroutine contact_pairs(c, box, table, list, i, s, q, geometry, sums)
+  subroutine contact_pairs(c, box, wrap, table, list, i, s, q, geometry, images, sums)
     type(case_t), intent(in) :: c
     type(periodic_box_t), intent(in) :: box
+    type(wrapping_t), intent(in) :: wrap   !< i's (wrapping_near)
     type(kernel_table_t), intent(in) :: table
     type(neighbour_list_t), intent(in) :: list
     integer, intent(in) :: i
     type(state_t), intent(in) :: s                        !< the owners and the solids
     real(dp), contiguous, intent(in) :: q(:, :)           !< the particles (fluid_rates)
     real(dp), contiguous, intent(inout) :: geometry(:, :) !< F x_ib of each contact pair
-    real(dp), intent(inout) :: sums(5)
-    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, nu_s, x_ib, y_ib, period, period_y, beta
-    real(dp) :: sum_div, sum_ax, sum_ay, sum_cx, sum_cy, inv_step, beyond
-    type(pair_t) :: t
-    logical :: keep_geometry, mirror, nearest
+    real(dp), contiguous, intent(in) :: images(:, :)      !< their image sums (tabulate_images)
+    real(dp), intent(inout) :: sums(3)
+    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, nu_s, x_ib, y_ib, beta, f, g
+    real(dp) :: sum_div, sum_ax, sum_ay, beyond_r2
+    type(pair_t) :: p
+    logical :: keep_geometry, mirror
     integer :: b, k
 
     xi = q(i, col_x); yi = q(i, col_y); ui = q(i, col_u); vi = q(i, col_v)
     pi_i = q(i, col_p_rho2); inv_rho_i = q(i, col_inv_rho)
     nu_s = c%nu * c%viscous_scale
-    keep_geometry = c%semi_implicit_density
+    keep_geometry = c%semi_implicit_density .or. c%shift_particles
     mirror = c%wall_rule_kind == wall_rule_mirror
-    nearest = box%images == 0
-    inv_step = table%inv_step
-    beyond = real(table_intervals, dp)
+    beyond_r2 = table%beyond_r2
     beta = 1
-    call edge_periods(box, xi, yi, c%cutoff, period, period_y)
-    sum_div = sums(1); sum_ax = sums(2); sum_ay = sums(3); sum_cx = sums(4); sum_cy = sums(5)
+    sum_div = sums(1); sum_ax = sums(2); sum_ay = sums(3)
     do k = list%contact%start(i), list%contact%start(i + 1) - 1
       b = list%contact%index(k)
-      call separation(xi, yi, q(b, col_x), q(b, col_y), period, period_y, x_ib, y_ib)
-      if (nearest .and. (x_ib * x_ib + y_ib * y_ib) * inv_step >= beyond) then
+      call separation(box, wrap, xi, yi, q(b, col_x), q(b, col_y), x_ib, y_ib)
+      if (x_ib * x_ib + y_ib * y_ib >= beyond_r2) then
         ! In the skin, beyond the support: exact zeros (inner_pairs).
         if (keep_geometry) geometry(k, :) = 0
         cycle
@@ -368,68 +408,101 @@ contains
       if (mirror) beta = mirror_factor(c, box, s%solids(s%owner(b)), xi, yi, q(b, col_x), &
         q(b, col_y))
       ! (beta = 1 but under the mirror rule: multiplying by 1 is exact.)
-      t = image_terms(table, box, x_ib, y_ib, beta * (ui - q(b, col_u)), &
-        beta * (vi - q(b, col_v)), beta * (ui - q(b, col_u_div)), &
-        beta * (vi - q(b, col_v_div)), pi_i + q(b, col_p_rho2), &
-        nu_s * (inv_rho_i + q(b, col_inv_rho)))
+      p%x = x_ib; p%y = y_ib
+      p%u = beta * (ui - q(b, col_u)); p%v = beta * (vi - q(b, col_v))
+      p%cu = beta * (ui - q(b, col_u_div)); p%cv = beta * (vi - q(b, col_v_div))
+      p%p_sum = pi_i + q(b, col_p_rho2)
+      p%visc = nu_s * (inv_rho_i + q(b, col_inv_rho))
+      if (box%images == 0) then
+        call table_force(table, x_ib * x_ib + y_ib * y_ib, f, g)
+        call nearest_terms(f, g, p)
+      else
+        call image_terms(images(k, 1), images(k, 2), images(k, 3), p)
+      end if
       if (keep_geometry) then
-        geometry(k, 1) = t%gx
-        geometry(k, 2) = t%gy
+        geometry(k, 1) = p%gx
+        geometry(k, 2) = p%gy
       end if
-      if (c%shift_particles) then
-        sum_cx = sum_cx + q(b, col_volume) * t%gx
-        sum_cy = sum_cy + q(b, col_volume) * t%gy
-      end if
-      sum_div = sum_div + q(b, col_weight) * t%d
-      sum_ax = sum_ax - q(b, col_mass) * t%a
-      sum_ay = sum_ay - q(b, col_mass) * t%b
+      sum_div = sum_div + q(b, col_weight) * p%d
+      sum_ax = sum_ax - q(b, col_mass) * p%a
+      sum_ay = sum_ay - q(b, col_mass) * p%b
     end do
-    sums = [sum_div, sum_ax, sum_ay, sum_cx, sum_cy]
+    sums = [sum_div, sum_ax, sum_ay]
   end subroutine contact_pairs
 
-  !> The terms of one pair from its separation (x_ij, y_ij) to the nearest
-  !> image, its velocity differences in the viscous term (u_ij, v_ij) and in
-  !> the continuity term (cu_ij, cv_ij), p_sum = P_i/rho_i^2 + P_j/rho_j^2
-  !> and visc = nu s (1/rho_i + 1/rho_j), since (mu_i + mu_j) / (rho_i
-  !> rho_j) = nu (1/rho_i + 1/rho_j). Over every periodic image m of j with
-  !> |m| <= box%images (sph_periodic; those beyond the support add exact
-  !> zeros), all carrying j's state, so the sums over the images of F, F dx
-  !> and G make the terms. With the nearest image only (the period at least
-  !> twice the support), the one-image expressions, which round differently.
-  pure function image_terms(table, box, x_ij, y_ij, u_ij, v_ij, cu_ij, cv_ij, p_sum, visc) &
-      result(t)
-    type(kernel_table_t), intent(in) :: table
-    type(periodic_box_t), intent(in) :: box
-    real(dp), intent(in) :: x_ij, y_ij, u_ij, v_ij, cu_ij, cv_ij, p_sum, visc
-    type(pair_t) :: t
-    real(dp) :: dx, f, g, sum_f, sum_fdx, sum_g, frac
-    integer :: m, node
+  !> A pair's terms from F and G at its separation, where only the nearest
+  !> image counts (the period at least twice the support).
+  pure subroutine nearest_terms(f, g, p)
+    real(dp), intent(in) :: f, g
+    type(pair_t), intent(inout) :: p
+    p%d = (p%cu * p%x + p%cv * p%y) * f
+    p%a = p%p_sum * f * p%x - p%visc * g * p%u
+    p%b = p%p_sum * f * p%y - p%visc * g * p%v
+    p%gx = f * p%x
+    p%gy = f * p%y
+  end subroutine nearest_terms
 
-    if (box%images == 0) then
-      call table_force(table, x_ij * x_ij + y_ij * y_ij, f, g)
-      t%d = (cu_ij * x_ij + cv_ij * y_ij) * f
-      t%a = p_sum * f * x_ij - visc * g * u_ij
-      t%b = p_sum * f * y_ij - visc * g * v_ij
-      t%gx = f * x_ij
-      t%gy = f * y_ij
-      return
-    end if
-    sum_f = 0; sum_fdx = 0; sum_g = 0
-    do m = -box%images, box%images
-      dx = x_ij + m * box%length
-      call table_interval(table, dx * dx + y_ij * y_ij, node, frac)
-      f = table%force(1, node) + frac * table%force(2, node)
-      sum_f = sum_f + f
-      sum_fdx = sum_fdx + f * dx
-      ! G's node and slope added to the sum one after the other: the
-      ! numbers of the paper's cases, bit for bit, as they were first run.
-      sum_g = sum_g + table%force(3, node) + frac * table%force(4, node)
-    end do
-    t%d = cu_ij * sum_fdx + cv_ij * y_ij * sum_f
-    t%a = p_sum * sum_fdx - visc * sum_g * u_ij
-    t%b = p_sum * y_ij * sum_f - visc * sum_g * v_ij
-    t%gx = sum_fdx
-    t%gy = y_ij * sum_f
-  end function image_terms
+  !> A pair's terms on the one-column lattice, from the sums over its
+  !> periodic images, all carrying j's state (docs/physics.md, "Periodic
+  !> images"), of F, F dx and G (tabulate_images). They round otherwise
+  !> than nearest_terms, which the full lattice keeps.
+  pure subroutine image_terms(sum_f, sum_fdx, sum_g, p)
+    real(dp), intent(in) :: sum_f, sum_fdx, sum_g
+    type(pair_t), intent(inout) :: p
+    p%d = p%cu * sum_fdx + p%cv * p%y * sum_f
+    p%a = p%p_sum * sum_fdx - p%visc * sum_g * p%u
+    p%b = p%p_sum * p%y * sum_f - p%visc * sum_g * p%v
+    p%gx = sum_fdx
+    p%gy = p%y * sum_f
+  end subroutine image_terms
+
+  !> The sums over the periodic images m of each pair, |m| <= box%images
+  !> (sph_periodic; those beyond the support add exact zeros), of F, F dx
+  !> and G: the inner pairs by pair number and the contact pairs by entry,
+  !> for the one-column lattice, before its pair pass (the pair loops then
+  !> carry no loop over images).
+  subroutine tabulate_images(box, table, list, scratch)
+    type(periodic_box_t), intent(in) :: box
+    type(kernel_table_t), intent(in) :: table
+    type(neighbour_list_t), intent(in) :: list
+    type(pair_scratch_t), intent(inout) :: scratch
+    integer :: i, k
+    associate (q => scratch%q, inner => list%inner, contact => list%contact)
+      do i = 1, size(inner%start) - 1
+        do k = list%split(i), inner%start(i + 1) - 1
+          call image_sums(k + list%upper_base(i) - list%split(i), inner%index(k), &
+            scratch%inner_images)
+        end do
+        do k = contact%start(i), contact%start(i + 1) - 1
+          call image_sums(k, contact%index(k), scratch%contact_images)
+        end do
+      end do
+    end associate
+
+  contains
+
+    !> Row `row` of sums: the pair (i, j).
+    subroutine image_sums(row, j, sums)
+      integer, intent(in) :: row, j
+      real(dp), intent(inout) :: sums(:, :)
+      real(dp) :: x_ij, y_ij, dx, f, frac, sum_f, sum_fdx, sum_g
+      integer :: m, node
+      call separation(box, wrap_everywhere(box), scratch%q(i, col_x), scratch%q(i, col_y), &
+        scratch%q(j, col_x), scratch%q(j, col_y), x_ij, y_ij)
+      sum_f = 0; sum_fdx = 0; sum_g = 0
+      do m = -box%images, box%images
+        dx = x_ij + m * box%length
+        call table_interval(table, dx * dx + y_ij * y_ij, node, frac)
+        f = table%force(1, node) + frac * table%force(2, node)
+        sum_f = sum_f + f
+        sum_fdx = sum_fdx + f * dx
+        ! G's node and slope added to the sum one after the other: the
+        ! numbers of the paper's cases, bit for bit, as they were first run.
+        sum_g = sum_g + table%force(3, node) + frac * table%force(4, node)
+      end do
+      sums(row, :) = [sum_f, sum_fdx, sum_g]
+    end subroutine image_sums
+
+  end subroutine tabulate_images
 
 end module sph_equations

@@ -33,6 +33,9 @@ module sph_kernels
   !> every node and slope is 0, so no test of r against the support is needed.
   type :: kernel_table_t
     real(dp) :: inv_step = 0
+    !> The least r^2 with r2 inv_step >= table_intervals: from it on a
+    !> lookup gives the last node (zeros), so a loop may skip the pair.
+    real(dp) :: beyond_r2 = 0
     ! Of fixed shape (1.3 MB in all), so that the pair loop's lookups need
     ! no array descriptor: an address computed from t alone.
     real(dp) :: force(4, 0:table_intervals) = 0  !< F, slope, G, slope
@@ -235,6 +238,12 @@ contains
     table%force(2, n) = 0
     table%force(4, n) = 0
     table%value(2, n) = 0
+    ! Rounded multiplication is monotonic: every r2 >= beyond_r2 looks up
+    ! the last node; an r2 below it may too (adding exact zeros).
+    table%beyond_r2 = n * step
+    do while (table%beyond_r2 * table%inv_step < n)
+      table%beyond_r2 = nearest(table%beyond_r2, 1.0_dp)
+    end do
   end subroutine build_kernel_table
 
 end module sph_kernels

@@ -9,13 +9,13 @@
 !> |m| <= images counts too, each carrying the particle's state (image
 !> terms beyond the support are exact zeros). Where the period is at least
 !> twice the support only the nearest image can count: nearest_image_only
-!> is the check of the loops that rely on it.
+!> is the check of the loops that take the nearest image alone.
 module sph_periodic
   use sph_kinds, only: dp
   implicit none
   private
-  public :: periodic_box_t, minimum_image, wrap_periodic, image_count, separation, &
-    edge_periods, nearest_image_only
+  public :: periodic_box_t, wrapping_t, minimum_image, wrap_periodic, image_count, &
+    separation, wrapping_near, wrap_everywhere, nearest_image_only
 
   !> The periods of the box the particles live in.
   type :: periodic_box_t
@@ -23,6 +23,14 @@ module sph_periodic
     real(dp) :: length_y = 0    !< the period along y; 0: walls across y (not periodic)
     integer :: images = 0       !< further images each way along x within the support
   end type periodic_box_t
+
+  !> Along which periodic directions a separation may need the wrap to the
+  !> nearest image (wrapping_near): everywhere but where the particle is far
+  !> from the period's ends.
+  type :: wrapping_t
+    logical :: x = .true., y = .false.
+    logical :: any = .true.   !< x or y (one test for a particle far from the ends)
+  end type wrapping_t
 
 contains
 
@@ -37,36 +45,47 @@ contains
     if (abs(d) > 0.5_dp * length) nearest = d - sign(length, d)
   end function minimum_image
 
-  !> (dx, dy) = (x_i - x_j, y_i - y_j) to the nearest periodic image: along
-  !> x with period length, along y with period length_y where it is > 0.
-  !> (A period of 0 leaves that direction as it is: edge_periods.)
-  pure subroutine separation(xi, yi, xj, yj, length, length_y, dx, dy)
-    real(dp), intent(in) :: xi, yi, xj, yj, length, length_y
+  !> (dx, dy) = (x_i - x_j, y_i - y_j) to the nearest periodic image of the
+  !> box, along the directions `wrap` names (wrap_everywhere, or
+  !> wrapping_near for a particle i: the same result).
+  pure subroutine separation(box, wrap, xi, yi, xj, yj, dx, dy)
+    type(periodic_box_t), intent(in) :: box
+    type(wrapping_t), intent(in) :: wrap
+    real(dp), intent(in) :: xi, yi, xj, yj
     real(dp), intent(out) :: dx, dy
     dx = xi - xj
-    if (length > 0) dx = minimum_image(dx, length)
     dy = yi - yj
-    if (length_y > 0) dy = minimum_image(dy, length_y)
+    if (wrap%any) then
+      if (wrap%x) dx = minimum_image(dx, box%length)
+      if (wrap%y) dy = minimum_image(dy, box%length_y)
+    end if
   end subroutine separation
 
-  !> The periods separation needs for the neighbours of a particle at
-  !> (x, y) within `reach` (at least the support): the box's, or 0 along a
-  !> direction in which the particle is farther than reach from both ends
-  !> of the period. Positions are kept in [0, period), so every neighbour of
-  !> such a particle is at its plain separation already, and a pair the
-  !> wrap would change is beyond the support both wrapped and not (the
-  !> period is at least twice the support) and adds exact zeros either way:
-  !> the same numbers, a tenth fewer instructions in the pair loops.
-  pure subroutine edge_periods(box, x, y, reach, length, length_y)
+  !> Every periodic direction of the box.
+  pure function wrap_everywhere(box) result(wrap)
+    type(periodic_box_t), intent(in) :: box
+    type(wrapping_t) :: wrap
+    wrap%x = .true.
+    wrap%y = box%length_y > 0
+    wrap%any = .true.
+  end function wrap_everywhere
+
+  !> The directions separation must wrap for the neighbours of a particle at
+  !> (x, y) within `reach` (at least the support): those of the box, but
+  !> for a direction in which the particle is farther than reach from both
+  !> ends of the period. Positions are kept in [0, period), so every
+  !> neighbour of such a particle is at its plain separation already, and a
+  !> pair the wrap would change is beyond the support both wrapped and not
+  !> (the period is at least twice the support) and adds exact zeros either
+  !> way: the same numbers, a tenth fewer instructions in the pair loops.
+  pure function wrapping_near(box, x, y, reach) result(wrap)
     type(periodic_box_t), intent(in) :: box
     real(dp), intent(in) :: x, y, reach
-    real(dp), intent(out) :: length, length_y
-    length = 0
-    if (box%images > 0 .or. x < reach .or. x > box%length - reach) length = box%length
-    length_y = 0
-    if (box%length_y > 0 .and. (y < reach .or. y > box%length_y - reach)) &
-      length_y = box%length_y
-  end subroutine edge_periods
+    type(wrapping_t) :: wrap
+    wrap%x = box%images > 0 .or. x < reach .or. x > box%length - reach
+    wrap%y = box%length_y > 0 .and. (y < reach .or. y > box%length_y - reach)
+    wrap%any = wrap%x .or. wrap%y
+  end function wrapping_near
 
   !> Whether only the nearest image of a particle can be within the
   !> support: the period along x at least twice the support (the y period

@@ -21,7 +21,7 @@
 module sph_shapes
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
-  use sph_periodic, only: periodic_box_t, separation
+  use sph_periodic, only: periodic_box_t, separation, wrap_everywhere
   use sph_text, only: sci, fixed
   implicit none
   private
@@ -109,7 +109,7 @@ contains
     real(dp), intent(out) :: d, normal_x, normal_y
     real(dp) :: dx, dy, r
 
-    call separation(x, y, shape%x_ref, shape%y_ref, box%length, box%length_y, dx, dy)
+    call separation(box, wrap_everywhere(box), x, y, shape%x_ref, shape%y_ref, dx, dy)
     select case (shape%kind)
     case (shape_circle)
       r = sqrt(dx * dx + dy * dy)

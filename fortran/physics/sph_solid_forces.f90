@@ -16,7 +16,7 @@ module sph_solid_forces
   use sph_neighbours, only: neighbour_list_t
   use sph_particles, only: state_t
   use sph_walls, only: update_virtual_particles
-  use sph_periodic, only: periodic_box_t, separation
+  use sph_periodic, only: periodic_box_t, separation, wrap_everywhere
   implicit none
   private
   public :: solid_forces
@@ -47,7 +47,7 @@ contains
         do k = rows%start(b - nf), rows%start(b - nf + 1) - 1
           j = rows%index(k)
           ! x_fb, v_fb: from the solid particle b to the fluid particle j.
-          call separation(s%x(j), s%y(j), s%x(b), s%y(b), box%length, box%length_y, dx0, dy)
+          call separation(box, wrap_everywhere(box), s%x(j), s%y(j), s%x(b), s%y(b), dx0, dy)
           p_sum = p(j) / rho(j)**2 + p(b) / rho(b)**2
           visc = c%nu * c%viscous_scale * (1 / rho(j) + 1 / rho(b))
           do m = -box%images, box%images

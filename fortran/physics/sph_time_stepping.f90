@@ -267,7 +267,7 @@ contains
     type(stepper_t), intent(inout) :: work
 
     call update_virtual_particles(case, work%box, work%table, work%list, t, state)
-    call fit_pair_scratch(state, work%list, work%pairs)
+    call fit_pair_scratch(work%box, state, work%list, work%pairs)
     if (case%semi_implicit_density) then
       if (allocated(work%share)) then
         if (size(work%share) < work%list%n_pairs) deallocate (work%share)

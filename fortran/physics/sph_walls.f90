@@ -27,7 +27,7 @@ module sph_walls
   use sph_solids, only: solid_t, set_solid_motion, solid_displacement, velocity_at
   use sph_shapes, only: signed_distance
   use sph_drive, only: body_force_at
-  use sph_periodic, only: periodic_box_t, separation, wrap_periodic
+  use sph_periodic, only: periodic_box_t, separation, wrap_everywhere, wrap_periodic
   implicit none
   private
   public :: update_virtual_particles, move_solids, mirror_factor
@@ -58,7 +58,7 @@ contains
         sum_w = 0; sum_u = 0; sum_v = 0; sum_p = 0
         do k = rows%start(a - nf), rows%start(a - nf + 1) - 1
           j = rows%index(k)
-          call separation(s%x(a), s%y(a), s%x(j), s%y(j), box%length, box%length_y, dx0, dy)
+          call separation(box, wrap_everywhere(box), s%x(a), s%y(a), s%x(j), s%y(j), dx0, dy)
           ! Every periodic image of j within the support (sph_periodic).
           do m = -box%images, box%images
             dx = dx0 + m * box%length
