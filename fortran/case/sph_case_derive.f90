@@ -10,8 +10,7 @@ module sph_case_derive
   use sph_kernels, only: kernel_support, kernel_name, default_h_factor
   use sph_settings, only: integrator_euler
   use sph_time_stepping, only: explicit_density_limit
-  use sph_equations, only: viscous_lattice_sum
-  use sph_density, only: density_lattice_sum
+  use sph_lattice_sums, only: viscous_lattice_sum, density_lattice_sum
   use sph_exact, only: steady_reference_speed, periodic_reference_speed, reference_scales
   use sph_drive, only: drive_of
   use sph_schedule, only: steps_to, max_steps
@@ -19,7 +18,7 @@ module sph_case_derive
   use sph_growth, only: choose_kernel, choose_shifting, auto_reinit_interval
   use sph_periodic, only: image_count
   use sph_bodies, only: estimated_reference_speed
-  use sph_solids, only: solid_t, solids_of, shape_box, count_lattice, body
+  use sph_solids, only: solid_t, solids_of, shape_box, count_lattice, body, body_count
   use sph_shapes, only: shape_area
   implicit none
   private
@@ -48,7 +47,7 @@ contains
     c%period_y = merge(c%height, 0.0_dp, c%periodic_y)
     ! Bodies (docs/physics.md, "Bodies"); the checks refuse lists of
     ! different lengths, so the shortest is the count until then.
-    c%n_bodies = min(size(c%body_x), size(c%body_y), size(c%body_radius))
+    c%n_bodies = body_count(c)
     c%exact_known = c%n_bodies == 0
     solids = solids_of(c)
     c%solid_fraction = 0

@@ -1,6 +1,7 @@
 core_sources += files(
   'sph_periodic.f90',
   'sph_kernels.f90',
+  'sph_lattice_sums.f90',
   'sph_exact.f90',
   'sph_drive.f90',
   'sph_shapes.f90',

@@ -15,7 +15,7 @@ module sph_bodies
 contains
 
   !> Sangani & Acrivos (1982, Eq. 5.2, after Hasimoto 1959): the drag
-  !> K = F / (mu U) per unit length of a square array of cylinders at solid
+  !> K = F / (mu U) per unit length of a square array of circular cylinders at solid
   !> fraction phi, dilute series,
   !>   K = 4 pi / (-ln(phi)/2 - 0.738 + phi - 0.887 phi^2 + 2.038 phi^3).
   !> Within 0.1 % of their exact K at phi = 0.05 and 0.1, below it beyond

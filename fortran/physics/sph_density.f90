@@ -1,12 +1,13 @@
 !> The density beyond the rates of a step (docs/physics.md, "Time stepping"
 !> and "Density re-initialisation"): the continuity rate at the kicked
 !> velocities (the semi-implicit density), and the density from the
-!> particles' arrangement (summation, with its value on the lattice).
+!> particles' arrangement (summation, scaled by its value on the lattice:
+!> sph_lattice_sums).
 module sph_density
   use sph_kinds, only: dp
   use sph_threads, only: parallel_min_particles
   use sph_case_type, only: case_t
-  use sph_kernels, only: kernel_table_t, table_value, kernel_support, kernel_values
+  use sph_kernels, only: kernel_table_t, table_value
   use sph_particles, only: state_t
   use sph_neighbours, only: neighbour_list_t, relation_t
   use sph_periodic, only: periodic_box_t, separation, wrap_everywhere
@@ -15,7 +16,7 @@ module sph_density
   use sph_settings, only: wall_rule_mirror, continuity_form_volume
   implicit none
   private
-  public :: continuity_increment, summation_density, density_lattice_sum
+  public :: continuity_increment, summation_density
 
 contains
 
@@ -78,23 +79,6 @@ contains
       !$omp end parallel do
     end associate
   end subroutine continuity_increment
-
-  !> sum_j W_ij dx^2 over the infinite initial lattice, self included: the
-  !> density summation's value on the lattice over rho0 (1 to within 1e-4).
-  real(dp) function density_lattice_sum(kernel, h_factor) result(total)
-    integer, intent(in) :: kernel
-    real(dp), intent(in) :: h_factor
-    integer :: i, j, reach
-    real(dp) :: w(1)
-    reach = ceiling(kernel_support(kernel) * h_factor) + 1
-    total = 0
-    do j = -reach, reach
-      do i = -reach, reach
-        call kernel_values(kernel, h_factor, [real(i * i + j * j, dp)], w)
-        total = total + w(1)
-      end do
-    end do
-  end function density_lattice_sum
 
   !> The density of the fluid particles from their arrangement (docs/physics.md,
   !> "Density re-initialisation"): the summation sum_j m_j W_ij over the

@@ -29,8 +29,7 @@ module sph_equations
   use sph_kinds, only: dp
   use sph_threads, only: parallel_min_particles
   use sph_case_type, only: case_t
-  use sph_kernels, only: kernel_table_t, table_force, table_interval, kernel_support, &
-    kernel_gradient_factors
+  use sph_kernels, only: kernel_table_t, table_force, table_interval
   use sph_particles, only: state_t
   use sph_solids, only: body, velocity_at
   use sph_neighbours, only: neighbour_list_t
@@ -40,7 +39,7 @@ module sph_equations
   implicit none
   private
   public :: pair_scratch_t, fit_pair_scratch, fluid_rates, pressure_of_density, &
-    viscous_lattice_sum, col_weight, term_geo_x, term_geo_y
+    col_weight, term_geo_x, term_geo_y
 
   !> Columns of the particles the pair passes read (a row a particle, set
   !> each step by fluid_rates): position, velocity, P / rho^2, 1 / rho, m,
@@ -86,34 +85,6 @@ module sph_equations
   end type pair_scratch_t
 
 contains
-
-  !> Morris's viscous operator applied to u = y^2 on the infinite initial
-  !> lattice, divided by the exact nu d2u/dy2 (docs/physics.md, "Lattice
-  !> sums"): 0.9922 for the quintic, h = 1.1 dx, eta = 0.1 h. Lengths in
-  !> units of dx.
-  real(dp) function viscous_lattice_sum(kernel, h_factor, eta_factor) result(ratio)
-    integer, intent(in) :: kernel
-    real(dp), intent(in) :: h_factor, eta_factor
-    integer :: i, j, reach, m
-    real(dp), allocatable :: r2(:), y2(:), f(:)
-
-    reach = ceiling(kernel_support(kernel) * h_factor) + 1
-    allocate (r2((2 * reach + 1)**2), y2((2 * reach + 1)**2))
-    m = 0
-    do j = -reach, reach
-      do i = -reach, reach
-        if (i == 0 .and. j == 0) cycle
-        m = m + 1
-        r2(m) = real(i * i + j * j, dp)
-        y2(m) = real(j * j, dp)
-      end do
-    end do
-    allocate (f(m))
-    call kernel_gradient_factors(kernel, h_factor, m, r2(:m), f)
-    ! L u = sum_j V_j 2 nu r^2 F / (r^2 + eta^2) (u_i - u_j), with u_i = 0,
-    ! u_j = y_j^2, V_j = 1; the exact value is 2 nu.
-    ratio = -sum(f * r2(:m) * y2(:m) / (r2(:m) + (eta_factor * h_factor)**2))
-  end function viscous_lattice_sum
 
   !> Equation of state P = c^2 (rho - rho0).
   pure elemental real(dp) function pressure_of_density(rho, rho0, c) result(p)

@@ -7,15 +7,17 @@
 !> (separation), and where the period along x is shorter than twice the
 !> support (`images` > 0: the one-column lattice) every image m of it with
 !> |m| <= images counts too, each carrying the particle's state (image
-!> terms beyond the support are exact zeros). Where the period is at least
-!> twice the support only the nearest image can count: nearest_image_only
-!> is the check of the loops that take the nearest image alone.
+!> terms beyond the support are exact zeros; where the period is at least
+!> twice the support, images = 0 and the nearest image is the only one).
+!> Every loop over pairs follows it. A shape takes the nearest image of a
+!> point to its reference point (sph_shapes): the checks keep every body
+!> within half a period of it.
 module sph_periodic
   use sph_kinds, only: dp
   implicit none
   private
   public :: periodic_box_t, wrapping_t, minimum_image, wrap_periodic, image_count, &
-    separation, wrapping_near, wrap_everywhere, nearest_image_only
+    separation, wrapping_near, wrap_everywhere
 
   !> The periods of the box the particles live in.
   type :: periodic_box_t
@@ -86,14 +88,6 @@ contains
     wrap%y = box%length_y > 0 .and. (y < reach .or. y > box%length_y - reach)
     wrap%any = wrap%x .or. wrap%y
   end function wrapping_near
-
-  !> Whether only the nearest image of a particle can be within the
-  !> support: the period along x at least twice the support (the y period
-  !> always is: the checks refuse a body thicker than height - dx).
-  pure logical function nearest_image_only(box)
-    type(periodic_box_t), intent(in) :: box
-    nearest_image_only = box%images == 0
-  end function nearest_image_only
 
   !> A position back into [0, length); wraps counts the periods crossed
   !> (+1 forward, -1 backward), so that the unwrapped position x + wraps

@@ -11,6 +11,7 @@
 module sph_solids
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
+  use sph_settings, only: setting_count, setting_groups, setting_types, setting_list_size
   use sph_periodic, only: periodic_box_t
   use sph_shapes, only: shape_t, plane_shape, body_shape, signed_distance
   use sph_drive, only: bottom_wall, top_wall, wall_speed_at, wall_acceleration_at, &
@@ -18,7 +19,7 @@ module sph_solids
   implicit none
   private
   public :: solid_t, solids_of, shape_box, set_solid_motion, solid_displacement, &
-    velocity_at, lattice_owner, count_lattice, first_body
+    velocity_at, lattice_owner, count_lattice, first_body, body_count
   public :: bottom_wall, top_wall, body
 
   !> A solid's kind: bottom_wall and top_wall (sph_drive), or a body. It is
@@ -63,6 +64,19 @@ contains
       solids(k)%id = k
     end do
   end function solids_of
+
+  !> The bodies the settings describe: the shortest list of &bodies (the
+  !> checks refuse lists of different lengths, sph_case_checks).
+  pure integer function body_count(c) result(n)
+    type(case_t), intent(in) :: c
+    integer :: k
+    n = huge(1)
+    do k = 1, setting_count
+      if (setting_groups(k) == 'bodies' .and. setting_types(k) == 'reals') &
+        n = min(n, setting_list_size(c%settings_t, k))
+    end do
+    if (n == huge(1)) n = 0
+  end function body_count
 
   !> The id of the first body (bodies come after the walls).
   pure integer function first_body(c)
