@@ -6,6 +6,9 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
+import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -55,6 +58,56 @@ def run_sweep(name: str, folder: Path, args: argparse.Namespace) -> list[dict]:
     if failed:
         raise SystemExit(f"{len(failed)} points of {name} failed: {failed[0]['message']}")
     return result.rows
+
+
+def timed_run(case_name: str, threads: int | None = 2, build: Path | None = None,
+              **overrides) -> dict:
+    """One run of cases/<case_name> in a fresh process (so OMP_NUM_THREADS
+    takes effect; None: unset, the core picks the count), on the full
+    lattice unless the overrides say otherwise. build: a folder holding
+    another build of the sphchannel package, run in place of this one
+    (PYTHONPATH)."""
+    overrides = {"reduction": "none", "write_vtk": False} | overrides
+    code = (
+        "import json, sys, sphchannel\n"
+        "case = sphchannel.load_case(sys.argv[1], **json.loads(sys.argv[2]))\n"
+        "r = sphchannel.run(case)\n"
+        "print(json.dumps(dict(steps=r.steps, seconds=r.wall_seconds,"
+        " n=case.derived['n_total'], n_stepped=case.derived['n_stepped'],"
+        " dt=case.derived['dt'], errors=r.errors, threads=r.threads)))\n")
+    finished = subprocess.run([sys.executable, "-c", code, str(CASES / case_name),
+                               json.dumps(overrides)], capture_output=True, text=True,
+                              env=run_environment(threads, build), check=True)
+    return json.loads(finished.stdout.strip().splitlines()[-1])
+
+
+def timed_restart(checkpoint: Path, t_end: float, out: Path, build: Path | None = None) -> dict:
+    """A restart from a checkpoint to t_end, in a fresh process (the core
+    picks the threads), timed by the core: the steps after the checkpoint.
+    build: as for timed_run."""
+    code = (
+        "import json, sys, sphchannel\n"
+        "case = sphchannel.load_restart(sys.argv[1], t_end=float(sys.argv[2]))\n"
+        "r = sphchannel.run(case, out=sys.argv[3])\n"
+        "print(json.dumps(dict(steps=r.steps - r.start_step, seconds=r.wall_seconds,"
+        " n_stepped=case.derived['n_stepped'], builds=r.neighbour_builds,"
+        " threads=r.threads, l2=r.errors[-1]['l2'])))\n")
+    finished = subprocess.run([sys.executable, "-c", code, str(checkpoint), repr(t_end),
+                               str(out)], capture_output=True, text=True,
+                              env=run_environment(None, build), check=True)
+    return json.loads(finished.stdout.strip().splitlines()[-1])
+
+
+def run_environment(threads: int | None, build: Path | None) -> dict:
+    """The environment of a timed run: OMP_NUM_THREADS as given (None:
+    unset), and another build's package first on the path."""
+    env = dict(os.environ)
+    env.pop("OMP_NUM_THREADS", None)
+    if threads is not None:
+        env["OMP_NUM_THREADS"] = str(threads)
+    if build is not None:
+        env["PYTHONPATH"] = str(build)
+    return env
 
 
 def provenance(threads: int) -> dict:

@@ -36,7 +36,6 @@ other many times over.
 from __future__ import annotations
 
 import json
-import os
 import statistics
 import subprocess
 import sys
@@ -52,33 +51,13 @@ from common import (
     results_folder,
     run_sweep,
     sign_figure,
+    timed_restart,
+    timed_run,
     write_csv,
 )
 
 SCENES = {"poiseuille": "poiseuille_re0.1.nml", "couette": "couette_re0.1.nml",
           "shear": "shear_re0.1.nml"}
-
-
-def timed_run(case_name: str, threads: int | None = 2, **overrides) -> dict:
-    """One run in a fresh process (so OMP_NUM_THREADS takes effect; None:
-    unset, the core picks the count), on the full lattice unless the
-    overrides say otherwise."""
-    overrides = {"reduction": "none", "write_vtk": False} | overrides
-    code = (
-        "import json, sys, sphchannel\n"
-        "case = sphchannel.load_case(sys.argv[1], **json.loads(sys.argv[2]))\n"
-        "r = sphchannel.run(case)\n"
-        "print(json.dumps(dict(steps=r.steps, seconds=r.wall_seconds,"
-        " n=case.derived['n_total'], n_stepped=case.derived['n_stepped'],"
-        " dt=case.derived['dt'], errors=r.errors, threads=r.threads)))\n")
-    env = dict(os.environ)
-    env.pop("OMP_NUM_THREADS", None)
-    if threads is not None:
-        env["OMP_NUM_THREADS"] = str(threads)
-    finished = subprocess.run([sys.executable, "-c", code, str(CASES / case_name),
-                               json.dumps(overrides)], capture_output=True, text=True, env=env,
-                              check=True)
-    return json.loads(finished.stdout.strip().splitlines()[-1])
 
 
 def part_one(folder: Path, args) -> list[dict]:
@@ -196,27 +175,6 @@ def part_shared_cores(quick: bool) -> list[dict]:
                      "runs": len(times["1"])})
         print(rows[-1], flush=True)
     return rows
-
-
-def timed_restart(checkpoint: Path, t_end: float, out: Path, build: Path | None = None) -> dict:
-    """A restart from a checkpoint to t_end, in a fresh process (the core
-    picks the threads), timed by the core: the steps after the checkpoint.
-    build: a folder holding another build of the sphchannel package, run in
-    place of this one (PYTHONPATH)."""
-    code = (
-        "import json, sys, sphchannel\n"
-        "case = sphchannel.load_restart(sys.argv[1], t_end=float(sys.argv[2]))\n"
-        "r = sphchannel.run(case, out=sys.argv[3])\n"
-        "print(json.dumps(dict(steps=r.steps - r.start_step, seconds=r.wall_seconds,"
-        " n_stepped=case.derived['n_stepped'], builds=r.neighbour_builds,"
-        " threads=r.threads, l2=r.errors[-1]['l2'])))\n")
-    env = dict(os.environ)
-    env.pop("OMP_NUM_THREADS", None)
-    if build is not None:
-        env["PYTHONPATH"] = str(build)
-    finished = subprocess.run([sys.executable, "-c", code, str(checkpoint), repr(t_end),
-                               str(out)], capture_output=True, text=True, env=env, check=True)
-    return json.loads(finished.stdout.strip().splitlines()[-1])
 
 
 def part_reynolds(folder: Path, quick: bool, baseline: Path | None = None) -> list[dict]:

@@ -24,7 +24,11 @@ SCRIPTS = {
     "stability.py": ["stability.csv", "stability.md", "growth_rates.png"],
     "bodies.py": ["bodies.csv", "bodies.md", "bodies.png", "bodies_channel.csv",
                   "bodies_channel.md", "bodies_channel.png", "bodies_channel_lines.png"],
+    "speed_builds.py": ["speed_builds.csv", "speed_builds.md"],
 }
+#: Arguments a script needs beyond --quick: the build to compare with (here
+#: the installed one itself: the quick run only checks that the script runs).
+ARGUMENTS = {"speed_builds.py": ["--baseline", str(sphchannel.__file__).rsplit("/", 2)[0]]}
 #: Scripts of scenes without an exact solution: no l2 or linf columns.
 NO_EXACT = {"bodies.py"}
 
@@ -33,8 +37,8 @@ NO_EXACT = {"bodies.py"}
 @pytest.mark.parametrize("script", SCRIPTS)
 def test_benchmark_runs_quickly_and_records_its_provenance(script, tmp_path):
     done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), "--quick",
-                           "--out", str(tmp_path)], check=False, capture_output=True, text=True,
-                          timeout=300)
+                           "--out", str(tmp_path), *ARGUMENTS.get(script, [])], check=False,
+                          capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
     for name in SCRIPTS[script]:
         if name.endswith(".png"):

@@ -151,7 +151,7 @@ contains
     type(state_t), intent(inout) :: s        !< its rates drho, ax, ay are set
     type(pair_scratch_t), intent(inout) :: scratch
     integer :: i, j, k, n, nf
-    real(dp) :: sums(3)
+    real(dp) :: sums(3), sum_div, sum_ax, sum_ay
     logical :: volume_form
     type(wrapping_t) :: wrap
 
@@ -172,20 +172,21 @@ contains
     end do
     !$omp end parallel do
 
-    !$omp parallel do schedule(static) private(k, sums) if (n >= parallel_min_particles)
+    !$omp parallel do schedule(static) private(k, sum_div, sum_ax, sum_ay) &
+    !$omp&   if (n >= parallel_min_particles)
     do j = 1, nf
-      sums(:3) = [s%drho(j), s%ax(j), s%ay(j)]
+      sum_div = s%drho(j); sum_ax = s%ax(j); sum_ay = s%ay(j)
       associate (inner => scratch%inner, rows => list%inner)
         do k = rows%start(j), list%split(j) - 1
-          sums(1) = sums(1) + inner(list%partner(k), term_div)
-          sums(2) = sums(2) + inner(list%partner(k), term_ax)
-          sums(3) = sums(3) + inner(list%partner(k), term_ay)
+          sum_div = sum_div + inner(list%partner(k), term_div)
+          sum_ax = sum_ax + inner(list%partner(k), term_ax)
+          sum_ay = sum_ay + inner(list%partner(k), term_ay)
         end do
-        if (volume_form) sums(1) = s%rho(j) * sums(1)
-        s%drho(j) = sums(1)
-        s%ax(j) = sums(2) + body_force
-        s%ay(j) = sums(3)
       end associate
+      if (volume_form) sum_div = s%rho(j) * sum_div
+      s%drho(j) = sum_div
+      s%ax(j) = sum_ax + body_force
+      s%ay(j) = sum_ay
       if (c%shift_particles) call concentration_gradient(list, j, scratch)
     end do
     !$omp end parallel do
@@ -360,6 +361,7 @@ contains
     logical :: keep_geometry, mirror
     integer :: b, k
 
+    if (list%contact%start(i + 1) == list%contact%start(i)) return   ! (most particles)
     xi = q(i, col_x); yi = q(i, col_y); ui = q(i, col_u); vi = q(i, col_v)
     pi_i = q(i, col_p_rho2); inv_rho_i = q(i, col_inv_rho)
     nu_s = c%nu * c%viscous_scale
