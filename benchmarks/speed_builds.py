@@ -1,7 +1,9 @@
 """This build against another, per particle-step, on the scenes every change
 must not slow: the paper's Poiseuille case on the full lattice (40 x 80,
-3000 steps of dt = 1e-5 s) and the square array of cylinders
-(cases/cylinder_array.nml, 60 x 60, to t = 0.3 s).
+3000 steps of dt = 1e-5 s), the square array of cylinders
+(cases/cylinder_array.nml, 60 x 60, to t = 0.3 s), and Re 100 with the
+defaults on the full lattice (20 x 40: the Wendland C2 at 2 dx, shifting,
+the semi-implicit density, to t = 0.05 s).
 
     .venv/bin/python benchmarks/speed_builds.py --baseline DIR [--rounds 7] [--threads 2]
 
@@ -29,6 +31,10 @@ SCENES = {
         "poiseuille_re0.1.nml", {"reduction": "none", "t_end": 0.03, "output_times": [0.03]}),
     "body array (cylinder_array, 60 x 60)": (
         "cylinder_array.nml", {"t_end": 0.3, "output_times": [0.3], "steady_tol": 0.0}),
+    "Re 100, the defaults (20 x 40, full lattice)": (
+        "poiseuille_re0.1.nml", {"nx": 20, "ny": 40, "body_force": 0.8, "kernel": "auto",
+                                 "h_factor": 0.0, "dt": 0.0, "shifting": "on",
+                                 "reduction": "none", "t_end": 0.05, "output_times": [0.05]}),
 }
 
 
