@@ -232,7 +232,8 @@ contains
     real(dp), contiguous, intent(inout) :: q(:, :)
     integer :: j
 
-    !$omp parallel do schedule(static) if (size(s%x) >= parallel_min_particles)
+    !$omp parallel if (size(s%x) >= parallel_min_particles)
+    !$omp do schedule(static)
     do j = 1, size(s%x)
       q(j, col_x) = s%x(j)
       q(j, col_y) = s%y(j)
@@ -244,7 +245,8 @@ contains
       q(j, col_volume) = s%mass(j) / s%rho(j)
       q(j, col_weight) = merge(q(j, col_volume), s%mass(j), volume_form)
     end do
-    !$omp end parallel do
+    !$omp end do nowait
+    !$omp do schedule(static)
     do j = s%n_fluid + 1, size(s%x)
       associate (solid => s%solids(s%owner(j)))
         q(j, col_u_div) = s%u(j)
@@ -253,6 +255,8 @@ contains
           q(j, col_v_div))
       end associate
     end do
+    !$omp end do
+    !$omp end parallel
   end subroutine fill_columns
 
   !> Pass 1 of fluid particle i over its fluid neighbours j > i. With
