@@ -29,8 +29,9 @@ SCRIPTS = {
 #: Arguments a script needs beyond --quick: the build to compare with (here
 #: the installed one itself: the quick run only checks that the script runs).
 ARGUMENTS = {"speed_builds.py": ["--baseline", str(sphchannel.__file__).rsplit("/", 2)[0]]}
-#: Scripts of scenes without an exact solution: no l2 or linf columns.
-NO_EXACT = {"bodies.py"}
+#: Scripts with no l2 or linf columns: scenes without an exact solution,
+#: and timing alone.
+NO_EXACT = {"bodies.py", "speed_builds.py"}
 
 
 @pytest.mark.slow

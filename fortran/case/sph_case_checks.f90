@@ -140,7 +140,9 @@ contains
     if (c%dt_used > c%dt_oscillation * (1 + 1.0e-12_dp) .and. .not. refused) &
       call unstable('dt', c%dt_used, 'follows the oscillation with fewer than 100 steps' &
         // ' a period: it exceeds', c%dt_oscillation, lower_dt)
-    if (c%mach > 0.1_dp .and. .not. refused) &
+    ! (Morris's c gives Mach 0.1 itself where V^2 is the largest term: the
+    ! slack of the other limits keeps its rounding from refusing it.)
+    if (c%mach > 0.1_dp * (1 + 1.0e-12_dp) .and. .not. refused) &
       call unstable('sound_speed', c%c, 'is below the weakly compressible bound: Mach ' &
         // number_text(c%mach) // ' > 0.1 needs c >=', 10 * c%v_ref, &
         'raise it, use sound_speed = 0 for Morris''s choice')

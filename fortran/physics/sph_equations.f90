@@ -139,9 +139,9 @@ contains
   !> Every thread writes only its own particles and pairs, so the sums do not
   !> depend on the number of threads. With the semi-implicit density or
   !> shifting, pass 1 also keeps each pair's F x_ij summed over its images;
-  !> with shifting the two passes also sum the concentration gradient of
-  !> the fluid, solid particles included (docs/physics.md, "Particle
-  !> shifting").
+  !> with shifting pass 2 also sums from them the concentration gradient of
+  !> the fluid, solid particles included (concentration_gradient;
+  !> docs/physics.md, "Particle shifting").
   subroutine fluid_rates(c, box, table, list, body_force, s, scratch)
     type(case_t), intent(in) :: c
     type(periodic_box_t), intent(in) :: box
@@ -262,11 +262,12 @@ contains
   !> Pass 1 of fluid particle i over its fluid neighbours j > i. With
   !> D = v_ij . x_ij F,
   !> A = (P_i/rho_i^2 + P_j/rho_j^2) F dx - nu s (1/rho_i + 1/rho_j) G u_ij
-  !> (B likewise along y), each summed over the periodic images of j
-  !> (pair_terms): i gets (w_j D, -m_j A, -m_j B) and j gets (w_i D, m_i A,
-  !> m_i B), with w = m ('mass') or m / rho ('volume'), kept in terms by
-  !> pair number. sums: i's continuity rate, accelerations and (with
-  !> shifting) concentration gradient so far, from these pairs alone.
+  !> (B likewise along y), each over the periodic images of j
+  !> (nearest_terms, image_terms): i gets (w_j D, -m_j A, -m_j B) and j gets
+  !> (w_i D, m_i A, m_i B), with w = m ('mass') or m / rho ('volume'), kept
+  !> in terms by pair number (with the geometry F x_ij where the
+  !> semi-implicit density or shifting needs it). sums: i's continuity rate
+  !> and accelerations from these pairs.
   subroutine inner_pairs(c, box, wrap, table, list, i, q, terms, images, sums)
     type(case_t), intent(in) :: c
     type(periodic_box_t), intent(in) :: box
