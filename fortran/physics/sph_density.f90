@@ -9,7 +9,7 @@ module sph_density
   use sph_case_type, only: case_t
   use sph_kernels, only: kernel_table_t, table_value
   use sph_particles, only: state_t
-  use sph_neighbours, only: neighbour_list_t, relation_t
+  use sph_neighbours, only: neighbour_list_t
   use sph_periodic, only: periodic_box_t, separation, wrap_everywhere
   use sph_walls, only: mirror_factor
   use sph_equations, only: pair_scratch_t, col_weight, term_geo_x, term_geo_y
@@ -93,10 +93,10 @@ contains
     type(neighbour_list_t), intent(in) :: list
     type(state_t), intent(in) :: s
     real(dp), intent(out) :: new_rho(:)
-    integer :: i, m
-    real(dp) :: sum_m
+    integer :: i, j, k, m
+    real(dp) :: sum_m, dx0, dx, dy
 
-    !$omp parallel do schedule(static) private(m, sum_m) &
+    !$omp parallel do schedule(static) private(j, k, m, sum_m, dx0, dx, dy) &
     !$omp&   if (size(s%x) >= parallel_min_particles)
     do i = 1, s%n_fluid
       sum_m = s%mass(i) * table_value(table, 0.0_dp)
@@ -104,33 +104,20 @@ contains
       do m = 1, box%images
         sum_m = sum_m + 2 * s%mass(i) * table_value(table, (m * box%length)**2)
       end do
-      ! Its fluid neighbours, then its solid ones.
-      call add_masses(box, table, s, i, list%inner, sum_m)
-      call add_masses(box, table, s, i, list%contact, sum_m)
+      ! Every neighbour, fluid and solid alike.
+      associate (rows => list%all)
+        do k = rows%start(i), rows%start(i + 1) - 1
+          j = rows%index(k)
+          call separation(box, wrap_everywhere(box), s%x(i), s%y(i), s%x(j), s%y(j), dx0, dy)
+          do m = -box%images, box%images
+            dx = dx0 + m * box%length
+            sum_m = sum_m + s%mass(j) * table_value(table, dx * dx + dy**2)
+          end do
+        end do
+      end associate
       new_rho(i) = sum_m * case%density_sum_scale
     end do
     !$omp end parallel do
   end subroutine summation_density
-
-  !> total += sum_j m_j W_ij over particle i's row of a relation, every
-  !> periodic image of j included.
-  pure subroutine add_masses(box, table, s, i, rows, total)
-    type(periodic_box_t), intent(in) :: box
-    type(kernel_table_t), intent(in) :: table
-    type(state_t), intent(in) :: s
-    integer, intent(in) :: i
-    type(relation_t), intent(in) :: rows
-    real(dp), intent(inout) :: total
-    integer :: j, k, m
-    real(dp) :: dx0, dx, dy
-    do k = rows%start(i), rows%start(i + 1) - 1
-      j = rows%index(k)
-      call separation(box, wrap_everywhere(box), s%x(i), s%y(i), s%x(j), s%y(j), dx0, dy)
-      do m = -box%images, box%images
-        dx = dx0 + m * box%length
-        total = total + s%mass(j) * table_value(table, dx * dx + dy**2)
-      end do
-    end do
-  end subroutine add_masses
 
 end module sph_density

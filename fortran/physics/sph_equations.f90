@@ -140,7 +140,7 @@ contains
   !> depend on the number of threads. With the semi-implicit density or
   !> shifting, pass 1 also keeps each pair's F x_ij summed over its images;
   !> with shifting pass 2 also sums from them the concentration gradient of
-  !> the fluid, solid particles included (concentration_gradient;
+  !> the fluid, solid particles included (own_gradient, partners_gradient;
   !> docs/physics.md, "Particle shifting").
   subroutine fluid_rates(c, box, table, list, body_force, s, scratch)
     type(case_t), intent(in) :: c
@@ -169,6 +169,8 @@ contains
       call contact_pairs(c, box, wrap, table, list, i, s, scratch%q, scratch%contact, &
         scratch%contact_images, sums)
       s%drho(i) = sums(1); s%ax(i) = sums(2); s%ay(i) = sums(3)
+      ! (While i's pairs' geometry is in the cache.)
+      if (c%shift_particles) call own_gradient(list, i, scratch)
     end do
     !$omp end parallel do
 
@@ -187,41 +189,55 @@ contains
       s%drho(j) = sum_div
       s%ax(j) = sum_ax + body_force
       s%ay(j) = sum_ay
-      if (c%shift_particles) call concentration_gradient(list, j, scratch)
+      if (c%shift_particles) call partners_gradient(list, j, scratch)
     end do
     !$omp end parallel do
   end subroutine fluid_rates
 
-  !> grad C_j = sum_i V_i grad_j W_ji of fluid particle j over its fluid and
-  !> solid neighbours, from the pair geometry F x_ji the pass kept: its own
-  !> pairs (j, i > j), its contact pairs, then the pairs (i, j) its
-  !> neighbours i < j keep (F x_ij = -F x_ji).
-  subroutine concentration_gradient(list, j, scratch)
+  !> The concentration gradient grad C_i = sum_j V_j grad_i W_ij of fluid
+  !> particle i over its fluid and solid neighbours, from the pair geometry
+  !> F x_ij the pass kept (shifting): own_gradient, in pass 1, over its own
+  !> pairs (i, j > i) and its contact pairs; partners_gradient, in pass 2,
+  !> the pairs (j, i) its neighbours j < i keep (F x_ji = -F x_ij).
+  subroutine own_gradient(list, i, scratch)
     type(neighbour_list_t), intent(in) :: list
-    integer, intent(in) :: j
+    integer, intent(in) :: i
     type(pair_scratch_t), intent(inout) :: scratch
     real(dp) :: sum_cx, sum_cy
     integer :: k, kp
     sum_cx = 0; sum_cy = 0
     associate (inner => scratch%inner, rows => list%inner, q => scratch%q, &
         contact => list%contact)
-      do k = list%split(j), rows%start(j + 1) - 1
-        kp = k + list%upper_base(j) - list%split(j)
+      do k = list%split(i), rows%start(i + 1) - 1
+        kp = k + list%upper_base(i) - list%split(i)
         sum_cx = sum_cx + q(rows%index(k), col_volume) * inner(kp, term_geo_x)
         sum_cy = sum_cy + q(rows%index(k), col_volume) * inner(kp, term_geo_y)
       end do
-      do k = contact%start(j), contact%start(j + 1) - 1
+      do k = contact%start(i), contact%start(i + 1) - 1
         sum_cx = sum_cx + q(contact%index(k), col_volume) * scratch%contact(k, 1)
         sum_cy = sum_cy + q(contact%index(k), col_volume) * scratch%contact(k, 2)
       end do
-      do k = rows%start(j), list%split(j) - 1
+    end associate
+    scratch%grad_cx(i) = sum_cx
+    scratch%grad_cy(i) = sum_cy
+  end subroutine own_gradient
+
+  subroutine partners_gradient(list, i, scratch)
+    type(neighbour_list_t), intent(in) :: list
+    integer, intent(in) :: i
+    type(pair_scratch_t), intent(inout) :: scratch
+    real(dp) :: sum_cx, sum_cy
+    integer :: k
+    sum_cx = scratch%grad_cx(i); sum_cy = scratch%grad_cy(i)
+    associate (inner => scratch%inner, rows => list%inner, q => scratch%q)
+      do k = rows%start(i), list%split(i) - 1
         sum_cx = sum_cx - q(rows%index(k), col_volume) * inner(list%partner(k), term_geo_x)
         sum_cy = sum_cy - q(rows%index(k), col_volume) * inner(list%partner(k), term_geo_y)
       end do
     end associate
-    scratch%grad_cx(j) = sum_cx
-    scratch%grad_cy(j) = sum_cy
-  end subroutine concentration_gradient
+    scratch%grad_cx(i) = sum_cx
+    scratch%grad_cy(i) = sum_cy
+  end subroutine partners_gradient
 
   !> The particles' columns (col_*) from the state (the continuity velocity
   !> of the solid particles only: the fluid's is its velocity, which the
@@ -255,7 +271,7 @@ contains
           q(j, col_v_div))
       end associate
     end do
-    !$omp end do
+    !$omp end do nowait
     !$omp end parallel
   end subroutine fill_columns
 

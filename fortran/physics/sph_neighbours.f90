@@ -45,10 +45,12 @@ module sph_neighbours
     type(relation_t) :: of_solid         !< the same pairs, by solid particle
     type(build_record_t) :: built        !< the positions of the build (sph_verlet)
     integer :: builds = 0                !< builds since the list was made
-    !> Scratch of the build: each particle's neighbours (all of them), and
-    !> their rows packed.
-    integer, allocatable :: rows(:, :)
+    !> Every neighbour of each particle, both relations' together in index
+    !> order (a fluid particle's fluid neighbours, then its solid ones): the
+    !> build packs the relations from it, and the density summation, which
+    !> takes fluid and solid neighbours alike, sums over it.
     type(relation_t) :: all
+    integer, allocatable :: rows(:, :)   !< scratch of the build: each particle's row
   end type neighbour_list_t
 
 contains
