@@ -57,7 +57,7 @@ def main() -> None:
     parser.add_argument("--check", action="store_true",
                         help="compare with the committed references, write nothing")
     parser.add_argument("--new", action="store_true",
-                        help="write references that have no committed one to hold to")
+                        help="write a reference that has no committed one to hold to")
     args = parser.parse_args()
     table = references()
     for name in args.names or table:
@@ -69,7 +69,7 @@ def main() -> None:
             worst = deviations(case, rows, result.errors, *load_reference(name))
             print(f"{name:20s} " + "  ".join(f"{k} {v:.1e}" for k, v in worst.items()))
             continue
-        if not args.new:
+        if not args.new or (REFERENCE / f"{name}.json").exists():
             moved = beyond_the_accuracy_tier(case, result.errors, load_reference(name)[1])
             if moved:
                 sys.exit(f"{name}: not written, beyond the accuracy tier "

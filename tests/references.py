@@ -54,8 +54,9 @@ def deviations(case: sphchannel.Case, rows: np.ndarray, records: list[dict],
                reference_rows: np.ndarray, reference_records: list[dict]) -> dict[str, float]:
     """The largest differences from a reference in the rounding tier's
     units: x and y over dx, u and v over V_ref, rho and p over rho0 and
-    rho0 c^2; the flow rate over V_ref height, the body forces over the
-    largest of theirs in the reference."""
+    rho0 c^2; the flow rate over V_ref height; the forces on the solids
+    (the bodies' and the walls') over the largest of them in the reference,
+    and K over its own value."""
     if rows.shape != reference_rows.shape:
         raise AssertionError(f"{rows.shape[0]} rows against the reference's "
                              f"{reference_rows.shape[0]}")
@@ -65,15 +66,22 @@ def deviations(case: sphchannel.Case, rows: np.ndarray, records: list[dict],
              "rho": rho0, "p": rho0 * d["c"] ** 2}
     worst = {name: float(np.max(np.abs(rows[:, k] - reference_rows[:, k]))) / scale[name]
              for k, name in enumerate(COLUMNS)}
-    for measure in ("flow_rate", "body_forces"):
-        now = np.array([r[measure] for r in records], dtype=float)
-        then = np.array([r[measure] for r in reference_records], dtype=float)
+
+    def values(measure, of):
+        return np.array([np.nan if r[measure] is None else r[measure] for r in of], dtype=float)
+
+    forces = ("body_forces", "wall_friction_bottom", "wall_friction_top")
+    force_unit = max((np.nanmax(np.abs(values(m, reference_records)), initial=0.0)
+                      for m in forces), default=0.0)
+    units = {"flow_rate": d["v_ref"] * case.settings["height"],
+             "drag_coefficient": abs(reference_records[-1]["drag_coefficient"] or 0.0)}
+    for measure in ("flow_rate", "drag_coefficient") + forces:
+        now, then = values(measure, records), values(measure, reference_records)
         if now.shape != then.shape:
             raise AssertionError(f"{measure}: {now.shape} against the reference's {then.shape}")
-        unit = d["v_ref"] * case.settings["height"] if measure == "flow_rate" else \
-            np.max(np.abs(then), initial=0.0)
-        if then.size:
-            worst[measure] = float(np.max(np.abs(now - then)) / unit)
+        if np.all(np.isnan(then)) and np.all(np.isnan(now)):
+            continue
+        worst[measure] = float(np.max(np.abs(now - then)) / units.get(measure, force_unit))
     return worst
 
 

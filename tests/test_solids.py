@@ -31,9 +31,10 @@ def mirrored_pair(**overrides):
 def test_two_mirrored_bodies_near_the_walls_take_mirrored_forces():
     """The lattice, the walls and the bodies are mirror-symmetric about the
     centre line and so is the flow: the two drags equal, the lifts opposite,
-    the walls' friction equal, each to 1e-9 of the drag (the particles are
-    summed in orders that differ, so the sums round differently: 1e-14
-    seen). A force taken by the wrong solid breaks the symmetry at once."""
+    the walls' friction equal. Tolerance 1e-9 of the drag: the particles are
+    summed in orders that differ, so the sums round differently (2e-15
+    seen), far below it; a force taken by the wrong solid moves them by
+    the force itself, far above."""
     result = sphchannel.run(mirrored_pair())
     assert [s["name"] for s in result.case.solids] == ["bottom wall", "top wall", "body 1",
                                                        "body 2"]
@@ -73,10 +74,10 @@ def step_to_first_snapshot(case, out):
     return core
 
 
-def add_fluid(core):
-    status = _native.api.run_add_fluid(core.handle, ENTERING["x"], ENTERING["y"],
-                                       ENTERING["u"], ENTERING["v"])
-    assert status == _native.STATUS_OK
+def add_fluid(core, **moved):
+    entering = ENTERING | moved
+    return _native.api.run_add_fluid(core.handle, entering["x"], entering["y"],
+                                     entering["u"], entering["v"])
 
 
 def run_out(core):
@@ -86,16 +87,22 @@ def run_out(core):
     return reply
 
 
-def test_fluid_entering_between_steps_runs_on_as_a_run_started_with_it(tmp_path):
+@pytest.mark.parametrize("integrator", ["euler", "kdk"])
+def test_fluid_entering_between_steps_runs_on_as_a_run_started_with_it(tmp_path, integrator):
     """Three fluid particles enter at the first snapshot (the counts are the
     state's: the neighbour list, the pair passes' scratch and the time
     stepping's grow with them). The run continues as one started afresh
     from that state does (its checkpoint, restarted: scratch made for the
     new count), bit for bit; a scratch left at the old size, or a list not
-    rebuilt, would read out of its arrays or miss the new pairs."""
-    case = sphchannel.load_case(CHANNEL, **(SMALL | {"nx": 24, "ny": 16}))
+    rebuilt, would read out of its arrays or miss the new pairs. kdk carries
+    the rates of the last step (zero for the new particles) and its
+    half-step scratch."""
+    case = sphchannel.load_case(CHANNEL, **(SMALL | {"nx": 24, "ny": 16,
+                                                     "integrator": integrator}))
     grown = step_to_first_snapshot(case, None)
-    add_fluid(grown)
+    # Refused beyond a wall; taken a period along, x brought into it.
+    assert add_fluid(grown, y=ENTERING["y"] + 1e-3) == _native.STATUS_BAD_INPUT
+    assert add_fluid(grown, x=ENTERING["x"] + case.settings["length"]) == _native.STATUS_OK
     reply = run_out(grown)
     n = reply["n_fluid"]
     assert n == case.derived["n_fluid"] + 3
@@ -105,7 +112,7 @@ def test_fluid_entering_between_steps_runs_on_as_a_run_started_with_it(tmp_path)
     grown.close()
 
     first = step_to_first_snapshot(case, tmp_path)
-    add_fluid(first)
+    assert add_fluid(first, x=ENTERING["x"] + case.settings["length"]) == _native.STATUS_OK
     stopped = first.interrupt()
     assert stopped["event"] == "interrupted", stopped
     first.close()

@@ -9,10 +9,10 @@ module sph_case_checks
   use sph_case_derive, only: support_cells, max_particles
   use sph_schedule, only: max_steps, max_output_times
   use sph_text, only: number_text, int_text
-  use sph_periodic, only: periodic_box_t
   use sph_settings, only: wall_rule_mirror, wall_rule_shepard, setting_count, setting_names, &
     setting_groups, setting_types, setting_list_size, setting_value
-  use sph_solids, only: solid_t, solids_of, shape_box, first_body
+  use sph_solids, only: solid_t, solids_of, first_body
+  use sph_periodic, only: periodic_box_t, cell_box
   use sph_shapes, only: shape_extent, inscribed_radius, shape_outline, signed_distance, &
     size_setting
   implicit none
@@ -158,7 +158,9 @@ contains
     !> "Solids"): the lists of &bodies, one value a body; then each body's
     !> shape (sph_shapes) within the cell, thick enough for the kernel
     !> support, and at least dx of fluid from the walls, its own periodic
-    !> images and the other bodies.
+    !> images and the other bodies. The extents and the gaps come from the
+    !> outline (a root found along each ray): a slack of 1e-9 keeps its
+    !> rounding from refusing a body exactly at a bound.
     subroutine check_bodies()
       integer :: k, m, p, first
       real(dp) :: gap, extent(4), thickness, size_value, d, nx, ny
@@ -208,7 +210,7 @@ contains
         return
       end if
       solids = solids_of(c)
-      box = shape_box(c)
+      box = cell_box(c)
       do k = first_body(c), size(solids)
         associate (shape => solids(k)%shape, number => solids(k)%number)
           body_text = 'body ' // int_text(number)
@@ -227,16 +229,17 @@ contains
               // ' dx thick (' // body_text // ' is ' // number_text(thickness / c%dx) &
               // ' dx from its centre to its surface: too thin for the support; raise nx' &
               // ' and ny)')
-          else if (extent(2) - extent(1) > c%length - c%dx) then
+          else if (extent(2) - extent(1) > (c%length - c%dx) * (1 + 1.0e-9_dp)) then
             call refuse(size_name, number_text(size_value), 'a body at most length - dx = ' &
               // number_text(c%length - c%dx) // ' m across x (' // body_text &
               // ' overlaps its own periodic image along x or leaves no fluid between)')
-          else if (c%periodic_y .and. extent(4) - extent(3) > c%height - c%dx) then
+          else if (c%periodic_y .and. extent(4) - extent(3) > (c%height - c%dx) &
+              * (1 + 1.0e-9_dp)) then
             call refuse(size_name, number_text(size_value), 'a body at most height - dx = ' &
               // number_text(c%height - c%dx) // ' m across y (' // body_text &
               // ' overlaps its own periodic image along y or leaves no fluid between)')
-          else if (.not. c%periodic_y .and. (extent(3) < c%dx &
-              .or. extent(4) > c%height - c%dx)) then
+          else if (.not. c%periodic_y .and. (extent(3) < c%dx * (1 - 1.0e-9_dp) &
+              .or. extent(4) > c%height - c%dx * (1 - 1.0e-9_dp))) then
             call refuse('body_y', number_text(shape%y_ref), 'a body at least dx = ' &
               // number_text(c%dx) // ' m from each wall (' // body_text // ' spans y = ' &
               // number_text(extent(3)) // ' to ' // number_text(extent(4)) &
@@ -253,7 +256,7 @@ contains
             call signed_distance(solids(m)%shape, box, ox(p), oy(p), d, nx, ny)
             gap = min(gap, d)
           end do
-          if (gap < c%dx) then
+          if (gap < c%dx * (1 - 1.0e-9_dp)) then
             call refuse('body_x', number_text(solids(k)%shape%x_ref), 'bodies at least dx = ' &
               // number_text(c%dx) // ' m apart: body ' // int_text(solids(k)%number) &
               // ' overlaps body ' // int_text(solids(m)%number) &

@@ -18,7 +18,8 @@ module sph_case_derive
   use sph_growth, only: choose_kernel, choose_shifting, auto_reinit_interval
   use sph_periodic, only: image_count
   use sph_bodies, only: estimated_reference_speed
-  use sph_solids, only: solid_t, solids_of, shape_box, count_lattice, body, body_count
+  use sph_solids, only: solid_t, solids_of, count_lattice, body, body_count
+  use sph_periodic, only: cell_box
   use sph_shapes, only: shape_area
   implicit none
   private
@@ -53,7 +54,7 @@ contains
     c%solid_fraction = 0
     do k = 1, size(solids)
       if (solids(k)%kind == body) c%solid_fraction = c%solid_fraction &
-        + shape_area(solids(k)%shape, shape_box(c))
+        + shape_area(solids(k)%shape, cell_box(c))
     end do
     c%solid_fraction = c%solid_fraction / (c%length * c%height)
 

@@ -7,7 +7,8 @@ module sph_report
   use sph_json, only: json_object_t, json_array_t
   use sph_values, only: reals_json
   use sph_text, only: number_text, int_text, sci, fixed
-  use sph_solids, only: solid_t, solids_of, shape_box, first_body, bottom_wall, top_wall
+  use sph_solids, only: solid_t, solids_of, first_body, bottom_wall, top_wall
+  use sph_periodic, only: cell_box
   use sph_shapes, only: shape_names, shape_description, shape_outline, shape_area, &
     shape_moment
   implicit none
@@ -57,7 +58,7 @@ contains
       type(json_object_t) :: one, outline
       real(dp), allocatable :: x(:), y(:), r(:)
       associate (shape => solid%shape)
-        call shape_outline(shape, shape_box(case), x, y, r)
+        call shape_outline(shape, cell_box(case), x, y, r)
         if (size(x) > 2) then
           x = x(::outline_stride)
           y = y(::outline_stride)
@@ -68,8 +69,8 @@ contains
         call one%add('name', solid_name(solid))
         call one%add('kind', solid%kind)
         call one%add('shape', trim(shape_names(shape%kind)))
-        call one%add('area', shape_area(shape, shape_box(case)))
-        call one%add('moment', shape_moment(shape, shape_box(case)))
+        call one%add('area', shape_area(shape, cell_box(case)))
+        call one%add('moment', shape_moment(shape, cell_box(case)))
         call one%add_json('reference_point', reals_json([shape%x_ref, shape%y_ref]))
         call one%add_json('outline', outline%text())
       end associate

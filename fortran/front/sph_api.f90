@@ -300,17 +300,15 @@ contains
   end subroutine run_fluid
 
   !> For tests: m fluid particles entering a run between its steps, at
-  !> (x, y) with velocity (u, v) (sph_run, add_fluid). status 2 for a run
-  !> that steps one column for the lattice (its particles stand for rows).
+  !> (x, y) with velocity (u, v) (sph_run, add_fluid: status 2 where it
+  !> refuses them).
   subroutine run_add_fluid(handle, m, x, y, u, v, status)
     integer, intent(in) :: handle, m
     real(dp), intent(in) :: x(m), y(m), u(m), v(m)
     integer, intent(out) :: status
     status = 2
     if (.not. valid_handle(handle)) return
-    if (slots(handle)%run%case%columns /= slots(handle)%run%case%nx) return
-    call add_fluid(slots(handle)%run, x, y, u, v)
-    status = 0
+    call add_fluid(slots(handle)%run, x, y, u, v, status)
   end subroutine run_add_fluid
 
   subroutine run_free(handle)

@@ -165,6 +165,10 @@ contains
       s%ax = get_r8(n); s%ay = get_r8(n)
       s%owner = transfer(take(4_8 * n), [1_4], n)
       s%n_fluid = n_fluid
+      if (any(s%owner(:n_fluid) /= 0) .or. any(s%owner(n_fluid + 1:) < 1)) then
+        call refuse('is damaged (its particles'' owners do not match its fluid count)')
+        return
+      end if
       s%wraps = transfer(take(4_8 * n), [1_4], n)
       s%wraps_y = transfer(take(4_8 * n), [1_4], n)
     end associate

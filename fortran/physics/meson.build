@@ -12,6 +12,7 @@ core_sources += files(
   'sph_verlet.f90',
   'sph_neighbours.f90',
   'sph_walls.f90',
+  'sph_pair_scratch.f90',
   'sph_equations.f90',
   'sph_density.f90',
   'sph_solid_forces.f90',

@@ -4,7 +4,8 @@
 module sph_bodies
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
-  use sph_solids, only: solid_t, solids_of, shape_box, body
+  use sph_solids, only: solid_t, solids_of, body
+  use sph_periodic, only: cell_box
   use sph_shapes, only: shape_extent
   implicit none
   private
@@ -56,7 +57,7 @@ contains
     solids = solids_of(c)
     do k = 1, size(solids)
       if (solids(k)%kind /= body) cycle
-      extent = shape_extent(solids(k)%shape, shape_box(c))
+      extent = shape_extent(solids(k)%shape, cell_box(c))
       open_width = open_width - (extent(4) - extent(3))
     end do
     open_width = max(0.1_dp * c%height, open_width)

@@ -22,8 +22,9 @@ module sph_cell_search
   !> wide did (docs/physics.md, "Neighbour search").
   integer, parameter :: cells_along_x = 2, cells_along_y = 6
 
-  !> The cell grid of a build: ncx x ncy cells (at least reach / cells_along_x by reach / cells_along_y), the
-  !> cell of each particle and each cell's members.
+  !> The cell grid of a build: ncx x ncy cells (at least reach /
+  !> cells_along_x by reach / cells_along_y), the cell of each particle and
+  !> each cell's members.
   type :: cell_grid_t
     integer :: ncx = 1, ncy = 1
     real(dp) :: cell_w = 0, cell_h = 0, y_min = 0

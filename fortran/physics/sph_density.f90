@@ -11,8 +11,7 @@ module sph_density
   use sph_particles, only: state_t
   use sph_neighbours, only: neighbour_list_t
   use sph_periodic, only: periodic_box_t, separation, wrap_everywhere
-  use sph_walls, only: mirror_factor
-  use sph_equations, only: pair_scratch_t, col_weight, term_geo_x, term_geo_y
+  use sph_pair_scratch, only: pair_scratch_t, col_weight, term_geo_x, term_geo_y, contact_beta
   use sph_settings, only: wall_rule_mirror, continuity_form_volume
   implicit none
   private
@@ -28,22 +27,21 @@ contains
   !> its velocity, so a contact pair's dv_ib is dv_i (times beta under the
   !> mirror rule). share (>= the inner pairs) and increment (n_fluid) are
   !> scratch.
-  subroutine continuity_increment(c, box, list, du, dv, s, scratch, share, increment)
+  subroutine continuity_increment(c, list, du, dv, s, scratch, share, increment)
     type(case_t), intent(in) :: c
-    type(periodic_box_t), intent(in) :: box
     type(neighbour_list_t), intent(in) :: list
     real(dp), intent(in) :: du(:), dv(:)
     type(state_t), intent(inout) :: s          !< its drho is incremented
     type(pair_scratch_t), intent(in) :: scratch
     real(dp), intent(inout) :: share(:), increment(:)
-    integer :: i, j, k, kp, b
-    real(dp) :: d, sum_d, beta
+    integer :: i, j, k, kp
+    real(dp) :: d, sum_d
     logical :: mirror
 
     mirror = c%wall_rule_kind == wall_rule_mirror
     associate (weight => scratch%q(:, col_weight), terms => scratch%inner, &
         inner => list%inner, contact => list%contact)
-      !$omp parallel do schedule(static) private(j, k, kp, b, d, sum_d, beta) &
+      !$omp parallel do schedule(static) private(j, k, kp, d, sum_d) &
       !$omp&   if (size(s%x) >= parallel_min_particles)
       do i = 1, s%n_fluid
         sum_d = 0
@@ -55,13 +53,9 @@ contains
           share(kp) = weight(i) * d
         end do
         do k = contact%start(i), contact%start(i + 1) - 1
-          b = contact%index(k)
           d = du(i) * scratch%contact(k, 1) + dv(i) * scratch%contact(k, 2)
-          if (mirror) then
-            beta = mirror_factor(c, box, s%solids(s%owner(b)), s%x(i), s%y(i), s%x(b), s%y(b))
-            d = beta * d
-          end if
-          sum_d = sum_d + weight(b) * d
+          if (mirror) d = scratch%contact(k, contact_beta) * d   ! (contact_pairs' beta)
+          sum_d = sum_d + weight(contact%index(k)) * d
         end do
         increment(i) = sum_d
       end do

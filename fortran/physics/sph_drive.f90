@@ -11,7 +11,7 @@ module sph_drive
   private
   public :: bottom_wall, top_wall
   public :: drive_of, body_force_at, wall_speed_at, wall_acceleration_at, &
-    wall_displacement, walls_move
+    wall_displacement
 
   !> The two walls the drive moves (also their solids' kinds, sph_solids,
   !> and the `kind` of their particles in the VTK output).
@@ -33,13 +33,6 @@ contains
     d%b1 = c%u_top_amplitude
     d%omega = c%omega
   end function drive_of
-
-  !> Whether any wall moves at any time.
-  pure logical function walls_move(c)
-    type(case_t), intent(in) :: c
-    walls_move = c%u_bottom /= 0 .or. c%u_top /= 0 .or. c%u_bottom_amplitude /= 0 &
-      .or. c%u_top_amplitude /= 0
-  end function walls_move
 
   pure real(dp) function body_force_at(c, t) result(f)
     type(case_t), intent(in) :: c

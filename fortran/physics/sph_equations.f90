@@ -31,32 +31,17 @@ module sph_equations
   use sph_case_type, only: case_t
   use sph_kernels, only: kernel_table_t, table_force, table_interval
   use sph_particles, only: state_t
-  use sph_solids, only: body, velocity_at
+  use sph_solids, only: solid_t, body, velocity_at
   use sph_neighbours, only: neighbour_list_t
-  use sph_periodic, only: periodic_box_t, wrapping_t, separation, wrapping_near, wrap_everywhere
+  use sph_periodic, only: periodic_box_t, wrapping_t, separation, wrapping_near
+  use sph_pair_scratch, only: pair_scratch_t, tabulate_images, col_x, col_y, col_u, col_v, &
+    col_p_rho2, col_inv_rho, col_mass, col_weight, col_volume, col_u_div, col_v_div, &
+    term_div, term_ax, term_ay, term_geo_x, term_geo_y, contact_beta
   use sph_walls, only: mirror_factor
   use sph_settings, only: wall_rule_mirror, continuity_form_volume
   implicit none
   private
-  public :: pair_scratch_t, fit_pair_scratch, fluid_rates, pressure_of_density, &
-    col_weight, term_geo_x, term_geo_y
-
-  !> Columns of the particles the pair passes read (a row a particle, set
-  !> each step by fluid_rates): position, velocity, P / rho^2, 1 / rho, m,
-  !> the continuity weight w (m, or m / rho for 'volume'), the volume
-  !> m / rho, and a solid particle's velocity in the continuity term (its
-  !> own, the virtual one, for a wall; its body's for a body).
-  integer, parameter :: col_x = 1, col_y = 2, col_u = 3, col_v = 4, col_p_rho2 = 5, &
-    col_inv_rho = 6, col_mass = 7, col_weight = 8, col_volume = 9, col_u_div = 10, &
-    col_v_div = 11, n_columns = 11
-
-  !> Columns of what the inner pass keeps of each pair (i, j > i), by pair
-  !> number (sph_neighbours): j's shares of the continuity rate and of the
-  !> two accelerations, and the pair geometry F x_ij summed over the images
-  !> (kept for the semi-implicit density and shifting). A contact pair
-  !> keeps only its geometry (a solid particle takes no share).
-  integer, parameter :: term_div = 1, term_ax = 2, term_ay = 3, term_geo_x = 4, &
-    term_geo_y = 5, n_terms = 5
+  public :: fluid_rates, pressure_of_density
 
   !> One pair (i, j): what its terms are made of (its separation x_ij to
   !> the nearest image, its velocity differences in the viscous term and in
@@ -70,20 +55,6 @@ module sph_equations
     real(dp) :: d = 0, a = 0, b = 0, gx = 0, gy = 0
   end type pair_t
 
-  !> The pair passes' scratch, sized by the counts of the state and the list
-  !> (fit_pair_scratch): the particles' columns, the inner pairs' terms,
-  !> the contact pairs' geometry, the fluid's concentration gradient
-  !> grad C_i = sum_j V_j grad_i W_ij (shifting; zeros without), and on the
-  !> one-column lattice the sums over each pair's images of F, F dx and G
-  !> (tabulate_images; no rows where only the nearest image counts).
-  type :: pair_scratch_t
-    real(dp), allocatable :: q(:, :)          !< (particles, n_columns)
-    real(dp), allocatable :: inner(:, :)      !< (>= inner pairs, n_terms)
-    real(dp), allocatable :: contact(:, :)    !< (>= contact pairs, 2): F x_ib
-    real(dp), allocatable :: grad_cx(:), grad_cy(:)   !< (fluid particles)
-    real(dp), allocatable :: inner_images(:, :), contact_images(:, :)  !< (pairs, 3)
-  end type pair_scratch_t
-
 contains
 
   !> Equation of state P = c^2 (rho - rho0).
@@ -91,42 +62,6 @@ contains
     real(dp), intent(in) :: rho, rho0, c
     p = c * c * (rho - rho0)
   end function pressure_of_density
-
-  !> Sizes the scratch for the state's particles and the list's pairs, with
-  !> room for 1/8 more pairs so that rebuilt lists rarely reallocate; it
-  !> grows when the counts grow.
-  subroutine fit_pair_scratch(box, s, list, scratch)
-    type(periodic_box_t), intent(in) :: box
-    type(state_t), intent(in) :: s
-    type(neighbour_list_t), intent(in) :: list
-    type(pair_scratch_t), intent(inout) :: scratch
-    integer :: n_contact
-
-    if (allocated(scratch%q)) then
-      if (size(scratch%q, 1) /= size(s%x)) deallocate (scratch%q, scratch%grad_cx, &
-        scratch%grad_cy)
-    end if
-    if (.not. allocated(scratch%q)) allocate (scratch%q(size(s%x), n_columns), &
-      scratch%grad_cx(s%n_fluid), scratch%grad_cy(s%n_fluid))
-    call fit_rows(scratch%inner, list%n_pairs, n_terms)
-    n_contact = list%contact%start(size(list%contact%start)) - 1
-    call fit_rows(scratch%contact, n_contact, 2)
-    call fit_rows(scratch%inner_images, merge(list%n_pairs, 0, box%images > 0), 3)
-    call fit_rows(scratch%contact_images, merge(n_contact, 0, box%images > 0), 3)
-
-  contains
-
-    subroutine fit_rows(a, rows, columns)
-      real(dp), allocatable, intent(inout) :: a(:, :)
-      integer, intent(in) :: rows, columns
-      if (allocated(a)) then
-        if (size(a, 1) >= rows) return
-        deallocate (a)
-      end if
-      allocate (a(rows + rows / 8, columns))
-    end subroutine fit_rows
-
-  end subroutine fit_pair_scratch
 
   !> d rho / dt and d v / dt of the fluid particles of s, at the body force
   !> F (its value at the time of the evaluation, sph_drive).
@@ -139,9 +74,9 @@ contains
   !> Every thread writes only its own particles and pairs, so the sums do not
   !> depend on the number of threads. With the semi-implicit density or
   !> shifting, pass 1 also keeps each pair's F x_ij summed over its images;
-  !> with shifting pass 2 also sums from them the concentration gradient of
-  !> the fluid, solid particles included (own_gradient, partners_gradient;
-  !> docs/physics.md, "Particle shifting").
+  !> with shifting the two passes also sum from them the concentration
+  !> gradient of the fluid, solid particles included (own_gradient,
+  !> partners_gradient; docs/physics.md, "Particle shifting").
   subroutine fluid_rates(c, box, table, list, body_force, s, scratch)
     type(case_t), intent(in) :: c
     type(periodic_box_t), intent(in) :: box
@@ -166,11 +101,12 @@ contains
       wrap = wrapping_near(box, s%x(i), s%y(i), c%cutoff)
       call inner_pairs(c, box, wrap, table, list, i, scratch%q, scratch%inner, &
         scratch%inner_images, sums)
-      call contact_pairs(c, box, wrap, table, list, i, s, scratch%q, scratch%contact, &
-        scratch%contact_images, sums)
+      call contact_pairs(c, box, wrap, table, list, i, s%owner, s%solids, scratch%q, &
+        scratch%contact, scratch%contact_images, sums)
       s%drho(i) = sums(1); s%ax(i) = sums(2); s%ay(i) = sums(3)
       ! (While i's pairs' geometry is in the cache.)
-      if (c%shift_particles) call own_gradient(list, i, scratch)
+      if (c%shift_particles) call own_gradient(list, i, scratch%q, scratch%inner, &
+        scratch%contact, scratch%grad_cx, scratch%grad_cy)
     end do
     !$omp end parallel do
 
@@ -189,7 +125,8 @@ contains
       s%drho(j) = sum_div
       s%ax(j) = sum_ax + body_force
       s%ay(j) = sum_ay
-      if (c%shift_particles) call partners_gradient(list, j, scratch)
+      if (c%shift_particles) call partners_gradient(list, j, scratch%q, scratch%inner, &
+        scratch%grad_cx, scratch%grad_cy)
     end do
     !$omp end parallel do
   end subroutine fluid_rates
@@ -199,44 +136,45 @@ contains
   !> F x_ij the pass kept (shifting): own_gradient, in pass 1, over its own
   !> pairs (i, j > i) and its contact pairs; partners_gradient, in pass 2,
   !> the pairs (j, i) its neighbours j < i keep (F x_ji = -F x_ij).
-  subroutine own_gradient(list, i, scratch)
+  subroutine own_gradient(list, i, q, inner, contact, grad_cx, grad_cy)
     type(neighbour_list_t), intent(in) :: list
     integer, intent(in) :: i
-    type(pair_scratch_t), intent(inout) :: scratch
+    real(dp), contiguous, intent(in) :: q(:, :), inner(:, :), contact(:, :)
+    real(dp), intent(inout) :: grad_cx(:), grad_cy(:)
     real(dp) :: sum_cx, sum_cy
     integer :: k, kp
     sum_cx = 0; sum_cy = 0
-    associate (inner => scratch%inner, rows => list%inner, q => scratch%q, &
-        contact => list%contact)
+    associate (rows => list%inner, solids => list%contact)
       do k = list%split(i), rows%start(i + 1) - 1
         kp = k + list%upper_base(i) - list%split(i)
         sum_cx = sum_cx + q(rows%index(k), col_volume) * inner(kp, term_geo_x)
         sum_cy = sum_cy + q(rows%index(k), col_volume) * inner(kp, term_geo_y)
       end do
-      do k = contact%start(i), contact%start(i + 1) - 1
-        sum_cx = sum_cx + q(contact%index(k), col_volume) * scratch%contact(k, 1)
-        sum_cy = sum_cy + q(contact%index(k), col_volume) * scratch%contact(k, 2)
+      do k = solids%start(i), solids%start(i + 1) - 1
+        sum_cx = sum_cx + q(solids%index(k), col_volume) * contact(k, 1)
+        sum_cy = sum_cy + q(solids%index(k), col_volume) * contact(k, 2)
       end do
     end associate
-    scratch%grad_cx(i) = sum_cx
-    scratch%grad_cy(i) = sum_cy
+    grad_cx(i) = sum_cx
+    grad_cy(i) = sum_cy
   end subroutine own_gradient
 
-  subroutine partners_gradient(list, i, scratch)
+  subroutine partners_gradient(list, i, q, inner, grad_cx, grad_cy)
     type(neighbour_list_t), intent(in) :: list
     integer, intent(in) :: i
-    type(pair_scratch_t), intent(inout) :: scratch
+    real(dp), contiguous, intent(in) :: q(:, :), inner(:, :)
+    real(dp), intent(inout) :: grad_cx(:), grad_cy(:)
     real(dp) :: sum_cx, sum_cy
     integer :: k
-    sum_cx = scratch%grad_cx(i); sum_cy = scratch%grad_cy(i)
-    associate (inner => scratch%inner, rows => list%inner, q => scratch%q)
+    sum_cx = grad_cx(i); sum_cy = grad_cy(i)
+    associate (rows => list%inner)
       do k = rows%start(i), list%split(i) - 1
         sum_cx = sum_cx - q(rows%index(k), col_volume) * inner(list%partner(k), term_geo_x)
         sum_cy = sum_cy - q(rows%index(k), col_volume) * inner(list%partner(k), term_geo_y)
       end do
     end associate
-    scratch%grad_cx(i) = sum_cx
-    scratch%grad_cy(i) = sum_cy
+    grad_cx(i) = sum_cx
+    grad_cy(i) = sum_cy
   end subroutine partners_gradient
 
   !> The particles' columns (col_*) from the state (the continuity velocity
@@ -362,16 +300,19 @@ contains
   !> sums (inner_pairs): the same terms, with b's continuity velocity
   !> (col_u_div) in D and, under the mirror rule, v_ib = beta (v_i - v_wall)
   !> (the wall's particle carries v_wall). A solid particle takes no share;
-  !> the pair's geometry F x_ib is kept in geometry, by its contact entry
-  !> (the semi-implicit density).
-  subroutine contact_pairs(c, box, wrap, table, list, i, s, q, geometry, images, sums)
+  !> the pair's geometry F x_ib is kept in geometry, by its contact entry,
+  !> where the semi-implicit density or shifting needs it, and beta under
+  !> the mirror rule (the semi-implicit density's increment reuses it).
+  subroutine contact_pairs(c, box, wrap, table, list, i, owner, solids, q, geometry, images, &
+      sums)
     type(case_t), intent(in) :: c
     type(periodic_box_t), intent(in) :: box
     type(wrapping_t), intent(in) :: wrap   !< i's (wrapping_near)
     type(kernel_table_t), intent(in) :: table
     type(neighbour_list_t), intent(in) :: list
     integer, intent(in) :: i
-    type(state_t), intent(in) :: s                        !< the owners and the solids
+    integer, intent(in) :: owner(:)                       !< the particles' owners
+    type(solid_t), intent(in) :: solids(:)                !< the state's solids
     real(dp), contiguous, intent(in) :: q(:, :)           !< the particles (fluid_rates)
     real(dp), contiguous, intent(inout) :: geometry(:, :) !< F x_ib of each contact pair
     real(dp), contiguous, intent(in) :: images(:, :)      !< their image sums (tabulate_images)
@@ -399,8 +340,10 @@ contains
         if (keep_geometry) geometry(k, :) = 0
         cycle
       end if
-      if (mirror) beta = mirror_factor(c, box, s%solids(s%owner(b)), xi, yi, q(b, col_x), &
-        q(b, col_y))
+      if (mirror) then
+        beta = mirror_factor(c, box, solids(owner(b)), xi, yi, q(b, col_x), q(b, col_y))
+        geometry(k, contact_beta) = beta
+      end if
       ! (beta = 1 but under the mirror rule: multiplying by 1 is exact.)
       p%x = x_ib; p%y = y_ib
       p%u = beta * (ui - q(b, col_u)); p%v = beta * (vi - q(b, col_v))
@@ -450,53 +393,5 @@ contains
     p%gy = p%y * sum_f
   end subroutine image_terms
 
-  !> The sums over the periodic images m of each pair, |m| <= box%images
-  !> (sph_periodic; those beyond the support add exact zeros), of F, F dx
-  !> and G: the inner pairs by pair number and the contact pairs by entry,
-  !> for the one-column lattice, before its pair pass (the pair loops then
-  !> carry no loop over images).
-  subroutine tabulate_images(box, table, list, scratch)
-    type(periodic_box_t), intent(in) :: box
-    type(kernel_table_t), intent(in) :: table
-    type(neighbour_list_t), intent(in) :: list
-    type(pair_scratch_t), intent(inout) :: scratch
-    integer :: i, k
-    associate (q => scratch%q, inner => list%inner, contact => list%contact)
-      do i = 1, size(inner%start) - 1
-        do k = list%split(i), inner%start(i + 1) - 1
-          call image_sums(k + list%upper_base(i) - list%split(i), inner%index(k), &
-            scratch%inner_images)
-        end do
-        do k = contact%start(i), contact%start(i + 1) - 1
-          call image_sums(k, contact%index(k), scratch%contact_images)
-        end do
-      end do
-    end associate
-
-  contains
-
-    !> Row `row` of sums: the pair (i, j).
-    subroutine image_sums(row, j, sums)
-      integer, intent(in) :: row, j
-      real(dp), intent(inout) :: sums(:, :)
-      real(dp) :: x_ij, y_ij, dx, f, frac, sum_f, sum_fdx, sum_g
-      integer :: m, node
-      call separation(box, wrap_everywhere(box), scratch%q(i, col_x), scratch%q(i, col_y), &
-        scratch%q(j, col_x), scratch%q(j, col_y), x_ij, y_ij)
-      sum_f = 0; sum_fdx = 0; sum_g = 0
-      do m = -box%images, box%images
-        dx = x_ij + m * box%length
-        call table_interval(table, dx * dx + y_ij * y_ij, node, frac)
-        f = table%force(1, node) + frac * table%force(2, node)
-        sum_f = sum_f + f
-        sum_fdx = sum_fdx + f * dx
-        ! G's node and slope added to the sum one after the other: the
-        ! numbers of the paper's cases, bit for bit, as they were first run.
-        sum_g = sum_g + table%force(3, node) + frac * table%force(4, node)
-      end do
-      sums(row, :) = [sum_f, sum_fdx, sum_g]
-    end subroutine image_sums
-
-  end subroutine tabulate_images
 
 end module sph_equations

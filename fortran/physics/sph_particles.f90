@@ -18,11 +18,12 @@ module sph_particles
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_periodic, only: wrap_periodic
-  use sph_solids, only: solid_t, solids_of, shape_box, lattice_owner, set_solid_motion, &
+  use sph_periodic, only: cell_box
+  use sph_solids, only: solid_t, solids_of, body_holding, set_solid_motion, &
     bottom_wall, top_wall
   implicit none
   private
-  public :: fluid, state_t, initial_state, copy_state, particle_kind, add_fluid_particles
+  public :: state_t, initial_state, copy_state, particle_kind, add_fluid_particles
 
   !> The fluid's kind (the `kind` field of the VTK output; a solid's
   !> particles have their solid's kind, sph_solids).
@@ -63,16 +64,13 @@ contains
     allocate (owner_of(case%columns, case%ny), depth_of(case%columns, case%ny))
     do j = 1, case%ny
       do i = 1, case%columns
-        call lattice_owner(state%solids, shape_box(case), (i - 0.5_dp) * case%dx, &
+        call body_holding(state%solids, cell_box(case), (i - 0.5_dp) * case%dx, &
           (j - 0.5_dp) * case%dx, owner_of(i, j), depth_of(i, j))
       end do
     end do
     state%n_fluid = count(owner_of == 0)
-    n_particles = state%n_fluid + count(owner_of > 0 .and. depth_of < case%cutoff)
-    do k = 1, size(state%solids)
-      if (any(state%solids(k)%kind == [bottom_wall, top_wall])) &
-        n_particles = n_particles + case%layers * case%columns
-    end do
+    ! The case counted the lattice by the same rule (sph_solids, count_lattice).
+    n_particles = case%n_stepped
     call allocate_particles(state, n_particles)
     state%step = 0
     random_state = 88172645463325252_8 + case%seed
@@ -113,6 +111,7 @@ contains
         end select
       end associate
     end do
+    if (n /= n_particles) error stop 'sph_particles: the lattice holds other counts than the case'
     ! The fluid at rest, the solids at their speeds at t = 0 (sph_drive:
     ! u_wall + u_wall_amplitude cos 0).
     state%u = 0

@@ -10,14 +10,16 @@
 !> terms beyond the support are exact zeros; where the period is at least
 !> twice the support, images = 0 and the nearest image is the only one).
 !> Every loop over pairs follows it. A shape takes the nearest image of a
-!> point to its reference point (sph_shapes): the checks keep every body
-!> within half a period of it.
+!> point to its reference point (sph_shapes): right for a body within half
+!> a period of that point, which the checks give a shape centred on it (a
+!> circle: a diameter of at most the period less dx).
 module sph_periodic
   use sph_kinds, only: dp
+  use sph_case_type, only: case_t
   implicit none
   private
-  public :: periodic_box_t, wrapping_t, minimum_image, wrap_periodic, image_count, &
-    separation, wrapping_near, wrap_everywhere
+  public :: periodic_box_t, wrapping_t, wrap_periodic, image_count, separation, &
+    wrapping_near, wrap_everywhere, lattice_box, cell_box
 
   !> The periods of the box the particles live in.
   type :: periodic_box_t
@@ -35,6 +37,26 @@ module sph_periodic
   end type wrapping_t
 
 contains
+
+  !> The periods of the lattice a run steps: nx columns or one (then with
+  !> its images along x), and the height with periodic_y.
+  pure function lattice_box(c) result(box)
+    type(case_t), intent(in) :: c
+    type(periodic_box_t) :: box
+    box%length = c%period
+    box%length_y = c%period_y
+    box%images = c%images
+  end function lattice_box
+
+  !> The periods of the case's whole cell, where its solids' shapes live:
+  !> the length (a scene with a body steps every column) and, with
+  !> periodic_y, the height.
+  pure function cell_box(c) result(box)
+    type(case_t), intent(in) :: c
+    type(periodic_box_t) :: box
+    box%length = c%length
+    box%length_y = merge(c%height, 0.0_dp, c%periodic_y)
+  end function cell_box
 
   !> The separation d (|d| < length) to the nearest periodic image, in
   !> [-length/2, length/2]: d, d - length or d + length, exactly. A branch

@@ -17,7 +17,9 @@
 !> signed_distance), its reading from the settings (body_shape) and its
 !> line of the report (shape_description). A closed shape must be
 !> star-shaped about its reference point (every ray from it crosses the
-!> surface once).
+!> surface once) and centred on it (the checks bound its width by the
+!> period less dx, which then keeps it within half a period of the point,
+!> the image signed_distance takes).
 module sph_shapes
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
@@ -25,9 +27,9 @@ module sph_shapes
   use sph_text, only: sci, fixed
   implicit none
   private
-  public :: shape_t, shape_names, shape_circle, shape_plane, body_shape, plane_shape
+  public :: shape_t, shape_names, body_shape, plane_shape
   public :: signed_distance, shape_outline, shape_area, shape_moment, shape_extent
-  public :: inscribed_radius, outline_points, size_setting, shape_description
+  public :: inscribed_radius, size_setting, shape_description
 
   !> The shapes, by kind: a circle (a body), and a plane (a flat wall: the
   !> solid on one side of the line y = y_ref, across the whole period).
@@ -85,8 +87,10 @@ contains
     case (shape_circle)
       text = 'circle at (' // sci(shape%x_ref) // ', ' // sci(shape%y_ref) // ') m, radius ' &
         // sci(shape%radius) // ' m = ' // fixed(shape%radius / dx) // ' dx'
-    case default
+    case (shape_plane)
       text = 'plane y = ' // sci(shape%y_ref) // ' m'
+    case default
+      error stop 'sph_shapes: shape_description of a shape it does not know'
     end select
   end function shape_description
 
@@ -118,10 +122,12 @@ contains
       if (r > 0) then
         normal_x = dx / r; normal_y = dy / r
       end if
-    case default   ! shape_plane: along y only, so no period along y applies
+    case (shape_plane)   ! along y only, so no period along y applies
       d = -shape%side * (y - shape%y_ref)
       normal_x = 0
       normal_y = -shape%side
+    case default
+      error stop 'sph_shapes: signed_distance of a shape it does not know'
     end select
   end subroutine signed_distance
 

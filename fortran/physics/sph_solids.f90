@@ -12,14 +12,14 @@ module sph_solids
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_settings, only: setting_count, setting_groups, setting_types, setting_list_size
-  use sph_periodic, only: periodic_box_t
+  use sph_periodic, only: periodic_box_t, cell_box
   use sph_shapes, only: shape_t, plane_shape, body_shape, signed_distance
   use sph_drive, only: bottom_wall, top_wall, wall_speed_at, wall_acceleration_at, &
     wall_displacement
   implicit none
   private
-  public :: solid_t, solids_of, shape_box, set_solid_motion, solid_displacement, &
-    velocity_at, lattice_owner, count_lattice, first_body, body_count
+  public :: solid_t, solids_of, set_solid_motion, solid_displacement, &
+    velocity_at, body_holding, count_lattice, first_body, body_count
   public :: bottom_wall, top_wall, body
 
   !> A solid's kind: bottom_wall and top_wall (sph_drive), or a body. It is
@@ -33,8 +33,9 @@ module sph_solids
     type(shape_t) :: shape
     !> The rigid motion at the time set_solid_motion was last given: the
     !> velocity of the shape's reference point [m/s], the angular velocity
-    !> about it [1/s], and their rates. A wall slides along x; a body is
-    !> held at rest.
+    !> about it [1/s], and their rates. A wall slides along x (u, and du in
+    !> its wall pressure); a body is held at rest (all zero: v, spin and
+    !> their rates are the place of a motion no solid has yet).
     real(dp) :: u = 0, v = 0, spin = 0
     real(dp) :: du = 0, dv = 0, dspin = 0
   end type solid_t
@@ -47,7 +48,7 @@ contains
     type(solid_t), allocatable :: solids(:)
     integer :: k, walls
 
-    walls = merge(0, 2, c%periodic_y)
+    walls = first_body(c) - 1
     allocate (solids(walls + c%n_bodies))
     if (walls == 2) then
       solids(1)%kind = bottom_wall
@@ -78,20 +79,12 @@ contains
     if (n == huge(1)) n = 0
   end function body_count
 
-  !> The id of the first body (bodies come after the walls).
+  !> The id of the first body: after the two walls, or 1 with periodic_y
+  !> (no walls).
   pure integer function first_body(c)
     type(case_t), intent(in) :: c
     first_body = merge(1, 3, c%periodic_y)
   end function first_body
-
-  !> The periods the shapes of the case live in: the case's length (a scene
-  !> with a body steps every column) and, with periodic_y, its height.
-  pure function shape_box(c) result(box)
-    type(case_t), intent(in) :: c
-    type(periodic_box_t) :: box
-    box%length = c%length
-    box%length_y = merge(c%height, 0.0_dp, c%periodic_y)
-  end function shape_box
 
   !> Each solid's motion at time t: a wall's from the drive (sph_drive), a
   !> body's at rest.
@@ -125,12 +118,13 @@ contains
     v = solid%v + solid%spin * (x - solid%shape%x_ref)
   end subroutine velocity_at
 
-  !> The body whose inside holds the lattice point (x, y), 0 for none, and
-  !> how deep inside its surface the point lies (0 for none). The bodies do
-  !> not overlap (sph_case_checks), so at most one holds a point. This is
-  !> where a solid's particles come from (sph_particles); after that each
-  !> particle carries its owner.
-  pure subroutine lattice_owner(solids, box, x, y, owner, depth)
+  !> The body whose inside holds the point (x, y), 0 for none, and how deep
+  !> inside its surface the point lies (0 for none). The bodies do not
+  !> overlap (sph_case_checks), so at most one holds a point. On the
+  !> lattice this is where a body's particles come from (sph_particles);
+  !> after that each particle carries its owner, and this only asks where a
+  !> fluid particle is (the blow-up check, sph_stability).
+  pure subroutine body_holding(solids, box, x, y, owner, depth)
     type(solid_t), intent(in) :: solids(:)
     type(periodic_box_t), intent(in) :: box
     real(dp), intent(in) :: x, y
@@ -150,7 +144,7 @@ contains
         return
       end if
     end do
-  end subroutine lattice_owner
+  end subroutine body_holding
 
   !> The lattice's fluid points and the points that carry the bodies'
   !> particles: inside a body within `cutoff` of its surface (deeper ones
@@ -167,7 +161,7 @@ contains
     n_body = 0
     do j = 1, c%ny
       do i = 1, c%nx
-        call lattice_owner(solids, shape_box(c), (i - 0.5_dp) * c%dx, (j - 0.5_dp) * c%dx, &
+        call body_holding(solids, cell_box(c), (i - 0.5_dp) * c%dx, (j - 0.5_dp) * c%dx, &
           owner, depth)
         if (owner == 0) then
           n_fluid = n_fluid + 1

@@ -11,8 +11,8 @@ module sph_stability
   use sph_reduction, only: output_index
   use sph_text, only: number_text, int_text
   use sph_particles, only: state_t
-  use sph_solids, only: body, shape_box
-  use sph_shapes, only: signed_distance
+  use sph_solids, only: body_holding
+  use sph_periodic, only: cell_box
   implicit none
   private
   public :: find_blow_up, diagnosis_t, row_spread, row_watch_t, watch_rows, watch_spread
@@ -164,7 +164,7 @@ contains
       end if
       if (worst == 0 .and. case%n_bodies > 0) then
         do i = 1, n
-          call deepest_inside(i, inside, depth)
+          call body_holding(s%solids, cell_box(case), s%x(i), s%y(i), inside, depth)
           if (depth > 0.5_dp * case%cutoff) then
             worst = i
             criterion = 'inside body'
@@ -218,27 +218,6 @@ contains
     diagnosis%rho = s%rho(worst); diagnosis%p = s%p(worst)
     diagnosis%value = value; diagnosis%threshold = threshold
     diagnosis%message = trim(text)
-
-  contains
-
-    !> The body fluid particle i is deepest inside, and how deep (0 for none).
-    subroutine deepest_inside(i, inside, depth)
-      integer, intent(in) :: i
-      integer, intent(out) :: inside
-      real(dp), intent(out) :: depth
-      real(dp) :: d, nx, ny
-      integer :: k
-      inside = 0
-      depth = 0
-      do k = 1, size(s%solids)
-        if (s%solids(k)%kind /= body) cycle
-        call signed_distance(s%solids(k)%shape, shape_box(case), s%x(i), s%y(i), d, nx, ny)
-        if (-d > depth) then
-          inside = k
-          depth = -d
-        end if
-      end do
-    end subroutine deepest_inside
 
   end subroutine find_blow_up
 

@@ -16,7 +16,7 @@
 !>
 !> The neighbour list is a Verlet list: built with reach = support + skin
 !> and rebuilt when particles that may be neighbours have moved by more
-!> than the skin relative to each other (sph_neighbours; the paper's
+!> than the skin relative to each other (sph_verlet; the paper's
 !> all-pair search is rebuilt every step, with no skin). Pairs in the skin
 !> add exact zeros, so when the list is built does not change any number.
 module sph_time_stepping
@@ -30,15 +30,16 @@ module sph_time_stepping
   use sph_settings, only: integrator_kdk, neighbour_search_all_pair
   use sph_walls, only: update_virtual_particles, move_solids
   use sph_drive, only: body_force_at
-  use sph_equations, only: pair_scratch_t, fit_pair_scratch, fluid_rates, pressure_of_density
+  use sph_equations, only: fluid_rates, pressure_of_density
+  use sph_pair_scratch, only: pair_scratch_t, fit_pair_scratch
   use sph_density, only: continuity_increment, summation_density
   use sph_kernels, only: kernel_table_t, build_kernel_table
-  use sph_periodic, only: periodic_box_t, wrap_periodic
+  use sph_periodic, only: periodic_box_t, wrap_periodic, lattice_box
   use sph_stability, only: find_blow_up, diagnosis_t, row_watch_t, watch_rows
   use sph_text, only: number_text
   implicit none
   private
-  public :: stepper_t, start_stepper, advance, periodic_box
+  public :: stepper_t, start_stepper, advance
   public :: explicit_density_limit
 
   !> euler updates the density from the velocities before the kick while
@@ -57,18 +58,19 @@ module sph_time_stepping
 
   !> What a run keeps between steps besides the state: the periods, the
   !> neighbour list, the kernel table and scratch (allocated once, and
-  !> again only when the state's counts grow: fit_scratch; never per step).
+  !> again only when the state's counts or the list's pairs grow:
+  !> fit_scratch, fit_pair_scratch; never per step).
   type :: stepper_t
     type(periodic_box_t) :: box
     type(neighbour_list_t) :: list
     type(kernel_table_t) :: table
-    type(pair_scratch_t) :: pairs              !< the pair passes' (sph_equations)
-    ! Scratch, each for one purpose, n_fluid each.
+    type(pair_scratch_t) :: pairs              !< the pair loops' (sph_pair_scratch)
+    ! Scratch, each for one purpose, n_fluid each but share.
     real(dp), allocatable :: u_half(:), v_half(:), rho_half(:)  !< kdk: after the first kick
     real(dp), allocatable :: du(:), dv(:)      !< euler: the kick, for the density after it
     real(dp), allocatable :: drho_kick(:)      !< ... and the continuity rate's increment
     real(dp), allocatable :: rho_summed(:)     !< the density by summation
-    real(dp), allocatable :: share(:)          !< continuity_increment's pair shares
+    real(dp), allocatable :: share(:)          !< continuity_increment's pair shares (a pair each)
     type(state_t) :: good                      !< the last state that passed the checks
     type(row_watch_t) :: watch                 !< the early warning (sph_stability)
     type(thread_tuner_t) :: tuner              !< the thread count (sph_threads)
@@ -85,15 +87,6 @@ module sph_time_stepping
 contains
 
 
-  !> The periods of the stepped lattice (sph_periodic).
-  pure function periodic_box(case) result(box)
-    type(case_t), intent(in) :: case
-    type(periodic_box_t) :: box
-    box%length = case%period
-    box%length_y = case%period_y
-    box%images = case%images
-  end function periodic_box
-
   !> Prepares the stepping of `state`. With rates_known (a restart of kdk),
   !> the state's rates are those of its last step and are kept.
   subroutine start_stepper(case, state, work, rates_known)
@@ -103,7 +96,7 @@ contains
     logical, intent(in) :: rates_known
 
     call start_tuner(work%tuner, size(state%x))
-    work%box = periodic_box(case)
+    work%box = lattice_box(case)
     work%all_pair = case%neighbour_search_kind == neighbour_search_all_pair
     work%skin = 0
     if (.not. work%all_pair) work%skin = case%skin
@@ -163,9 +156,11 @@ contains
 
     status = 0
     if (work%list%n_fluid /= state%n_fluid .or. size(work%list%built%x0) /= size(state%x)) then
-      ! Particles entered or left since the last step.
+      ! Particles entered or left since the last step: the list, the
+      ! scratch and the thread count (small runs step on one) for them.
       call build_list(case, state, work)
       call fit_scratch(state, work)
+      call start_tuner(work%tuner, size(state%x))
     end if
     call tuner_enter(work%tuner)
     do while (state%step < target_step)
@@ -292,8 +287,8 @@ contains
       ! The density from the velocities after the kick: drho(v + dt a).
       work%du = dt * state%ax(:state%n_fluid)
       work%dv = dt * state%ay(:state%n_fluid)
-      call continuity_increment(case, work%box, work%list, work%du, work%dv, state, &
-        work%pairs, work%share, work%drho_kick)
+      call continuity_increment(case, work%list, work%du, work%dv, state, work%pairs, &
+        work%share, work%drho_kick)
     end if
     associate (x => state%x, y => state%y, u => state%u, v => state%v, &
         rho => state%rho, p => state%p, ax => state%ax, ay => state%ay, &

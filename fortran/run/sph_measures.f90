@@ -17,6 +17,7 @@ module sph_measures
   use sph_solid_forces, only: solid_forces
   use sph_solids, only: body, bottom_wall, top_wall
   use sph_periodic, only: periodic_box_t
+  use sph_reduction, only: output_count
   use, intrinsic :: ieee_arithmetic, only: ieee_value, ieee_quiet_nan
   implicit none
   private
@@ -45,6 +46,7 @@ contains
     r%t = s%step * c%dt_used
     r%t_output = t_output
     r%step = s%step
+    r%fluid_particles = output_count(c, s, .true.)
     call velocity_errors(drive_of(c), c%v_ref, s%y(:nf), s%u(:nf), r%t, r%l2, r%linf)
     r%change = sqrt(maxval((s%u(:nf) - u_last)**2 + (s%v(:nf) - v_last)**2)) / c%v_ref
     r%spread = 0

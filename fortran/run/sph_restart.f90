@@ -10,6 +10,7 @@ module sph_restart
   use sph_checkpoint, only: checkpoint_t, read_checkpoint
   use sph_run_state, only: run_t, add_warning
   use sph_text, only: number_text, int_text
+  use sph_solids, only: solids_of
   implicit none
   private
   public :: restart_case, check_restart, keep_scheduled
@@ -79,6 +80,17 @@ contains
       end if
       return
     end if
+    associate (owner => checkpoint%state%owner)
+      ! (Its solids are the case's: their particles must be theirs.)
+      if (count(owner > 0) /= 2 * case%layers * case%columns + case%n_body_out &
+          .or. maxval([0, owner]) > size(solids_of(case))) then
+        message = 'checkpoint ' // path // ' holds ' // int_text(count(owner > 0)) &
+          // ' particles of ' // int_text(maxval([0, owner])) // ' solids; this case''s ' &
+          // int_text(size(solids_of(case))) // ' solids have ' &
+          // int_text(2 * case%layers * case%columns + case%n_body_out)
+        return
+      end if
+    end associate
     if (checkpoint%state%step > case%n_steps) then
       message = 'setting t_end = ' // number_text(case%t_end) // ' is not accepted: expected' &
         // ' at least the checkpoint''s time ' // number_text(checkpoint%state%step &

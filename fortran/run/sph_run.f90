@@ -21,6 +21,7 @@ module sph_run
   use sph_case_type, only: case_t
   use sph_particles, only: initial_state, copy_state, add_fluid_particles
   use sph_solids, only: solids_of, set_solid_motion
+  use sph_periodic, only: wrap_periodic
   use sph_time_stepping, only: start_stepper, advance
   use sph_stability, only: find_blow_up
   use sph_reduction, only: expand_particles
@@ -218,8 +219,8 @@ contains
 
   !> Stops the run where it is (a front end's interrupt, or a signal it
   !> caught): with files, a checkpoint at the current step, the snapshots so
-  !> far and the summary with outcome 'interrupted' and the signal. A state that fails the blow-up checks is
-  !> reported as the blow-up it is instead.
+  !> far and the summary with outcome 'interrupted' and the signal. A state
+  !> that fails the blow-up checks is reported as the blow-up it is instead.
   subroutine interrupt_run(run, signal, event)
     type(run_t), intent(inout) :: run
     character(len=*), intent(in) :: signal   !< the signal's name ('SIGTERM'), or ''
@@ -259,16 +260,32 @@ contains
 
   !> Fluid particles entering the run between steps, at (x, y) with
   !> velocity (u, v), density rho0 and a lattice particle's mass (as an
-  !> inflow would add them; the tests use it to change the counts). The
-  !> next step rebuilds the neighbour list and grows the scratch.
-  subroutine add_fluid(run, x, y, u, v)
+  !> inflow would add them; the tests use it to change the counts). x is
+  !> taken into the period; status 2 (and nothing added) for a y outside
+  !> the channel, or a run that steps one column for the lattice (its
+  !> particles stand for rows). The next step rebuilds the neighbour list
+  !> and grows the scratch.
+  subroutine add_fluid(run, x, y, u, v, status)
     type(run_t), intent(inout) :: run
     real(dp), intent(in) :: x(:), y(:), u(:), v(:)
+    integer, intent(out) :: status
+    real(dp) :: inside(size(x))
+    integer :: crossed(size(x))
+
+    status = 2
     associate (c => run%case)
-      call add_fluid_particles(run%state, x, y, u, v, c%rho0, c%rho0 * c%dx**2)
+      if (c%columns /= c%nx) return
+      if (.not. c%periodic_y .and. any(y <= 0 .or. y >= c%height)) return
+      inside = x
+      crossed = 0
+      call wrap_periodic(inside, c%period, crossed)
+      call add_fluid_particles(run%state, inside, y, u, v, c%rho0, c%rho0 * c%dx**2)
     end associate
     run%u_last = [run%u_last, u]
     run%v_last = [run%v_last, v]
+    ! The last good state is this one (a blow-up goes back to it).
+    call copy_state(run%state, run%work%good)
+    status = 0
   end subroutine add_fluid
 
 

@@ -114,9 +114,8 @@ contains
     same_folder = same_path(earlier, run%out_dir)
     missing = .false.
     if (run%case%write_profiles) then
-      ! (A snapshot's rows are its fluid particles: as many as now, since
-      ! no particle enters or leaves a run from a case file.)
-      wanted = 1 + int(run%n_done, 8) * output_count(run%case, run%state, .true.)
+      ! The header, and each snapshot's rows: its fluid particles.
+      wanted = 1 + sum(int(run%records(:run%n_done)%fluid_particles, 8))
       call copy_lines(earlier // '/profiles.csv', run%profiles, wanted, copied)
       if (copied /= wanted) then
         missing = run%n_done > 0

@@ -83,7 +83,7 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
     """checkpoint.sphc as {"version", "text", "step", "x", "y", "u", "v",
     "rho", "p", "mass", "drho", "ax", "ay", "owner", "wraps", "wraps_y", "u_last",
     "v_last", "series_times", "source", "records", "warnings", "watch",
-    "mach_warned"} (of
+    "mach_warned", "n_fluid"} (of
     the particles stepped, the n_fluid fluid particles first; owner: 0 for
     a fluid particle, else its solid's id; records: one row of numbers a
     snapshot), after checking its CRC-32 (layout:

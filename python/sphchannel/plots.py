@@ -87,8 +87,9 @@ def plot_profiles(result: Result, path: Path) -> None:
     _save(fig, path)
 
 
-#: Colours of the particle kinds in particles.png (sph_particles: fluid 0,
-#: bottom wall 1, top wall 2, body 3).
+#: Colours of the particle kinds in particles.png (the VTK files' kind:
+#: fluid 0, then the solid's, fortran/physics/sph_solids.f90: bottom wall 1,
+#: top wall 2, body 3).
 KIND_COLOURS = {0: "0.55", 1: "C0", 2: "C3", 3: "C1"}
 KIND_NAMES = {0: "fluid", 1: "bottom wall (virtual)", 2: "top wall (virtual)",
               3: "body (virtual)"}
