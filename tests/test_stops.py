@@ -253,8 +253,10 @@ reduction = "none"
 dt = 2e-5
 """
 
-SWEEP = POINT + """t_end = 0.03
-output_times = [0.002, 0.03]
+#: Four points of 10000 steps (about 0.8 s each on one core): the stop must
+#: find the second one running (at 1500 steps it had sometimes finished).
+SWEEP = POINT + """t_end = 0.2
+output_times = [0.002, 0.2]
 [grid]
 nu = [1.0e-6, 1.1e-6, 1.2e-6, 1.3e-6]
 """
