@@ -116,7 +116,7 @@ def run_array(phi: float, n: int, quick: bool) -> dict:
     case = sphchannel.load_case(CASES / "cylinder_array.nml", **overrides)
     with tempfile.TemporaryDirectory() as folder:
         result = sphchannel.run(case, out=folder)
-    last = result.errors[-1]
+    last = result.measures[-1]
     d = case.derived
     k = last["drag_coefficient"]
     drive = body_force_on_fluid(case)
@@ -160,7 +160,7 @@ def run_pysph(quick: bool) -> list[dict]:
                         f"({error.diagnosis['criterion']})")
         history = [{"t": e["t"], "K": e["drag_coefficient"],
                     "K_exact": exact_k(exact, e["t"])}
-                   for e in result.errors if e["t"] >= exact["t"][0]]
+                   for e in result.measures if e["t"] >= exact["t"][0]]
         last = history[-1] if history else {"t": 0.0, "K": float("nan"), "K_exact": float("nan")}
         # The lattice's body has the area of phi_eff, not phi: the exact K
         # at phi_eff, scaled by the steady Stokes K's ratio (dense grid).
@@ -172,8 +172,8 @@ def run_pysph(quick: bool) -> list[dict]:
                      "K_exact": last["K_exact"], "error": last["K"] / last["K_exact"] - 1,
                      "error_effective": last["K"] / (last["K_exact"] * area_factor) - 1,
                      "history": history,
-                     "force_balance_last": (result.errors[-1]["body_forces"][0][0] / drive - 1
-                                            if result.errors else float("nan")),
+                     "force_balance_last": (result.measures[-1]["body_forces"][0][0] / drive - 1
+                                            if result.measures else float("nan")),
                      "wall_seconds": result.wall_seconds, "outcome": result.outcome,
                      "note": note})
     return rows

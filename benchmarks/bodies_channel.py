@@ -118,9 +118,9 @@ def run_point(geometry: str, flow: str, nx: int, ny: int, quick: bool,
         lines = line_samples(out / "profiles.csv", case.derived["dx"])
     d = case.derived
     if flow == "stokes" or quick:
-        window = result.errors[-1:]
+        window = result.measures[-1:]
     else:
-        window = [e for e in result.errors if e["t"] >= RE10_START]
+        window = [e for e in result.measures if e["t"] >= RE10_START]
 
     def mean(key, index=None):
         values = [e[key] if index is None else e[key][0][index] for e in window]
@@ -131,7 +131,7 @@ def run_point(geometry: str, flow: str, nx: int, ny: int, quick: bool,
     (bottom, _), (top, _) = mean("wall_friction_bottom"), mean("wall_friction_top")
     pushed = body_force_on_fluid(case)
     row = {"geometry": geometry, "flow": flow, "F": force, "nx": nx, "ny": ny,
-           "a_over_dx": g["a"] / d["dx"], "outcome": result.outcome, "t": result.errors[-1]["t"],
+           "a_over_dx": g["a"] / d["dx"], "outcome": result.outcome, "t": result.measures[-1]["t"],
            "samples": len(window), "U": q / 1.0e-3, "U_ref": reference["U"],
            "drag": drag, "drag_ref": reference["drag"], "lift": lift,
            "lift_ref": reference["lift"], "wall_bottom": bottom,

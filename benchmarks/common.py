@@ -42,7 +42,7 @@ def run_sweep(name: str, folder: Path, args: argparse.Namespace) -> list[dict]:
     as Ctrl-C does (the command line's handlers): the running points end
     with their checkpoints, and running the script again continues them."""
     import sphchannel
-    from sphchannel.cli import exit_status, stop_signals_stop_runs
+    from sphchannel.runner import exit_status, stop_signals_stop_runs
     from sphchannel.sweep import SweepInterrupted
 
     try:
@@ -74,7 +74,7 @@ def timed_run(case_name: str, threads: int | None = 2, build: Path | None = None
         "r = sphchannel.run(case)\n"
         "print(json.dumps(dict(steps=r.steps, seconds=r.wall_seconds,"
         " n=case.derived['n_total'], n_stepped=case.derived['n_stepped'],"
-        " dt=case.derived['dt'], errors=r.errors, threads=r.threads)))\n")
+        " dt=case.derived['dt'], errors=r.measures, threads=r.threads)))\n")
     finished = subprocess.run([sys.executable, "-c", code, str(CASES / case_name),
                                json.dumps(overrides)], capture_output=True, text=True,
                               env=run_environment(threads, build), check=True)
@@ -91,7 +91,7 @@ def timed_restart(checkpoint: Path, t_end: float, out: Path, build: Path | None 
         "r = sphchannel.run(case, out=sys.argv[3])\n"
         "print(json.dumps(dict(steps=r.steps - r.start_step, seconds=r.wall_seconds,"
         " n_stepped=case.derived['n_stepped'], builds=r.neighbour_builds,"
-        " threads=r.threads, l2=r.errors[-1]['l2'])))\n")
+        " threads=r.threads, l2=r.measures[-1]['l2'])))\n")
     finished = subprocess.run([sys.executable, "-c", code, str(checkpoint), repr(t_end),
                                str(out)], capture_output=True, text=True,
                               env=run_environment(None, build), check=True)

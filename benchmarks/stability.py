@@ -133,11 +133,11 @@ def run_point(job: tuple) -> dict:
         outcome = result.outcome
     except sphchannel.UnstableRun as unstable:
         result, outcome = unstable.result, "unstable: " + unstable.criterion
-    t = np.array([e["t"] for e in result.errors])
-    spread = np.array([e["spread"] for e in result.errors])
+    t = np.array([e["t"] for e in result.measures])
+    spread = np.array([e["spread"] for e in result.measures])
     rate = growth_rate(t, spread)
     scale = case.settings["height"] ** 2 / case.settings["nu"]
-    last = result.errors[-1] if result.errors else {"t": 0.0, "l2": math.nan, "spread": math.nan}
+    last = result.measures[-1] if result.measures else {"t": 0.0, "l2": math.nan, "spread": math.nan}
     return {"flow": flow, "reynolds": re, "resolution": f"{nx}x{2 * nx}", "shifting": shifting,
             "variation": variation, "outcome": outcome, "t_last": last["t"],
             "growth_rate": rate * scale, "spread_last": last["spread"],

@@ -66,20 +66,20 @@ def main() -> None:
         result = sphchannel.run(case)
         rows = snapshot_rows(entry, case, result.snapshots)
         if args.check:
-            worst = deviations(case, rows, result.errors, *load_reference(name))
+            worst = deviations(case, rows, result.measures, *load_reference(name))
             print(f"{name:20s} " + "  ".join(f"{k} {v:.1e}" for k, v in worst.items()))
             continue
         if not args.new or (REFERENCE / f"{name}.json").exists():
-            moved = beyond_the_accuracy_tier(case, result.errors, load_reference(name)[1])
+            moved = beyond_the_accuracy_tier(case, result.measures, load_reference(name)[1])
             if moved:
                 sys.exit(f"{name}: not written, beyond the accuracy tier "
                          f"({ACCURACY_TIER:g} of the reference's errors): {moved}")
         np.savetxt(REFERENCE / f"{name}.csv", rows, delimiter=",", fmt="%.17g",
                    header=",".join(COLUMNS), comments="")
         (REFERENCE / f"{name}.json").write_text(json.dumps(
-            {"case": entry["case"], "set": entry.get("set", {}), "records": result.errors},
+            {"case": entry["case"], "set": entry.get("set", {}), "records": result.measures},
             indent=1) + "\n")
-        print(f"wrote {name}: {len(result.errors)} snapshots, {rows.shape[0]} rows")
+        print(f"wrote {name}: {len(result.measures)} snapshots, {rows.shape[0]} rows")
 
 
 if __name__ == "__main__":

@@ -1,14 +1,17 @@
 """Bad input gets one clear line naming the setting (as a word), the value
 given and what is accepted; exit status 2; no traceback, no Fortran runtime
 dump and no output written. Both front ends, and the Python API (CaseError
-is a ValueError)."""
+is a ValueError, with the refusal's kind and the setting it names). These
+are the tests of the messages' wording, one table per family; other tests
+tell refusals apart by their kind."""
 
 import re
 import sys
 
 import pytest
 import sphchannel
-from conftest import CASES, run_command
+from conftest import CASES, ROOT, run_command
+from sphchannel.case import load_case_with_entries
 
 GOOD = CASES / "poiseuille_re0.1.nml"
 
@@ -31,6 +34,24 @@ BAD_FILES = {
     "output times not increasing": (("&fluid\n body_force = 8e-4 /\n&output\n"
                                     " output_times = 0.2, 0.1\n/\n"),
                                     "output_times", "0.1", ["increasing"]),
+}
+
+#: label: (the refusal's kind, the setting CaseError.setting names)
+KINDS = {
+    "unknown setting": ("name", "nxx"), "bad integer": ("value", "nx"),
+    "bad real": ("value", "nu"), "real with trailing text": ("value", "nu"),
+    "wrong group": ("name", "nx"), "unknown group": ("name", None),
+    "unclosed group": ("syntax", None), "unclosed text": ("syntax", None),
+    "no value": ("value", "nx"), "outside a group": ("syntax", None),
+    "bad kernel": ("value", "kernel"), "bad geometry": ("combination", "nx"),
+    "dt above limit": ("limit", "dt"), "output times not increasing": ("value", "output_times"),
+    "unknown override": ("name", "nxx"), "bad override value": ("value", "nx"),
+    "negative dt": ("value", "dt"), "negative viscosity": ("value", "nu"),
+    "thin wall": ("combination", "wall_layers"),
+    "channel narrower than the support": ("combination", "ny"),
+    "no driver": ("combination", "body_force"), "mach above 0.1": ("limit", "sound_speed"),
+    "not key=value": ("syntax", None), "bad logical": ("value", "write_profiles"),
+    "bad choice": ("value", "integrator"), "jitter out of range": ("value", "jitter"),
 }
 
 #: label: (overrides, the setting named, the value named, other words)
@@ -79,9 +100,10 @@ def test_bad_case_file_is_refused_by_both_front_ends(label, tmp_path, fortran):
         done = run_command(args + ["--out", str(out)])
         assert_one_clean_line(done, name, value, words)
         assert not out.exists()
-    with pytest.raises(ValueError) as error:
+    with pytest.raises(sphchannel.CaseError) as error:
         sphchannel.load_case(path)
     assert_names(str(error.value), name, value, words)
+    assert (error.value.kind, error.value.setting) == KINDS[label]
 
 
 @pytest.mark.parametrize("label", BAD_OVERRIDES)
@@ -93,14 +115,23 @@ def test_bad_override_is_refused_by_both_front_ends(label, tmp_path, fortran):
         done = run_command(args + sets + ["--out", str(out)])
         assert_one_clean_line(done, name, value, words)
         assert not out.exists()
+    with pytest.raises(sphchannel.CaseError) as error:
+        load_case_with_entries(GOOD, entries)
+    assert str(error.value) == done.stderr.strip().removeprefix("sphchannel: ")
+    assert (error.value.kind, error.value.setting) == KINDS[label]
+
+
+def test_every_table_entry_has_its_kind():
+    assert set(KINDS) == set(BAD_FILES) | set(BAD_OVERRIDES)
 
 
 def test_missing_case_file(tmp_path, fortran):
     missing = str(tmp_path / "nope.nml")
     for args in ([fortran, missing], [sys.executable, "-m", "sphchannel", "run", missing]):
         assert_one_clean_line(run_command(args), "", "", ["nope.nml", "cannot be opened"])
-    with pytest.raises(sphchannel.CaseError, match="cannot be opened"):
+    with pytest.raises(sphchannel.CaseError, match="cannot be opened") as error:
         sphchannel.load_case(missing)
+    assert error.value.kind == "file"
 
 
 def test_api_overrides_name_the_setting():
@@ -125,7 +156,23 @@ def test_output_folder_that_cannot_be_made_is_refused_before_the_run(tmp_path, f
         assert len(line) == 1 and str(out) in line[0] and "cannot" in line[0], done.stderr
         assert "Traceback" not in done.stderr
         assert not any(line.startswith("t = ") for line in done.stdout.splitlines())
+    with pytest.raises(sphchannel.CaseError) as error:
+        sphchannel.run(sphchannel.load_case(GOOD, t_end=100), out=out)
+    assert error.value.kind == "output" and str(out) in str(error.value)
     assert blocker.read_text() == "not a folder"
+
+
+def test_the_kinds_of_refusal_are_the_cores_and_documented():
+    """The core names its kinds (fortran/base/sph_refusals.f90): the case
+    files' page and CaseError's docstring list them all, and no other."""
+    from sphchannel import _native
+
+    kinds = {_native.reply(_native.api.refusal_kind(status)) for status in range(2, 100)}
+    page = (ROOT / "docs" / "guide" / "case-files.md").read_text()
+    documented = set(re.findall(r"^\| `(\w+)` \|", page, flags=re.MULTILINE))
+    assert documented == kinds
+    docstring = sphchannel.CaseError.__doc__
+    assert set(re.findall(r"``'(\w+)'``", docstring)) == kinds
 
 
 def test_bad_command_line_usage(fortran):

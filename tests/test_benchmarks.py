@@ -62,9 +62,12 @@ def test_benchmark_runs_quickly_and_records_its_provenance(script, tmp_path):
             committed = (ROOT / "benchmarks" / "results" / name).read_text().splitlines()[0]
             assert set(committed.split(",")) <= set(rows[0]), name
             # Errors are fractions of V_ref: at least one finite, none
-            # negative; below 1 where the script runs stable schemes only
-            # (the stress and stability studies go past the limits on
-            # purpose, and a quick run may not reach a time: nan).
+            # negative; below 6 % of V_ref where the script runs stable
+            # schemes only (the quick runs are coarse and short: the
+            # largest seen, 3.0 %, is Linf of shear flow under the mirror
+            # rule with beta_max 1.5 at t = 0.01 s, the start-up's steep
+            # profile; a sign error or a missing term gives tens of %). The stress and stability studies go past the limits on
+            # purpose, and a quick run may not reach a time: nan.
             bounded = script not in ("stress.py", "stability.py")
             errors = [float(value) for row in rows for key, value in row.items()
                       if value and (key in ("l2", "linf") or key.startswith(("l2_", "linf_")))]
@@ -73,7 +76,7 @@ def test_benchmark_runs_quickly_and_records_its_provenance(script, tmp_path):
                 assert not errors, name
             else:
                 assert finite and min(finite) >= 0, name
-                assert not bounded or max(finite) < 1, (name, max(finite))
+                assert not bounded or max(finite) < 0.06, (name, max(finite))
             for row in rows:
                 for key, value in row.items():
                     if value and key in ("wall_seconds", "seconds"):

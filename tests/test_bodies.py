@@ -41,40 +41,51 @@ def steady(tmp_path_factory):
     return sphchannel.run(small_case(), out=out), out
 
 
-#: overrides: (the setting named, words of the message)
+#: overrides: the setting the refusal names (all are settings that do not
+#: go together: kind 'combination')
 REFUSALS = {
-    "lists of different lengths": ({"body_y": [5e-4, 2e-4]}, "body_y",
-                                   ["2 values given, 1 expected", "one per body"]),
+    "lists of different lengths": ({"body_y": [5e-4, 2e-4]}, "body_y"),
     "periodic y without a body": ({"body_x": [], "body_y": [], "body_radius": []},
-                                  "periodic_y", ["without a body", "accelerates"]),
-    "periodic y with a moving wall": ({"u_top": 1e-5}, "u_top", ["no walls"]),
-    "periodic y with wall layers": ({"wall_layers": 4}, "wall_layers", ["no walls"]),
-    "mirror rule with a body": ({"wall_rule": "mirror"}, "wall_rule", ["'shepard'"]),
-    "too thin for the support": ({"body_radius": [3e-5]}, "body_radius",
-                                 ["kernel support", "dx", "body 1"]),
-    "overlaps its own image": ({"body_radius": [5.5e-4]}, "body_radius",
-                               ["own periodic image", "body 1"]),
-    "no fluid between it and its image": ({"body_radius": [4.9e-4]}, "body_radius",
-                                          ["length - dx", "no fluid between"]),
-    "centre outside the cell": ({"body_x": [1.2e-3]}, "body_x", ["[0, length", "body 1"]),
+                                  "periodic_y"),
+    "periodic y with a moving wall": ({"u_top": 1e-5}, "u_top"),
+    "periodic y with wall layers": ({"wall_layers": 4}, "wall_layers"),
+    "mirror rule with a body": ({"wall_rule": "mirror"}, "wall_rule"),
+    "too thin for the support": ({"body_radius": [3e-5]}, "body_radius"),
+    "overlaps its own image": ({"body_radius": [5.5e-4]}, "body_radius"),
+    "no fluid between it and its image": ({"body_radius": [4.9e-4]}, "body_radius"),
+    "centre outside the cell": ({"body_x": [1.2e-3]}, "body_x"),
     "overlaps another body": ({"body_x": [3e-4, 5e-4], "body_y": [5e-4, 5e-4],
-                               "body_radius": [1.5e-4, 1.5e-4]}, "body_x",
-                              ["overlaps body 1", "body 2"]),
-    "overlaps a wall": ({"periodic_y": False, "body_y": [1.2e-4]}, "body_y",
-                        ["from each wall", "body 1"]),
+                               "body_radius": [1.5e-4, 1.5e-4]}, "body_x"),
+    "overlaps a wall": ({"periodic_y": False, "body_y": [1.2e-4]}, "body_y"),
 }
 
 
 @pytest.mark.parametrize("label", REFUSALS)
-def test_each_body_setting_is_refused_in_one_line_naming_the_body(label):
-    overrides, name, words = REFUSALS[label]
+def test_each_body_setting_is_refused_naming_it(label):
+    overrides, name = REFUSALS[label]
     with pytest.raises(sphchannel.CaseError) as error:
         small_case(**overrides)
-    message = str(error.value)
-    assert len(message.splitlines()) == 1, message
-    assert name in message, message
-    for word in words:
-        assert word in message, (word, message)
+    assert (error.value.kind, error.value.setting) == ("combination", name), error.value
+    assert len(str(error.value).splitlines()) == 1, error.value
+
+
+#: The wording of the bodies' refusals: each names the body and why.
+WORDING = {
+    "lists of different lengths": ["2 values given, 1 expected", "one per body"],
+    "too thin for the support": ["kernel support", "dx", "body 1", "raise nx and ny"],
+    "overlaps its own image": ["own periodic image", "body 1"],
+    "no fluid between it and its image": ["length - dx", "no fluid between"],
+    "overlaps another body": ["overlaps body 1", "body 2"],
+    "overlaps a wall": ["from each wall", "body 1"],
+}
+
+
+def test_the_body_refusals_say_which_body_and_why():
+    for label, words in WORDING.items():
+        with pytest.raises(sphchannel.CaseError) as error:
+            small_case(**REFUSALS[label][0])
+        for word in words:
+            assert word in str(error.value), (label, word, str(error.value))
 
 
 def test_both_front_ends_refuse_a_body_with_exit_2_and_write_nothing(tmp_path):
@@ -96,7 +107,7 @@ def test_the_body_force_on_the_fluid_balances_the_drag_at_steady_state(steady):
     result, _ = steady
     assert result.outcome == "steady"
     drive = body_force_on_fluid(result.case)
-    fx, fy = result.errors[-1]["body_forces"][0]
+    fx, fy = result.measures[-1]["body_forces"][0]
     assert fx == pytest.approx(drive, rel=5e-3)
     # The cell is symmetric about the flow's axis: no lift.
     assert abs(fy) < 1e-6 * fx
@@ -110,8 +121,8 @@ def test_k_at_a_coarse_resolution_is_within_2_percent_of_sangani_acrivos(steady)
     virtual velocity in the continuity equation: +1 % at 40 x 40, a missing pressure
     term: tens of %)."""
     result, _ = steady
-    k = result.errors[-1]["drag_coefficient"]
-    q = result.errors[-1]["flow_rate"]
+    k = result.measures[-1]["drag_coefficient"]
+    q = result.measures[-1]["flow_rate"]
     case = result.case
     assert k == pytest.approx(case.settings["body_force"] * 1e-9 / (case.settings["nu"] * q))
     assert k == pytest.approx(K_TABLE, rel=0.02)
@@ -152,7 +163,7 @@ def test_a_body_across_the_periodic_boundaries_feels_what_it_feels_at_the_centre
     centre = sphchannel.run(small_case(**run))
     for x, y in ((5.0e-4, 0.0), (0.0, 5.0e-4), (0.0, 0.0)):
         moved = sphchannel.run(small_case(body_x=[x], body_y=[y], **run))
-        for a, b in zip(centre.errors, moved.errors, strict=True):
+        for a, b in zip(centre.measures, moved.measures, strict=True):
             drag = abs(a["body_forces"][0][0])
             np.testing.assert_allclose(b["body_forces"], a["body_forces"], rtol=0,
                                        atol=1e-12 * drag)
@@ -278,7 +289,7 @@ def test_a_cylinder_between_the_walls_matches_the_finite_element_stokes_flow(tmp
     path.write_text(text)
     result = sphchannel.run(sphchannel.load_case(path), out=tmp_path / "out")
     assert result.outcome == "steady"
-    last = result.errors[-1]
+    last = result.measures[-1]
     force = 1.0e-3
     assert last["flow_rate"] / 1.0e-3 == pytest.approx(reference["U_per_F"] * force, rel=0.01)
     drag, lift = last["body_forces"][0]
@@ -313,7 +324,7 @@ def test_the_lift_off_centre_falls_with_the_force_as_the_flows_inertia_does(tmp_
                     .replace("t_end = 1.5", "t_end = 4.0"))
     result = sphchannel.run(sphchannel.load_case(path, write_vtk=False), out=tmp_path / "out")
     assert result.outcome == "steady"
-    drag, lift = result.errors[-1]["body_forces"][0]
+    drag, lift = result.measures[-1]["body_forces"][0]
     inertial = next(r["lift_over_drag"] for r in FEM_RADIUS["D"]["inertial_lift"]
                     if r["F"] == force)
     assert abs(lift) < 1e-3 * drag
@@ -328,7 +339,7 @@ def test_the_shipped_channel_case_matches_the_finite_element_stokes_flow(tmp_pat
     case = sphchannel.load_case(CASES / "cylinder_channel.nml", write_vtk=False)
     result = sphchannel.run(case, out=tmp_path / "out")
     assert result.outcome == "steady"
-    last = result.errors[-1]
+    last = result.measures[-1]
     reference = FEM["geometries"]["B"]["stokes"]["reference"]["at_F=1e-3"]
     assert last["flow_rate"] / 1.0e-3 == pytest.approx(reference["U"], rel=0.01)
     assert last["body_forces"][0][0] == pytest.approx(reference["drag"], rel=0.01)
@@ -366,6 +377,6 @@ def test_fluid_streaming_past_a_body_is_held_by_strong_shifting(tmp_path):
     case, reference = re1_case(tmp_path, shifting="on", shifting_coefficient=5.0,
                                density_reinit=1, t_end=0.6, steady_tol=0.0)
     result = sphchannel.run(case, out=tmp_path / "out")
-    last = result.errors[-1]
+    last = result.measures[-1]
     assert last["flow_rate"] / 1.0e-3 == pytest.approx(reference["U"], rel=0.02)
     assert last["body_forces"][0][0] == pytest.approx(reference["drag"], rel=0.02)

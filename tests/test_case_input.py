@@ -38,7 +38,7 @@ def test_the_case_file_is_not_read_again_after_load_case(tmp_path, change):
         path.unlink()
     again = sphchannel.run(case)
     np.testing.assert_array_equal(again.snapshots[-1].u, reference.snapshots[-1].u)
-    assert again.errors == reference.errors
+    assert again.measures == reference.measures
     assert sphchannel.exact_velocity(case, 5e-4, 0.005) == pytest.approx(
         sphchannel.exact_velocity(sphchannel.load_case(CASE, **SHORT), 5e-4, 0.005), abs=0)
 
@@ -123,8 +123,9 @@ def test_more_output_times_than_before_are_all_taken():
 
 
 def test_too_many_output_times_are_refused_with_the_bound():
-    with pytest.raises(sphchannel.CaseError, match=r"\boutput_interval = 1e-06\b.*100000"):
+    with pytest.raises(sphchannel.CaseError, match=r"\b100000 output times") as error:
         sphchannel.load_case(CASE, t_end=1.0, output_interval=1e-6, output_times=[])
+    assert (error.value.kind, error.value.setting) == ("limit", "output_interval")
 
 
 @pytest.mark.slow

@@ -15,12 +15,19 @@ def sphchannel_cli(*args, cwd=None):
     return run_command([sys.executable, "-m", "sphchannel", *args], cwd=cwd)
 
 
-def test_cases_lists_every_case_of_the_repository_with_a_line_each():
+def test_cases_lists_every_case_of_the_repository_with_its_first_sentence():
+    """Each case by name, then its comment's first sentence, whole (not cut
+    at the end of a comment line), wrapped within 80 columns."""
     done = sphchannel_cli("cases")
     assert done.returncode == 0
     lines = done.stdout.splitlines()
-    assert [line.split()[0] for line in lines] == SHIPPED
-    assert all(len(line.split()) > 3 for line in lines)   # with what it is
+    assert [line.split()[0] for line in lines if not line.startswith(" ")] == SHIPPED
+    assert max(map(len, lines)) < 80
+    entries = done.stdout.replace("\n" + " " * 24, " ").splitlines()
+    assert all(len(entry.split()) > 3 and entry.endswith(".") for entry in entries), entries
+    # The array's sentence runs over two comment lines of its file.
+    array = next(entry for entry in entries if entry.startswith("cylinder_array"))
+    assert array.endswith("the drag against Sangani & Acrivos 1982)."), array
 
 
 def test_the_shipped_cases_are_the_repositorys(tmp_path):

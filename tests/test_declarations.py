@@ -38,11 +38,11 @@ def test_kinetic_energy_follows_the_exact_solution(reduction):
                                 output_times=[0.02, 0.1, 0.3], dt=0.0)
     result = sphchannel.run(case)
     steady = exact_kinetic_energy(case, 100.0)
-    for errors in result.errors:
+    for errors in result.measures:
         exact = exact_kinetic_energy(case, errors["t"])
         assert abs(errors["kinetic_energy"] - exact) < 0.01 * steady, (errors["t"], exact)
     # And it grows from rest towards the steady value, which it does not pass.
-    energies = [e["kinetic_energy"] for e in result.errors]
+    energies = [e["kinetic_energy"] for e in result.measures]
     assert energies == sorted(energies) and energies[-1] < 1.01 * steady
 
 
@@ -52,7 +52,7 @@ def test_every_snapshot_field_is_a_declared_measure_in_order(tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     for snapshot in summary["snapshots"]:
         assert list(snapshot) == names
-    assert [list(e) for e in result.errors] == [names] * len(result.errors)
+    assert [list(e) for e in result.measures] == [names] * len(result.measures)
     for measure in measures_schema()["measures"]:
         assert measure["meaning"] and isinstance(measure["unit"], str)
 

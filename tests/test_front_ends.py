@@ -103,7 +103,11 @@ def test_write_profiles_false_writes_no_profiles_even_on_a_blow_up(tmp_path, fro
         done = cli(front, out, "write_profiles=.false.", *extra)
         assert done.returncode == code, done.stderr
         assert not (out / "profiles.csv").exists() and not (out / "profiles.png").exists()
-        assert json.loads((out / "summary.json").read_text())["snapshots"] or code == 3
+        summary = json.loads((out / "summary.json").read_text())
+        if code == 0:
+            assert summary["outcome"] == "completed" and summary["snapshots"]
+        else:
+            assert summary["outcome"] == "unstable" and (out / "diagnosis.json").exists()
 
 
 @pytest.mark.parametrize("front", [pytest.param("python", marks=pytest.mark.slow), "fortran"])

@@ -14,8 +14,8 @@ LATTICE = {"nx": 20, "ny": 40, "dt": 0.0, "reduction": "none", "output_times": [
 
 
 def growth(result, t_from):
-    t = np.array([e["t"] for e in result.errors])
-    spread = np.array([e["spread"] for e in result.errors])
+    t = np.array([e["t"] for e in result.measures])
+    spread = np.array([e["spread"] for e in result.measures])
     use = (t >= t_from) & (spread > 1e-13) & (spread < 1e-3)
     assert use.sum() >= 3, spread
     return np.polyfit(t[use], np.log(spread[use]), 1)[0]
@@ -48,8 +48,8 @@ def test_shifting_removes_the_growth_and_keeps_the_accuracy():
     assert case.settings["shifting"] == "auto" and "shifting on" in case.report
     result = sphchannel.run(case)
     assert result.outcome == "completed"
-    assert max(e["spread"] for e in result.errors) < 1e-12
-    for errors in result.errors[1:]:
+    assert max(e["spread"] for e in result.measures) < 1e-12
+    for errors in result.measures[1:]:
         assert errors["l2"] < 0.002 and errors["linf"] < 0.005, errors
 
 
@@ -64,8 +64,8 @@ def test_density_reinitialisation_keeps_the_density_where_shifting_drifts_it():
     drift = np.mean(drifting.snapshots[-1].rho) / 1000 - 1
     assert 1e-4 < drift < 1e-3
     assert abs(np.mean(held.snapshots[-1].rho) / 1000 - 1) < 2e-4
-    assert held.errors[-1]["l2"] < drifting.errors[-1]["l2"]
-    assert held.errors[-1]["l2"] < 0.0015
+    assert held.measures[-1]["l2"] < drifting.measures[-1]["l2"]
+    assert held.measures[-1]["l2"] < 0.0015
 
 
 @pytest.mark.parametrize(("path", "drive"), [(POISEUILLE, {"body_force": 0.8}),
@@ -80,7 +80,7 @@ def test_the_start_at_mach_0_1_passes(path, drive):
     assert case.derived["mach"] == pytest.approx(0.1, rel=1e-9)
     assert "density from the kicked velocities" in case.report
     result = sphchannel.run(case)
-    for errors in result.errors:
+    for errors in result.measures:
         assert errors["l2"] < 0.002 and errors["linf"] < 0.005, errors
     assert np.max(np.abs(result.snapshots[-1].rho / 1000 - 1)) < 0.01
 
@@ -199,10 +199,12 @@ def test_kernel_auto_runs_the_papers_case_bit_for_bit():
 
 @pytest.mark.parametrize("h_factor", [0.1, 0.49])
 def test_an_h_factor_between_0_and_one_half_is_refused(h_factor):
-    with pytest.raises(sphchannel.CaseError, match=f"setting h_factor = {h_factor} is not "
-                       r"accepted: expected a number in \[0, 4\] \(smoothing length h / dx, "
-                       r"0.5 to 4; 0 = the kernel's\)"):
+    with pytest.raises(sphchannel.CaseError) as error:
         sphchannel.load_case(POISEUILLE, h_factor=h_factor)
+    assert (error.value.kind, error.value.setting) == ("value", "h_factor")
+    # The range the table gives h_factor: the words of a value's refusal.
+    assert str(error.value).startswith(f"setting h_factor = {h_factor} is not accepted: "
+                                       "expected a number in [0, 4]")
 
 
 @pytest.mark.parametrize(("drive", "short", "long", "shared"), [

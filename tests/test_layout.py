@@ -10,6 +10,8 @@ FORTRAN = ROOT / "fortran"
 #: Generated modules, by the folder whose meson.build makes them.
 GENERATED = {"sph_settings": "tables", "sph_case_type": "tables", "sph_record": "tables",
              "sph_build_info": "output"}
+#: Modules of no folder the sources may use: the compiler's.
+OUTSIDE = {"iso_fortran_env", "iso_c_binding", "ieee_arithmetic", "omp_lib"}
 
 
 def layers() -> list[str]:
@@ -37,7 +39,10 @@ def test_each_folder_uses_only_the_folders_above_it():
         folder = path.parent.name
         for module in re.findall(r"^\s*use\s+(\w+)", path.read_text(), re.MULTILINE | re.IGNORECASE):
             used = home.get(module.lower())
-            if used is not None and order.index(used) > order.index(folder):
+            if used is None:
+                if module.lower() not in OUTSIDE:
+                    wrong.append(f"{path.relative_to(ROOT)} uses {module}, a module of no folder")
+            elif order.index(used) > order.index(folder):
                 wrong.append(f"{path.relative_to(ROOT)} uses {module} ({used}/)")
     assert not wrong, "\n".join(wrong)
 

@@ -69,8 +69,9 @@ def test_reprs_are_short_and_tell_cases_apart():
 
 
 def test_load_case_without_a_file_needs_a_drive_and_says_so():
-    with pytest.raises(sphchannel.CaseError, match="nothing drives"):
+    with pytest.raises(sphchannel.CaseError, match="nothing drives") as error:
         sphchannel.load_case()
+    assert (error.value.kind, error.value.setting) == ("combination", "body_force")
     assert "give a drive" in sphchannel.load_case.__doc__
     assert sphchannel.load_case(body_force=1e-4).derived["v_ref"] > 0
 

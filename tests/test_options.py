@@ -63,8 +63,8 @@ def test_option_matches_the_exact_solution_at_every_time(option, scene, defaults
         assert case.settings[key] == value
     result = sphchannel.run(case)
     max_l2, max_linf = bounds[scene]
-    assert [e["t"] for e in result.errors] == pytest.approx(BASE["output_times"])
-    for errors in result.errors:
+    assert [e["t"] for e in result.measures] == pytest.approx(BASE["output_times"])
+    for errors in result.measures:
         assert 100 * errors["l2"] <= max_l2, errors
         assert 100 * errors["linf"] <= max_linf, errors
     if overrides:

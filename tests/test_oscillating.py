@@ -7,7 +7,7 @@ and the inputs an oscillation needs."""
 import numpy as np
 import pytest
 from conftest import CASES, run_command
-from sphchannel import exact_velocity, exact_wall_measures, load_case, run
+from sphchannel import CaseError, exact_velocity, exact_wall_measures, load_case, run
 
 HEIGHT, NU = 1.0e-3, 1.0e-6
 #: Force and both walls oscillating, on top of steady parts, at 7 Hz
@@ -151,8 +151,8 @@ def test_shipped_case_follows_the_exact_solution_at_20x40(name):
     Stokes layer 7 dx thick, docs/physics.md). The bars are about 1.6 times
     these; a wrong drive, phase or wall term gives errors of 10 % and more."""
     result = run(load_case(CASES / f"{name}.nml", nx=20, ny=40))
-    assert len(result.errors) == 24
-    for e in result.errors:
+    assert len(result.measures) == 24
+    for e in result.measures:
         assert e["l2"] < 3e-3 and e["linf"] < 1.2e-2, e
         assert e["flow_rate_error"] < 2e-3, e
         assert e["tau_error"] < 0.07, e
@@ -166,6 +166,9 @@ def test_amplitude_needs_a_frequency(fortran, tmp_path):
     assert "oscillation_frequency = 0" in line and "u_top_amplitude" in line
     assert "\n" not in line and "Traceback" not in done.stderr
     assert not (tmp_path / "out").exists()
+    with pytest.raises(CaseError) as error:
+        load_case(CASES / "stokes_wall.nml", oscillation_frequency=0)
+    assert (error.value.kind, error.value.setting) == ("combination", "oscillation_frequency")
 
 
 def test_frequency_without_amplitude_warns(fortran, tmp_path):
@@ -181,3 +184,6 @@ def test_a_coarse_step_of_the_oscillation_is_refused(fortran, tmp_path):
                         "--out", str(tmp_path / "out")])
     assert done.returncode == 2
     assert "fewer than 100 steps" in done.stderr
+    with pytest.raises(CaseError) as error:
+        load_case(CASES / "stokes_wall.nml", oscillation_frequency=2000, dt=1e-5)
+    assert (error.value.kind, error.value.setting) == ("limit", "dt")

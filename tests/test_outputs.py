@@ -110,7 +110,7 @@ def test_load_output_gives_the_in_memory_result(mixed):
     loaded = load_output(out)
     assert loaded.case.settings == case.settings
     assert loaded.case.derived == case.derived
-    assert loaded.errors == result.errors
+    assert loaded.measures == result.measures
     assert (loaded.steps, loaded.outcome) == (result.steps, result.outcome)
     assert len(loaded.snapshots) == len(result.snapshots)
     for a, b in zip(loaded.snapshots, result.snapshots):

@@ -95,7 +95,7 @@ def test_short_periods_with_every_image_match_the_lattice(nx):
         assert np.max(np.abs(s.v.reshape(24, nx)[:, :1] - w.v.reshape(24, 12))) <= 1e-10 * v_ref
         np.testing.assert_allclose(s.rho.reshape(24, nx)[:, 0], w.rho.reshape(24, 12)[:, 0],
                                    rtol=1e-13)
-    assert a.errors[-1]["l2"] == pytest.approx(b.errors[-1]["l2"], rel=1e-9)
+    assert a.measures[-1]["l2"] == pytest.approx(b.measures[-1]["l2"], rel=1e-9)
 
 
 @pytest.mark.slow

@@ -67,7 +67,7 @@ def test_the_python_api_reproduces_the_reference(name):
     case = reference_case(entry)
     result = sphchannel.run(case)
     assert_within_the_tiers(name, case, snapshot_rows(entry, case, result.snapshots),
-                            result.errors)
+                            result.measures)
 
 
 @pytest.mark.parametrize("name", TABLE)

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 import sphchannel
 from conftest import CASES, ROOT, fortran_executable, run_command
+from sphchannel.case import load_restart_with_entries
 from sphchannel.output import read_checkpoint
 
 CASE = ROOT / "tests" / "reference" / "small_mixed.nml"   # t_end 0.012 s, 300 steps
@@ -149,7 +150,7 @@ def test_chunking_changes_no_number():
     for a, b in zip(whole.snapshots, chunked.snapshots, strict=True):
         for name in PARTICLES:
             np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
-    assert whole.errors == chunked.errors
+    assert whole.measures == chunked.measures
 
 
 @pytest.fixture(scope="module")
@@ -182,12 +183,19 @@ def test_other_settings_are_refused_naming_both_values(tmp_path, checkpoint, nam
     key = setting.split("=")[0]
     assert f"setting {key} = {now} differs from the checkpoint's {then}" in lines[0]
     assert not (tmp_path / "out").exists()
+    case = load_restart_with_entries(checkpoint, ["t_end=0.02", setting])
+    with pytest.raises(sphchannel.CaseError) as error:
+        sphchannel.run(case)
+    assert (error.value.kind, error.value.setting) == ("restart", key)
 
 
 def test_a_restart_before_the_checkpoint_time_is_refused(tmp_path, checkpoint):
     done = cli("fortran", tmp_path, "t_end=0.004", restart=checkpoint)
     assert done.returncode == 2 and "t_end = 0.004" in done.stderr
     assert "checkpoint's time 0.008" in done.stderr
+    with pytest.raises(sphchannel.CaseError) as error:
+        sphchannel.run(sphchannel.load_restart(checkpoint, t_end=0.004))
+    assert (error.value.kind, error.value.setting) == ("restart", "t_end")
 
 
 def damaged(tmp_path, checkpoint, how):
@@ -209,19 +217,22 @@ def damaged(tmp_path, checkpoint, how):
 
 
 @pytest.mark.parametrize("name", ["python", "fortran"])
-@pytest.mark.parametrize(("how", "words"), [
-    ("truncated", "truncated"), ("corrupted", "corrupted"),
-    ("foreign", "not a sphchannel checkpoint"), ("future version", "format version 99"),
-    ("empty", "not a sphchannel checkpoint"), ("missing", "cannot be read")])
-def test_bad_checkpoints_are_refused_with_one_line(tmp_path, checkpoint, name, how, words):
+@pytest.mark.parametrize(("how", "kind", "words"), [
+    ("truncated", "restart", "truncated"), ("corrupted", "restart", "corrupted"),
+    ("foreign", "restart", "not a sphchannel checkpoint"),
+    ("future version", "restart", "format version 99"),
+    ("empty", "restart", "not a sphchannel checkpoint"), ("missing", "file", "cannot be read")])
+def test_bad_checkpoints_are_refused_with_one_line(tmp_path, checkpoint, name, how, kind,
+                                                   words):
     path = damaged(tmp_path, checkpoint, how)
     done = cli(name, tmp_path / "out", "t_end=0.02", restart=path)
     assert done.returncode == 2, done.stderr
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and words in lines[0] and str(path) in lines[0], done.stderr
     assert "Traceback" not in done.stderr and not (tmp_path / "out").exists()
-    with pytest.raises(sphchannel.CaseError, match=words):
+    with pytest.raises(sphchannel.CaseError) as error:
         sphchannel.run(sphchannel.load_case(CASE, t_end=0.02), restart=path)
+    assert error.value.kind == kind and str(error.value) in done.stderr
 
 
 @pytest.mark.slow

@@ -39,8 +39,8 @@ def results():
 @pytest.mark.parametrize("scene", SCENES)
 def test_scene_matches_exact_solution_at_every_output_time(results, scene):
     result = results[scene]
-    assert [e["t"] for e in result.errors] == pytest.approx(TIMES)
-    for errors in result.errors:
+    assert [e["t"] for e in result.measures] == pytest.approx(TIMES)
+    for errors in result.measures:
         assert errors["l2"] <= L2_BAR, errors
         assert errors["linf"] <= LINF_BAR, errors
 
@@ -54,7 +54,7 @@ def test_transient_is_not_the_steady_profile(results, scene):
     steady = sphchannel.exact_velocity(result.case, snap.y, 50.0)
     v_ref = result.case.derived["v_ref"]
     assert np.max(np.abs(snap.u - steady)) / v_ref > 0.3
-    assert result.errors[0]["linf"] <= LINF_BAR
+    assert result.measures[0]["linf"] <= LINF_BAR
 
 
 def test_half_height_poiseuille_at_paper_resolution():
@@ -64,7 +64,7 @@ def test_half_height_poiseuille_at_paper_resolution():
                                 output_times=[0.005, 0.02, 0.1])
     assert case.derived["reynolds"] == pytest.approx(0.05)
     result = sphchannel.run(case)
-    for errors in result.errors:
+    for errors in result.measures:
         assert errors["l2"] <= L2_BAR and errors["linf"] <= LINF_BAR, errors
 
 
@@ -84,7 +84,7 @@ def test_snapshot_arrays_describe_the_fluid(results):
     # here (root mean square and largest deviation from the series, over
     # V_ref) at every output time, to rounding.
     v_ref = case.derived["v_ref"]
-    for snap, errors in zip(result.snapshots, result.errors):
+    for snap, errors in zip(result.snapshots, result.measures):
         assert snap.t == errors["t"]
         deviation = snap.u - sphchannel.exact_velocity(case, snap.y, snap.t)
         assert errors["l2"] == pytest.approx(np.sqrt(np.mean(deviation**2)) / v_ref, rel=1e-9)

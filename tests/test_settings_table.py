@@ -57,6 +57,7 @@ def test_values_outside_the_range_are_refused_naming_setting_and_value(entry):
         given = [value] if entry["type"] == "reals" else value
         with pytest.raises(sphchannel.CaseError) as caught:
             sphchannel.load_case("cases/poiseuille_re0.1.nml", **{name: given})
+        assert (caught.value.kind, caught.value.setting) == ("value", name)
         message = str(caught.value)
         match = re.match(rf"setting {name} = (\S+) is not accepted: expected (.*)$", message)
         assert match, message
@@ -82,6 +83,7 @@ def test_every_choice_is_accepted_and_others_are_refused(entry):
         assert case.settings[name] == choice
     with pytest.raises(sphchannel.CaseError) as caught:
         sphchannel.load_case("cases/poiseuille_re0.1.nml", **{name: "bogus"})
+    assert (caught.value.kind, caught.value.setting) == ("value", name)
     assert str(caught.value).startswith(f"setting {name} = bogus is not accepted")
     for choice in entry["choices"]:
         assert f"'{choice}'" in str(caught.value)

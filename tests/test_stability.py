@@ -110,8 +110,9 @@ def test_a_stale_diagnosis_is_removed_by_a_good_run(fortran, tmp_path):
 @pytest.mark.parametrize("setting", ["dt=1e-3", "sound_speed=1e-4"])
 def test_broken_limits_are_refused_unless_allowed(setting):
     key, value = setting.split("=")
-    with pytest.raises(sphchannel.CaseError, match="allow_unstable"):
+    with pytest.raises(sphchannel.CaseError) as error:
         sphchannel.load_case(CASE, **{key: float(value)})
+    assert (error.value.kind, error.value.setting) == ("limit", key)
     case = sphchannel.load_case(CASE, allow_unstable=True, **{key: float(value)})
     assert "warning" in case.report
 
@@ -151,7 +152,7 @@ def test_steady_tol_stops_at_steady_state_without_the_exact_solution(reduction):
                                 output_interval=0.05, steady_tol=1e-3, reduction=reduction)
     result = sphchannel.run(case)
     assert result.outcome == "steady"
-    last = result.errors[-1]
+    last = result.measures[-1]
     # Slowest mode e^(-t / 0.101 s): a change below 1e-3 V_ref per 0.05 s
     # means the transient is below ~2e-3 V_ref, so stopping near t = 0.7 s.
     assert 0.4 < last["t"] < 1.2

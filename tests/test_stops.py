@@ -151,7 +151,7 @@ def test_a_restart_into_another_folder_copies_the_earlier_record(tmp_path):
         assert (tmp_path / "out" / figure).exists()
     # Whole record: every output time in the summary and in the error figure's data.
     result = sphchannel.load_output(tmp_path / "out")
-    assert [e["t_output"] for e in result.errors] == [0.002, 0.01, 0.2]
+    assert [e["t_output"] for e in result.measures] == [0.002, 0.01, 0.2]
     assert len(result.snapshots) == 3
 
 

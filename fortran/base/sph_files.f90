@@ -7,6 +7,7 @@ module sph_files
     c_f_pointer, c_associated
   use sph_kinds, only: dp
   use sph_text, only: int_text, long_text
+  use sph_refusals, only: refused_output
   implicit none
   private
   public :: output_file_t, open_output, write_line, write_bytes, write_values, &
@@ -305,8 +306,8 @@ contains
     end do
   end function resolved_path
 
-  !> mkdir -p: makes the folder and any missing parents. status 0, or 2
-  !> with the reason.
+  !> mkdir -p: makes the folder and any missing parents. status 0, or
+  !> refused_output with the reason.
   subroutine make_folders(path, status, message)
     character(len=*), intent(in) :: path
     integer, intent(out) :: status
@@ -323,7 +324,7 @@ contains
       if (c_mkdir(c_text(path(:k - 1)), int(o'777', c_int)) == 0) cycle
       call c_f_pointer(c_errno_location(), errno)
       if (errno == errno_exists) cycle
-      status = 2
+      status = refused_output
       message = 'output folder ' // path // ' cannot be made (' // path(:k - 1) &
         // ': ' // last_error() // ')'
       return

@@ -16,7 +16,7 @@ contains
 
   !> Reads the file `path` ('' for none) and then `overrides` (key=value
   !> lines). `source` names the case in reports and in the default output
-  !> folder (default: path). status 0, or 2 with a one-line message.
+  !> folder (default: path). status 0, or a refusal (sph_refusals) with a one-line message.
   subroutine load_case(path, overrides, case, status, message, source)
     character(len=*), intent(in) :: path, overrides
     type(case_t), intent(out) :: case

@@ -1,14 +1,17 @@
 !> The checks of a case that are more than a range or a choice (those come
 !> from the table, sph_settings): they need several settings or derived
 !> numbers. Each refusal is one line naming the setting, its value and what
-!> is accepted. A broken stability limit is refused unless allow_unstable,
-!> which turns it into a warning.
+!> is accepted, and its kind (sph_refusals) is the status: a value alone
+!> out of bounds, settings that do not go together, or a limit of the
+!> method or the machine. A broken stability limit is refused unless
+!> allow_unstable, which turns it into a warning.
 module sph_case_checks
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_case_derive, only: support_cells, max_particles
   use sph_schedule, only: max_steps, max_output_times
   use sph_text, only: number_text, int_text
+  use sph_refusals, only: refused_value, refused_combination, refused_limit
   use sph_settings, only: wall_rule_mirror, wall_rule_shepard, setting_count, setting_names, &
     setting_groups, setting_types, setting_list_size, setting_value
   use sph_solids, only: solid_t, solids_of, first_body
@@ -33,14 +36,14 @@ contains
     integer :: k, n_out
     logical :: refused
 
-    status = 2
+    status = 0
     message = ''
     c%warnings = ''
 
     ! Geometry (docs/physics.md, "Geometry").
     dx_y = c%height / c%ny
     if (abs(c%dx - dx_y) > 1.0e-9_dp * c%dx) then
-      status = 2
+      status = refused_combination
       message = 'settings nx = ' // int_text(c%nx) // ' and ny = ' // int_text(c%ny) &
         // ' are not accepted together: particles must be square, length/nx = height/ny,' &
         // ' but length/nx = ' // number_text(c%dx) // ' m and height/ny = ' &
@@ -51,7 +54,7 @@ contains
     end if
     if (c%h_factor > 0 .and. c%h_factor < 0.5_dp) then
       call refuse('h_factor', number_text(c%h_factor), 'a number in [0, 4] (smoothing' &
-        // ' length h / dx, 0.5 to 4; 0 = the kernel''s)')
+        // ' length h / dx, 0.5 to 4; 0 = the kernel''s)', refused_value)
       return
     end if
     cells = support_cells(c)
@@ -68,7 +71,7 @@ contains
     end if
     if (real(c%nx, dp) * (real(c%ny, dp) + 2 * real(c%layers, dp)) > max_particles) then
       call refuse('nx', int_text(c%nx), 'nx x ny (plus wall layers) at most ' &
-        // number_text(max_particles) // ' particles (memory)')
+        // number_text(max_particles) // ' particles (memory)', refused_limit)
       return
     end if
     call check_bodies()
@@ -82,8 +85,13 @@ contains
       return
     end if
     if (.not. (c%v_ref > 0)) then
-      call refuse('body_force', number_text(c%body_force), &
-        'a non-zero force or wall speed: nothing drives this flow')
+      if (c%periodic_y) then
+        call refuse('body_force', number_text(c%body_force), 'a non-zero force:' &
+          // ' nothing drives this flow (periodic_y has no walls to move)')
+      else
+        call refuse('body_force', number_text(c%body_force), &
+          'a non-zero force or wall speed: nothing drives this flow')
+      end if
       return
     end if
     if (.not. (c%v_ref < huge(1.0_dp))) then
@@ -100,13 +108,13 @@ contains
     ! Run length and snapshots.
     if (c%t_end / c%dt_used > max_steps) then
       call refuse('t_end', number_text(c%t_end), 'at most ' // number_text(max_steps) &
-        // ' steps of dt = ' // number_text(c%dt_used) // ' s')
+        // ' steps of dt = ' // number_text(c%dt_used) // ' s', refused_limit)
       return
     end if
     do k = 2, size(c%output_times)
       if (c%output_times(k) <= c%output_times(k - 1)) then
         call refuse('output_times', number_text(c%output_times(k)), &
-          'increasing times: it follows ' // number_text(c%output_times(k - 1)))
+          'increasing times: it follows ' // number_text(c%output_times(k - 1)), refused_value)
         return
       end if
     end do
@@ -118,10 +126,10 @@ contains
     if (n_out > max_output_times) then
       if (size(c%output_times) > 0) then
         call refuse('output_times', int_text(n_out) // ' times', 'at most ' &
-          // int_text(max_output_times) // ' output times')
+          // int_text(max_output_times) // ' output times', refused_limit)
       else
         call refuse('output_interval', number_text(c%output_interval), 'at most ' &
-          // int_text(max_output_times) // ' output times up to t_end')
+          // int_text(max_output_times) // ' output times up to t_end', refused_limit)
       end if
       return
     end if
@@ -150,7 +158,6 @@ contains
     if (c%oscillation_frequency > 0 .and. .not. c%oscillating) c%warnings = c%warnings &
       // 'warning: oscillation_frequency = ' // number_text(c%oscillation_frequency) &
       // ' has no effect: every amplitude is 0' // achar(10)
-    status = 0
 
   contains
 
@@ -180,7 +187,7 @@ contains
               // setting_value(c%settings_t, k, .false.) // ' is not accepted: ' &
               // count_text(given) // ' given, ' // int_text(expected) &
               // ' expected (one per body, as ' // trim(setting_names(first)) // ')'
-            status = 2
+            status = refused_combination
             return
           end if
         end associate
@@ -274,9 +281,13 @@ contains
       text = int_text(n) // trim(merge(' value ', ' values', n == 1))
     end function count_text
 
-    subroutine refuse(name, value, accepted)
+    !> Refuses setting `name`: settings that do not go together unless
+    !> another kind is given.
+    subroutine refuse(name, value, accepted, kind)
       character(len=*), intent(in) :: name, value, accepted
-      status = 2
+      integer, intent(in), optional :: kind
+      status = refused_combination
+      if (present(kind)) status = kind
       message = 'setting ' // name // ' = ' // trim(adjustl(value)) &
         // ' is not accepted: expected ' // accepted
     end subroutine refuse
@@ -293,6 +304,7 @@ contains
           // achar(10)
       else
         message = 'setting ' // text // '; ' // remedy // ', or set allow_unstable = .true.'
+        status = refused_limit
         refused = .true.
       end if
     end subroutine unstable

@@ -12,14 +12,15 @@ module sph_case_input
   use sph_namelist, only: assignment_t, read_namelist_text, split_value
   use sph_values, only: value_t
   use sph_text, only: int_text, lower
+  use sph_refusals, only: refused_file, refused_syntax, refused_name, refused_value
   implicit none
   private
   public :: read_case_file, apply_overrides, read_file_text, setting_index
 
 contains
 
-  !> Applies the namelist file `path` to s. status 0, or 2 with a message
-  !> that names the file and the line.
+  !> Applies the namelist file `path` to s. status 0, or the refusal's kind
+  !> (sph_refusals) with a message that names the file and the line.
   subroutine read_case_file(path, s, status, message)
     character(len=*), intent(in) :: path
     type(settings_t), intent(inout) :: s
@@ -39,12 +40,13 @@ contains
     end if
     call read_namelist_text(text, assignments, groups, group_lines, status, what, line)
     if (status /= 0) then
+      status = refused_syntax
       message = 'case file ' // path // ' line ' // int_text(line) // ': ' // what
       return
     end if
     do g = 1, size(groups)
       if (.not. any(group_names == groups(g))) then
-        status = 2
+        status = refused_name
         message = 'case file ' // path // ' line ' // int_text(group_lines(g)) &
           // ': unknown group &' // trim(groups(g)) // ' (accepted: ' &
           // group_list() // ')'
@@ -55,7 +57,7 @@ contains
       associate (as => assignments(a))
         where = 'case file ' // path // ' line ' // int_text(as%line) // ': '
         k = setting_index(as%name)
-        status = 2
+        status = refused_name
         if (k == 0) then
           message = where // 'unknown setting "' // as%name // '" in &' // as%group &
             // suggestion(as%name) // ' (accepted in &' // as%group // ': ' &
@@ -67,6 +69,7 @@ contains
             // trim(setting_groups(k)) // ', not in &' // as%group
           return
         end if
+        status = refused_value
         if (size(as%items) == 0 .and. setting_types(k) /= 'reals') then
           message = where // 'setting ' // as%name // ' has no value (expected ' &
             // type_text(k) // ')'
@@ -107,7 +110,7 @@ contains
       entry = trim(adjustl(without_cr(text(first:last - 1))))
       first = last + 1
       if (len(entry) == 0) cycle
-      status = 2
+      status = refused_syntax
       eq = index(entry, '=')
       if (eq < 2) then
         message = 'override "' // entry // '" is not of the form key=value'
@@ -117,6 +120,7 @@ contains
       value = trim(adjustl(entry(eq + 1:)))
       k = setting_index(name)
       if (k == 0) then
+        status = refused_name
         message = 'unknown setting "' // name // '"' // suggestion(name) // ' (accepted: ' &
           // all_names() // ')'
         return
@@ -133,12 +137,13 @@ contains
       if (.not. allocated(items)) then
         call split_value(value, items, status, what)
         if (status /= 0) then
+          status = refused_syntax
           message = 'setting ' // name // ' = ' // value // ' is not ' // type_text(k) &
             // ' (' // what // ')'
           return
         end if
-        status = 2
       end if
+      status = refused_value
       if (size(items) == 0 .and. setting_types(k) /= 'reals') then
         message = 'setting ' // name // ' has no value (expected ' // type_text(k) // ')'
         return
@@ -154,7 +159,7 @@ contains
   end subroutine apply_overrides
 
   !> The whole file as one string (any line ends, with or without a final
-  !> newline). status 2 and the reason if it cannot be read.
+  !> newline). status refused_file and the reason if it cannot be read.
   subroutine read_file_text(path, text, status, reason)
     character(len=*), intent(in) :: path
     character(len=:), allocatable, intent(out) :: text
@@ -165,7 +170,7 @@ contains
     logical :: exists
 
     reason = ''
-    status = 2
+    status = refused_file
     inquire (file=path, exist=exists)
     if (.not. exists) then
       text = ''

@@ -3,7 +3,9 @@
 !> a refusal) returns its length, n_reply; fetch_reply then copies it out.
 !> A case crosses as its canonical key=value text (case_load returns it),
 !> never as a path, so nothing is read from disk after case_load.
-!> Status: 0 success, 2 bad input (the reply says why), 3 unstable run.
+!> Status: 0 success, 3 unstable run, else a refusal (the reply says why):
+!> 2 bad input of the API's own, or a kind of sph_refusals, whose name
+!> refusal_kind gives.
 module sph_api
   use sph_kinds, only: dp
   use sph_case, only: case_t, load_case, case_text
@@ -26,9 +28,10 @@ module sph_api
     event_snapshot, event_finished, event_unstable, event_interrupted
   use sph_registry, only: slots, new_slot, free_slot, valid_handle, reply, set_reply
   use sph_text, only: int_text
+  use sph_refusals, only: refusal_name
   implicit none
   private
-  public :: case_load, case_load_restart, build_provenance, fetch_reply
+  public :: case_load, case_load_restart, build_provenance, fetch_reply, refusal_kind
   public :: exact_profile, profile_errors, exact_wall_measures
   public :: run_create, run_step, run_interrupt, run_fluid, run_free, run_add_fluid
   public :: kernel, kernel_table, neighbours, list_skin_used
@@ -82,6 +85,14 @@ contains
     integer, intent(out) :: n_reply
     n_reply = set_reply(provenance_json())
   end subroutine build_provenance
+
+  !> Reply: the name of the refusal of this status ('value', 'restart', ...;
+  !> sph_refusals).
+  subroutine refusal_kind(status, n_reply)
+    integer, intent(in) :: status
+    integer, intent(out) :: n_reply
+    n_reply = set_reply(refusal_name(status))
+  end subroutine refusal_kind
 
   !> The bytes of the last reply.
   subroutine fetch_reply(n, bytes)
@@ -182,7 +193,7 @@ contains
   !> Starts a run of the case `text` (source: the case's name in reports
   !> and files), from rest or (restart /= '') from a checkpoint. With
   !> write_files, the run writes out_dir. handle > 0 on success (step: the
-  !> step it starts from); else status 2 and the reply says why.
+  !> step it starts from); else the refusal's status and the reply says why.
   subroutine run_create(text, source, out_dir, front_end, restart, write_files, handle, &
       step, status, n_reply)
     character(len=*), intent(in) :: text, source, out_dir, front_end, restart

@@ -37,6 +37,7 @@ module sph_checkpoint
   use sph_files, only: output_file_t, open_output, write_bytes, close_output
   use sph_case_input, only: read_file_text
   use sph_text, only: int_text
+  use sph_refusals, only: refused_restart
   implicit none
   private
   public :: checkpoint_t, write_checkpoint, read_checkpoint, format_version
@@ -101,9 +102,9 @@ contains
     call close_output(file, ok, message)
   end subroutine write_checkpoint
 
-  !> Reads and verifies a checkpoint. status 0, or 2 with a one-line
-  !> message: missing, unreadable, not a checkpoint, of a newer format,
-  !> truncated or corrupted.
+  !> Reads and verifies a checkpoint. status 0, or a refusal with a
+  !> one-line message: missing or unreadable (refused_file), not a
+  !> checkpoint, of a newer format, truncated or corrupted (refused_restart).
   subroutine read_checkpoint(path, checkpoint, status, message)
     character(len=*), intent(in) :: path
     type(checkpoint_t), intent(out) :: checkpoint
@@ -118,7 +119,7 @@ contains
       message = 'checkpoint ' // path // ' cannot be read (' // reason // ')'
       return
     end if
-    status = 2
+    status = refused_restart
     if (len(bytes) < 20) then
       call refuse('is not a sphchannel checkpoint')
       return
@@ -241,7 +242,7 @@ contains
 
     subroutine refuse(what)
       character(len=*), intent(in) :: what
-      status = 2
+      status = refused_restart
       message = 'checkpoint ' // path // ' ' // what
     end subroutine refuse
 

@@ -10,6 +10,7 @@ module sph_restart
   use sph_checkpoint, only: checkpoint_t, read_checkpoint
   use sph_run_state, only: run_t, add_warning
   use sph_text, only: number_text, int_text
+  use sph_refusals, only: refused_restart
   use sph_solids, only: solids_of
   implicit none
   private
@@ -20,7 +21,7 @@ contains
   !> The case of a checkpoint (its settings and source) with `overrides`
   !> (key=value lines), for a restart without the case file (the front ends
   !> then write into the checkpoint's folder unless told otherwise). status
-  !> 0, or 2 with a one-line message.
+  !> 0, or a refusal (sph_refusals) with a one-line message.
   subroutine restart_case(path, overrides, case, status, message)
     character(len=*), intent(in) :: path, overrides
     type(case_t), intent(out) :: case
@@ -52,10 +53,11 @@ contains
 
     call load_case('', checkpoint%text, old, status, message)
     if (status /= 0) then
+      status = refused_restart
       message = 'checkpoint ' // path // ' holds settings this sphchannel refuses: ' // message
       return
     end if
-    status = 2
+    status = refused_restart
     do k = 1, setting_count
       if (setting_restart(k)) cycle
       now = setting_value(case%settings_t, k, .true.)

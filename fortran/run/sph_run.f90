@@ -57,7 +57,7 @@ contains
   !> Sets up a run of `case`, at rest or (restart /= '') from a checkpoint.
   !> With files, the folder out_dir is made (and checked writable) before
   !> any step; a restart continues the record of the checkpoint's run
-  !> (continue_record). status 0, or 2 with a one-line message.
+  !> (continue_record). status 0, or a refusal (sph_refusals) with a one-line message.
   subroutine start_run(run, case, out_dir, front_end, files, restart, status, message)
     type(run_t), intent(out) :: run
     type(case_t), intent(in) :: case

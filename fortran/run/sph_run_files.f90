@@ -17,6 +17,7 @@ module sph_run_files
   use sph_provenance, only: provenance_json
   use sph_build_info, only: build_version
   use sph_text, only: number_text
+  use sph_refusals, only: refused_output
   use sph_reduction, only: output_count
   implicit none
   private
@@ -90,7 +91,7 @@ contains
       message = probe%message
       call discard_output(probe)
     end if
-    status = merge(0, 2, ok)
+    status = merge(0, refused_output, ok)
     if (ok) message = ''
   end subroutine prepare_folder
 
@@ -124,7 +125,7 @@ contains
         call write_line(run%profiles, profile_header_of(run%case%exact_known))
       end if
       if (.not. run%profiles%ok) then
-        status = 2
+        status = refused_output
         message = run%profiles%message
         return
       end if
@@ -135,7 +136,7 @@ contains
         call copy_lines(earlier // '/' // vtu_name(k - 1), copy, -1_8, copied)
         call close_output(copy, ok, message)
         if (.not. ok) then
-          status = 2
+          status = refused_output
           return
         end if
       end if
@@ -168,7 +169,7 @@ contains
     n = size(run%series_times)
     call write_vtu(run%out_dir // '/' // vtu_name(n), t, x, y, u, v, rho, p, u_exact, kind, &
       ok, message)
-    status = merge(0, 2, ok)
+    status = merge(0, refused_output, ok)
     if (.not. ok) return
     run%series_times = [run%series_times, t]
     run%series_listed = [run%series_listed, .true.]
@@ -193,7 +194,7 @@ contains
         call write_profile_rows(run%profiles, run%state%step * c%dt_used, x, y, u, v, rho, &
           p, u_exact)
         if (.not. run%profiles%ok) then
-          status = 2
+          status = refused_output
           message = run%profiles%message
         end if
       end if
@@ -220,7 +221,7 @@ contains
     if (ok) call write_text_file(run%out_dir // '/diagnosis.json', &
       diagnosis_json(run%diagnosis), ok, message)
     run%write_seconds = run%write_seconds + seconds_since(t0)
-    status = merge(0, 2, ok)
+    status = merge(0, refused_output, ok)
     if (ok) call write_files(run, status, message)
   end subroutine write_blow_up_files
 
@@ -236,7 +237,7 @@ contains
     names = pack(names, run%series_listed)
     call write_pvd(run%out_dir // '/particles.pvd', pack(run%series_times, &
       run%series_listed), names, ok, message)
-    status = merge(0, 2, ok)
+    status = merge(0, refused_output, ok)
   end subroutine write_series_list
 
   subroutine save_checkpoint(run, status, message)
@@ -261,7 +262,7 @@ contains
     checkpoint%mach_warned = run%work%mach_warned
     call write_checkpoint(run%checkpoint, build_version, checkpoint, ok, message)
     run%write_seconds = run%write_seconds + seconds_since(t0)
-    status = merge(0, 2, ok)
+    status = merge(0, refused_output, ok)
   end subroutine save_checkpoint
 
   !> profiles.csv (kept if any snapshot was taken) and summary.json.
@@ -304,7 +305,7 @@ contains
     if (ok) call write_text_file(run%out_dir // '/summary.json', summary_json(run%case, &
       summary, run%records(:run%n_done), provenance_json()), ok, message)
     run%write_seconds = run%write_seconds + seconds_since(t0)
-    status = merge(0, 2, ok)
+    status = merge(0, refused_output, ok)
   end subroutine write_files
 
   !> Particle-steps per second of this run (0 before its first step).

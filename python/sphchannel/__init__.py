@@ -8,7 +8,7 @@ f2py; this package loads cases through it, runs them, and plots.
 >>> import sphchannel
 >>> case = sphchannel.load_case("poiseuille_re0.1", nx=20, ny=40, t_end=0.1)
 >>> result = sphchannel.run(case)
->>> result.errors[-1]["l2"] < 0.002      # relative L2 error against the exact solution
+>>> result.measures[-1]["l2"] < 0.002      # relative L2 error against the exact solution
 True
 """
 
@@ -27,5 +27,5 @@ __all__ = [
     "Case", "CaseError", "OutputError", "OutputFolderError", "Result", "RunInterrupted",
     "Snapshot", "StopSignal", "SweepError", "SweepInterrupted", "SweepResult", "UnstableRun",
     "exact_velocity", "exact_wall_measures", "load_case", "load_output", "load_restart",
-    "load_sweep", "plot", "run", "sweep", "velocity_errors",
+    "load_sweep", "plot", "provenance", "run", "sweep", "velocity_errors",
 ]

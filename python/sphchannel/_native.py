@@ -9,11 +9,13 @@ import json
 from typing import Any
 
 from . import _core
+from .errors import CaseError
 
 api = _core.sph_api
 
-#: Status codes of the core.
-STATUS_OK, STATUS_BAD_INPUT, STATUS_UNSTABLE = 0, 2, 3
+#: Status codes of the core: success, a run gone unstable; any other is a
+#: refusal, whose kind the core names (refusal).
+STATUS_OK, STATUS_UNSTABLE = 0, 3
 
 
 def encode(text: str) -> bytes:
@@ -29,3 +31,10 @@ def reply(n_reply: int) -> str:
 
 def reply_json(n_reply: int) -> Any:
     return json.loads(reply(n_reply))
+
+
+def refusal(status: int, n_reply: int) -> CaseError:
+    """The core's refusal (status, and the reply of the refusing call) as a
+    CaseError of its kind (fortran/base/sph_refusals.f90)."""
+    message = reply(n_reply)
+    return CaseError(message, reply(api.refusal_kind(status)))

@@ -63,8 +63,7 @@ NOT_STARTED = "not started"
 
 def run_spec(spec: dict) -> int:
     from .case import CaseError, case_from_text
-    from .cli import stop_signals_stop_runs
-    from .runner import OutputError, RunInterrupted, UnstableRun, run
+    from .runner import OutputError, RunInterrupted, UnstableRun, run, stop_signals_stop_runs
 
     out = Path(spec["out"])
     outcome, message = "failed", ""

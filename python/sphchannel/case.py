@@ -39,18 +39,18 @@ def format_value(name: str, value: Any) -> str:
     if isinstance(value, (str, Path)):
         text = str(value)
         if "\n" in text or "\r" in text:
-            raise CaseError(f"setting {name} = {text!r} is not accepted: expected one line")
+            raise CaseError(f"setting {name} = {text!r} is not accepted: expected one line", "value")
         return "'" + text.replace("'", "''") + "'"
     if isinstance(value, (list, tuple, np.ndarray)):
         items = []
         for item in np.ravel(np.asarray(value, dtype=object)):
             if isinstance(item, (bool, np.bool_)) or not isinstance(item, numbers.Real):
                 raise CaseError(f"setting {name} = {value!r} is not accepted: expected "
-                                "a list of real numbers")
+                                "a list of real numbers", "value")
             items.append(repr(float(item)))
         return ", ".join(items)
     raise CaseError(f"setting {name} = {value!r} is not accepted: expected a number, "
-                    "a logical, a text or a list of numbers")
+                    "a logical, a text or a list of numbers", "value")
 
 
 def format_override(name: str, value: Any) -> str:
@@ -194,7 +194,7 @@ def load_restart_with_entries(checkpoint: str | Path, entries: Iterable[str]) ->
     status, n_reply = _native.api.case_load_restart(
         _native.encode(str(checkpoint)), _native.encode("".join(line + "\n" for line in lines)))
     if status != _native.STATUS_OK:
-        raise CaseError(_native.reply(n_reply))
+        raise _native.refusal(status, n_reply)
     return dataclasses.replace(_case_of_reply(n_reply), overrides=lines,
                                checkpoint=str(checkpoint))
 
@@ -203,7 +203,7 @@ def _override_lines(entries: Iterable[str]) -> tuple[str, ...]:
     lines = tuple(entries)
     for entry in lines:
         if "\n" in entry or "\r" in entry:
-            raise CaseError(f"override {entry!r} is not accepted: one key=value a line")
+            raise CaseError(f"override {entry!r} is not accepted: one key=value a line", "syntax")
     return lines
 
 
@@ -211,7 +211,7 @@ def _load(path: str, overrides: str, source: str) -> Case:
     status, n_reply = _native.api.case_load(_native.encode(path), _native.encode(overrides),
                                             _native.encode(source))
     if status != _native.STATUS_OK:
-        raise CaseError(_native.reply(n_reply))
+        raise _native.refusal(status, n_reply)
     return _case_of_reply(n_reply)
 
 

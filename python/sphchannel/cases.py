@@ -3,6 +3,7 @@ installed inside sphchannel): listed, copied, and found by name."""
 
 from __future__ import annotations
 
+import re
 import shutil
 from importlib import resources
 from pathlib import Path
@@ -19,12 +20,18 @@ def shipped_cases() -> dict[str, Path]:
 
 
 def describe(path: Path) -> str:
-    """The first comment line of a case file: what it is."""
+    """What a case file is: the first sentence of its leading comment (a
+    period that ends a line or is followed by a capital; "Fig. 3" and
+    "... with" go on)."""
+    words = []
     for line in path.read_text(encoding="utf-8").splitlines():
         text = line.strip()
-        if text.startswith("!"):
-            return text.lstrip("!").strip()
-    return ""
+        if not text.startswith("!"):
+            break
+        words.append(text.lstrip("!").strip())
+    paragraph = " ".join(words)
+    end = re.search(r"\.(?=\s+[A-Z]|$)", paragraph)
+    return paragraph[:end.end()] if end else paragraph
 
 
 def resolve_case(name: str | Path) -> Path:
@@ -40,7 +47,7 @@ def resolve_case(name: str | Path) -> Path:
     if stem in shipped:
         return shipped[stem]
     raise CaseError(f"case file {name}: cannot be opened (no such file, and no shipped case "
-                    f"of that name; shipped: {', '.join(shipped) or 'none'})")
+                    f"of that name; shipped: {', '.join(shipped) or 'none'})", "file")
 
 
 def copy_cases(folder: Path) -> list[Path]:
@@ -48,16 +55,16 @@ def copy_cases(folder: Path) -> list[Path]:
     overwrite a file."""
     if folder.exists() and not folder.is_dir():
         raise CaseError(f"{folder} is a file, not a folder: nothing copied (give a folder "
-                        "to copy the cases into)")
+                        "to copy the cases into)", "output")
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as error:
-        raise CaseError(f"folder {folder} cannot be made ({error.strerror or error})") \
+        raise CaseError(f"folder {folder} cannot be made ({error.strerror or error})", "output") \
             from None
     targets = [(path, folder / path.name) for path in shipped_cases().values()]
     existing = [str(target) for _, target in targets if target.exists()]
     if existing:
-        raise CaseError(f"{', '.join(existing)} exists already: nothing copied")
+        raise CaseError(f"{', '.join(existing)} exists already: nothing copied", "output")
     for path, target in targets:
         shutil.copyfile(path, target)
     return [target for _, target in targets]

@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import signal
 import sys
-from collections.abc import Iterator
+import textwrap
 from pathlib import Path
 
 from . import __version__
@@ -16,35 +15,20 @@ from .cases import copy_cases, describe, shipped_cases
 from .output import OutputFolderError, load_output
 from .plots import plot_all
 from .progress import RunProgress
-from .runner import OutputError, RunInterrupted, StopSignal, UnstableRun, run
-from .settings import settings_listing, settings_markdown
+from .runner import (
+    OutputError,
+    RunInterrupted,
+    StopSignal,
+    UnstableRun,
+    exit_status,
+    run,
+    stop_signals_stop_runs,
+)
+from .settings import namelist_groups, settings_listing, settings_markdown
 
 EXIT_OK, EXIT_FAILED_POINTS, EXIT_BAD_INPUT, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
-
-def exit_status(name: str) -> int:
-    """128 + the number of the signal of that name (130 for Ctrl-C), as a
-    shell reports a process the signal killed; the signals that stop a run
-    are runner.STOP_SIGNALS."""
-    return 128 + int(getattr(signal, name or "SIGINT"))
-
-
-@contextlib.contextmanager
-def stop_signals_stop_runs() -> Iterator[None]:
-    """SIGTERM and SIGHUP raise :class:`StopSignal` (a KeyboardInterrupt,
-    as Ctrl-C raises), so that a run stops with its files; the handlers
-    before are restored on leaving."""
-    def handler(number: int, frame: object) -> None:
-        raise StopSignal(signal.Signals(number).name)
-
-    previous = {number: signal.signal(number, handler)
-                for number in (signal.SIGTERM, signal.SIGHUP)}
-    try:
-        yield
-    finally:
-        for number, old in previous.items():
-            signal.signal(number, old)
 
 DESCRIPTION = """\
 SPH simulation of viscous flow between parallel plates (Poiseuille, Couette,
@@ -52,8 +36,8 @@ shear and any mix), periodic along the flow, checked against the exact
 series solution at every output time."""
 
 RUN_EPILOG = """\
-case files are Fortran namelists with the groups &domain, &fluid, &walls,
-&numerics and &output (see cases/*.nml; `sphchannel settings` lists every
+case files are Fortran namelists with the groups {groups}
+(see cases/*.nml; `sphchannel settings` lists every
 setting with its default). Any setting can be overridden, e.g. --set nx=20
 --set ny=40 --set t_end=0.1 --set kernel=cubic --set dt=0 (0 = the largest
 stable step).
@@ -91,11 +75,14 @@ now (up to SPHCHANNEL_THREADS, else all cores); OMP_NUM_THREADS fixes it."""
 
 
 def fail(message: str, code: int) -> int:
+    """The one line of a refusal or a stop on stderr; the exit status."""
     print(f"sphchannel: {message}", file=sys.stderr)
     return code
 
 
 def command_run(args: argparse.Namespace) -> int:
+    """sphchannel run: a case (or a checkpoint) run to t_end, its files and
+    figures written; the exit status."""
     try:
         if args.case is not None:
             case = load_case_with_entries(args.case, args.set)
@@ -112,14 +99,17 @@ def command_run(args: argparse.Namespace) -> int:
         out = Path(args.restart).parent
     else:
         out = Path(case.derived["output_dir"])
-    if not args.quiet:
-        print(f"case         {case.path}")
-        print(case.report, end="", flush=True)
+    def report() -> None:
+        # Once the core has accepted the run: a refused restart says why first.
+        if not args.quiet:
+            print(f"case         {case.path}")
+            print(case.report, end="", flush=True)
+
     progress = RunProgress(args.quiet, case.derived["n_steps"], case.derived["dt"])
     try:
         result = run(case, out=out, restart=args.restart,
-                     snapshot_done=lambda snap, errors, line: progress.say(line),
-                     progress=progress.update, warning=progress.warn)
+                     snapshot_done=lambda snap, measures, line: progress.say(line),
+                     progress=progress.update, warning=progress.warn, started=report)
     except (CaseError, OutputError) as error:
         return fail(str(error), EXIT_BAD_INPUT)
     except UnstableRun as unstable:
@@ -151,6 +141,7 @@ def _draw(out: Path) -> None:
 
 
 def command_plot(args: argparse.Namespace) -> int:
+    """sphchannel plot: a run's figures redrawn from its folder."""
     folder = Path(args.folder)
     try:
         written = plot_all(load_output(folder), folder)
@@ -166,6 +157,7 @@ def command_plot(args: argparse.Namespace) -> int:
 
 
 def command_cases(args: argparse.Namespace) -> int:
+    """sphchannel cases: the shipped cases listed, copied, or one's path."""
     try:
         if args.copy:
             for path in copy_cases(Path(args.copy)):
@@ -175,17 +167,19 @@ def command_cases(args: argparse.Namespace) -> int:
             stem = args.path.removesuffix(".nml")
             if stem not in shipped:
                 raise CaseError(f"no shipped case is called {args.path} (shipped: "
-                                f"{', '.join(shipped)})")
+                                f"{', '.join(shipped)})", "file")
             print(shipped[stem])
         else:
             for name, path in shipped_cases().items():
-                print(f"{name:<22} {describe(path)}")
+                print(textwrap.fill(describe(path), width=79, initial_indent=f"{name:<24}",
+                                    subsequent_indent=" " * 24, break_on_hyphens=False))
     except (CaseError, OSError) as error:
         return fail(str(error), EXIT_BAD_INPUT)
     return EXIT_OK
 
 
 def command_sweep(args: argparse.Namespace) -> int:
+    """sphchannel sweep: every point of a sweep file run (or continued)."""
     from .sweep import SweepError, SweepInterrupted, sweep
 
     try:
@@ -270,6 +264,7 @@ message says why), 2 bad sweep file or points, 130 / 143 / 129 interrupted."""
 
 
 def command_settings(args: argparse.Namespace) -> int:
+    """sphchannel settings: every setting with its default and what it accepts."""
     print(settings_markdown() if args.markdown else settings_listing(), end="")
     return EXIT_OK
 
@@ -300,7 +295,8 @@ def build_parser() -> argparse.ArgumentParser:
     run_parser = commands.add_parser(
         "run", help="run a case file and compare with the exact solution",
         description="Run a case file and compare with the exact solution.",
-        epilog=RUN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+        epilog=RUN_EPILOG.format(groups=", ".join(f"&{g}" for g in namelist_groups())),
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     run_parser.add_argument("case", nargs="?",
                             help="namelist case file, or the name of a shipped case "
                                  "(sphchannel cases), e.g. poiseuille_re0.1; may be left out "

@@ -11,7 +11,6 @@ import numpy as np
 
 from . import _native
 from .case import Case
-from .errors import CaseError
 
 
 def exact_velocity(case: Case, y: np.ndarray | float, t: np.ndarray | float) -> np.ndarray:
@@ -39,7 +38,7 @@ def exact_velocity(case: Case, y: np.ndarray | float, t: np.ndarray | float) -> 
     t_arr = np.ascontiguousarray(t_b).ravel()
     u, status, n_reply = _native.api.exact_profile(_native.encode(case.text), y_arr, t_arr)
     if status != _native.STATUS_OK:
-        raise CaseError(_native.reply(n_reply))
+        raise _native.refusal(status, n_reply)
     return u.reshape(y_b.shape) if y_b.ndim else u
 
 
@@ -51,7 +50,7 @@ def velocity_errors(case: Case, y: np.ndarray, u: np.ndarray, t: float) -> tuple
     l2, linf, status, n_reply = _native.api.profile_errors(_native.encode(case.text), y_arr,
                                                             u_arr, float(t))
     if status != _native.STATUS_OK:
-        raise CaseError(_native.reply(n_reply))
+        raise _native.refusal(status, n_reply)
     return float(l2), float(linf)
 
 
@@ -64,7 +63,7 @@ def exact_wall_measures(case: Case, t: np.ndarray | float) -> dict[str, np.ndarr
     tau_bottom, tau_top, flow_rate, status, n_reply = _native.api.exact_wall_measures(
         _native.encode(case.text), t_arr)
     if status != _native.STATUS_OK:
-        raise CaseError(_native.reply(n_reply))
+        raise _native.refusal(status, n_reply)
     shape = np.shape(t)
     return {"tau_bottom": tau_bottom.reshape(shape), "tau_top": tau_top.reshape(shape),
             "flow_rate": flow_rate.reshape(shape)}

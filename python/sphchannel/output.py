@@ -23,9 +23,6 @@ class OutputFolderError(ValueError):
     message names the file and says what is wrong."""
 
 
-#: profiles.csv's columns (u_exact only where the scene has an exact solution).
-PROFILE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p", "u_exact")
-STATE_COLUMNS = ("t", "x", "y", "u", "v", "rho", "p")
 #: The checkpoint layout read_checkpoint reads (fortran/output/sph_checkpoint.f90).
 CHECKPOINT_FORMAT = 5
 
@@ -168,7 +165,7 @@ def read_summary(folder: Path) -> dict[str, Any]:
 
 def load_output(folder: str | Path) -> Result:
     """A run's result from its folder, without the core: the settings and
-    derived numbers and the errors from summary.json, the snapshots (the
+    derived numbers and the measures from summary.json, the snapshots (the
     same fields as :func:`sphchannel.run`'s) from profiles.csv, or from the
     ParaView series when the run wrote no profiles."""
     folder = Path(folder)
@@ -176,7 +173,7 @@ def load_output(folder: str | Path) -> Result:
     case = Case(path=summary["case"], settings=summary["settings"],
                 derived=summary["derived"], report="", text=settings_as_text(summary["settings"]),
                 solids=summary.get("solids", []))
-    result = Result(case=case, errors=summary["snapshots"], steps=summary["steps"],
+    result = Result(case=case, measures=summary["snapshots"], steps=summary["steps"],
                     wall_seconds=summary["wall_seconds"],
                     write_seconds=summary["write_seconds"], threads=summary["threads"],
                     neighbour_builds=summary.get("neighbour_builds", 0),
@@ -189,7 +186,7 @@ def load_output(folder: str | Path) -> Result:
                                 if summary["restarted_from"] else 0),
                     warnings=list(summary["warnings"]),
                     early_warning=summary["early_warning"])
-    steps = {e["t"]: e["step"] for e in result.errors}
+    steps = {e["t"]: e["step"] for e in result.measures}
     if (folder / "profiles.csv").exists():
         for t, columns in read_profiles(folder / "profiles.csv").items():
             if t not in steps:

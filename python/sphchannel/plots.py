@@ -78,8 +78,8 @@ def plot_profiles(result: Result, path: Path) -> None:
     ax_e.axvline(0.0, color="0.6", lw=0.8)
     title = (f"{case.name}: {case.derived['n_fluid']} particles, "
              f"{case.derived['kernel']} kernel, dt = {case.derived['dt']:.3g} s")
-    if result.errors:
-        last = result.errors[-1]
+    if result.measures:
+        last = result.measures[-1]
         title += (f"; at t = {last['t']:g} s L2 = {100 * last['l2']:.3f} %, "
                   f"Linf = {100 * last['linf']:.3f} %")
     fig.suptitle(title, fontsize=10)
@@ -160,10 +160,10 @@ def plot_particles(first: dict, last: dict, result: Result, path: Path) -> None:
 def plot_errors(result: Result, path: Path) -> None:
     """L2 and Linf against the exact solution at every output time."""
     plt = _pyplot()
-    t = np.array([e["t"] for e in result.errors])
+    t = np.array([e["t"] for e in result.measures])
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    ax.plot(t, [100 * e["l2"] for e in result.errors], "o-", label="L2")
-    ax.plot(t, [100 * e["linf"] for e in result.errors], "s-", label="Linf")
+    ax.plot(t, [100 * e["l2"] for e in result.measures], "o-", label="L2")
+    ax.plot(t, [100 * e["linf"] for e in result.measures], "s-", label="Linf")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("error [% of V_ref]")
     if len(t) and np.min(t) > 0 and np.max(t) / np.min(t) > 20:
@@ -189,7 +189,7 @@ def plot_history(result: Result, path: Path) -> None:
     plt = _pyplot()
     case = result.case
     height = case.settings["height"]
-    t = np.array([e["t"] for e in result.errors])
+    t = np.array([e["t"] for e in result.measures])
     t_line = np.linspace(0.0, t.max(), 300)
     exact = exact_wall_measures(case, t_line[1:])
     fig, (ax_u, ax_tau, ax_q) = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
@@ -214,38 +214,38 @@ def plot_history(result: Result, path: Path) -> None:
     for wall, marker, line, colour in (("bottom", "o", "-", "C0"), ("top", "x", "--", "C3")):
         ax_tau.plot(t_line[1:], exact[f"tau_{wall}"], line, color=colour, lw=1.2,
                     label=f"{wall} wall")
-        ax_tau.plot(t, [e[f"tau_{wall}"] for e in result.errors], marker, color=colour, ms=5)
+        ax_tau.plot(t, [e[f"tau_{wall}"] for e in result.measures], marker, color=colour, ms=5)
     ax_tau.set_ylabel("wall shear stress [Pa]")
     ax_tau.legend(fontsize=8)
     ax_q.plot(t_line[1:], exact["flow_rate"], "-", color="C2", lw=1.2)
-    ax_q.plot(t, [e["flow_rate"] for e in result.errors], "o", color="C2", ms=4)
+    ax_q.plot(t, [e["flow_rate"] for e in result.measures], "o", color="C2", ms=4)
     ax_q.set_ylabel("flow rate [m^2/s]")
     ax_q.set_xlabel("t [s]  (markers: SPH, lines: exact)")
     for ax in (ax_u, ax_tau, ax_q):
         ax.grid(True, alpha=0.3)
-    worst = max(result.errors, key=lambda e: e["tau_error"])
+    worst = max(result.measures, key=lambda e: e["tau_error"])
     fig.suptitle(f"{case.name}: largest errors tau_w {100 * worst['tau_error']:.2f} % "
                  f"(t = {worst['t']:g} s), flow rate "
-                 f"{100 * max(e['flow_rate_error'] for e in result.errors):.3f} %", fontsize=10)
+                 f"{100 * max(e['flow_rate_error'] for e in result.measures):.3f} %", fontsize=10)
     fig.tight_layout()
     _save(fig, path)
 
 
 def _measure(result: Result, name: str) -> np.ndarray:
     """A nullable measure at every snapshot, NaN where it is null."""
-    return np.array([np.nan if e[name] is None else e[name] for e in result.errors], dtype=float)
+    return np.array([np.nan if e[name] is None else e[name] for e in result.measures], dtype=float)
 
 
 def plot_forces(result: Result, path: Path) -> None:
     """A scene with bodies (no exact solution): against time, the flow rate,
     the drag coefficient K of an array, and each body's force."""
     plt = _pyplot()
-    t = np.array([e["t"] for e in result.errors])
+    t = np.array([e["t"] for e in result.measures])
     k = _measure(result, "drag_coefficient")
-    forces = np.array([e["body_forces"] for e in result.errors])    # (times, bodies, 2)
+    forces = np.array([e["body_forces"] for e in result.measures])    # (times, bodies, 2)
     panels = 3 if np.any(np.isfinite(k)) else 2
     fig, axes = plt.subplots(1, panels, figsize=(4 * panels, 3.6))
-    axes[0].plot(t, [e["flow_rate"] for e in result.errors], "o-", ms=3)
+    axes[0].plot(t, [e["flow_rate"] for e in result.measures], "o-", ms=3)
     axes[0].set_ylabel("flow rate Q [m^2/s]")
     for body in range(forces.shape[1]):
         axes[1].plot(t, forces[:, body, 0], "o-", ms=3, label=f"F_x, body {body + 1}")
@@ -319,16 +319,16 @@ def plot_all(result: Result, folder: Path, series_folder: Path | None = None) ->
     written = []
     bodies = result.case.derived.get("n_bodies", 0) > 0   # (0 in runs before bodies)
     if bodies:
-        if result.errors:
+        if result.measures:
             plot_forces(result, folder / "forces.png")
             written.append("forces.png")
     elif result.snapshots and result.case.settings["write_profiles"]:
         plot_profiles(result, folder / "profiles.png")
         written.append("profiles.png")
-    if result.errors and not bodies:
+    if result.measures and not bodies:
         plot_errors(result, folder / "errors.png")
         written.append("errors.png")
-    if len(result.errors) >= 2 and not bodies:
+    if len(result.measures) >= 2 and not bodies:
         plot_history(result, folder / "history.png")
         written.append("history.png")
     pvd = series_folder / "particles.pvd"

@@ -32,6 +32,7 @@ class RunProgress:
         self.started = False
 
     def say(self, line: str) -> None:
+        """An output time's line on stdout (above the bar; none with --quiet)."""
         if self.quiet:
             return
         if self.bar is not None:
@@ -40,12 +41,14 @@ class RunProgress:
             print(line, flush=True)
 
     def warn(self, text: str) -> None:
+        """A warning on stderr, --quiet or not."""
         if self.bar is not None:
             self.bar.write(text, file=sys.stderr)
         else:
             print(text, file=sys.stderr, flush=True)
 
     def update(self, step: int, n_steps: int, result) -> None:
+        """The bar at this step (made at the first call, on a terminal)."""
         if not self.started and not self.quiet:
             self.started = True   # a restart's bar starts at its first step
             self.bar = terminal_bar(self.n_steps, result.start_step, unit=" steps", leave=False,
@@ -57,6 +60,7 @@ class RunProgress:
             self.bar.refresh()
 
     def close(self) -> None:
+        """Takes the bar off the terminal."""
         if self.bar is not None:
             self.bar.close()
 
@@ -72,11 +76,13 @@ class SweepProgress:
         self.bar = None if quiet else terminal_bar(total, unit="point")
 
     def started(self) -> None:
+        """A point began to run."""
         with self.lock:
             self.running += 1
             self._show()
 
     def finished(self, row: dict, reused: bool) -> None:
+        """A point ended (reused: its files were there from before)."""
         with self.lock:
             self.running -= 0 if reused else 1
             self.done += 1
@@ -92,9 +98,11 @@ class SweepProgress:
                       f"{error}{note} {row['message']}".rstrip(), file=sys.stderr, flush=True)
 
     def _show(self) -> None:
+        """The failed and running counts as the bar's postfix."""
         if self.bar is not None:
             self.bar.set_postfix_str(f"failed {self.failed}, running {self.running}")
 
     def close(self) -> None:
+        """Takes the bar off the terminal."""
         if self.bar is not None:
             self.bar.close()

@@ -7,16 +7,19 @@ report progress between them; where a run is cut changes no number.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import signal as signals
-from collections.abc import Callable
+import threading
+import warnings
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from . import _native
-from .case import Case, CaseError
+from .case import Case, load_case
 from .settings import measure_names
 
 #: Wall time of one chunk of stepping [s].
@@ -42,7 +45,7 @@ class Snapshot:
 class Result:
     """What a run produced.
 
-    ``errors`` holds one dict per snapshot, as in summary.json, with the
+    ``measures`` holds one dict per snapshot, as in summary.json, with the
     measures of ``fortran/tables/measures.toml``
     (``sphchannel.settings.measures_schema()`` lists them with units and meanings): t, t_output,
     step, l2, linf (relative to V_ref, docs/physics.md), change, spread,
@@ -61,12 +64,14 @@ class Result:
     holds the text of each warning; ``early_warning`` the numbers of the
     early warning of an x-varying mode (None if it was not given):
     rate_per_second, rate_nu_per_height2, and the time at which the spread
-    of u along a row passed ``spread`` (1e-9 V_ref).
+    of u along a row passed ``spread`` (1e-9 V_ref). (``errors`` was the
+    name of ``measures`` until 0.2: it still works, with a
+    DeprecationWarning, for one release.)
     """
 
     case: Case
     snapshots: list[Snapshot] = field(default_factory=list)
-    errors: list[dict[str, float]] = field(default_factory=list)
+    measures: list[dict[str, float]] = field(default_factory=list)
     steps: int = 0
     wall_seconds: float = 0.0
     write_seconds: float = 0.0
@@ -83,6 +88,14 @@ class Result:
     stepped_particles: int = 0
 
     @property
+    def errors(self) -> list[dict[str, float]]:
+        """Deprecated: ``measures`` (it holds every measure, not only the errors)."""
+        warnings.warn("Result.errors is now Result.measures (every measure of a snapshot, "
+                      "not only the errors); errors goes in the next release",
+                      DeprecationWarning, stacklevel=2)
+        return self.measures
+
+    @property
     def particle_steps_per_second(self) -> float:
         """Of this run only: the steps after its start (a restart's after its
         checkpoint), times the particles stepped, over the stepping's wall time."""
@@ -92,7 +105,7 @@ class Result:
         return steps * self.stepped_particles / max(self.wall_seconds, 1e-9)
 
     def __repr__(self) -> str:
-        times = [e["t"] for e in self.errors]
+        times = [e["t"] for e in self.measures]
         shown = (f"{len(times)} output times {times[0]:g}..{times[-1]:g} s" if times
                  else "no output times")
         return (f"Result({self.case.name!r}, {self.case.derived['n_fluid']} fluid particles, "
@@ -149,7 +162,7 @@ class OutputError(OSError):
 
 
 #: Called between chunks as progress(step, n_steps, result) and after each
-#: snapshot as snapshot_done(snapshot, errors, line).
+#: snapshot as snapshot_done(snapshot, measures, line).
 ProgressCallback = Callable[[int, int, Result], None]
 SnapshotCallback = Callable[[Snapshot, dict, str], None]
 
@@ -163,7 +176,7 @@ class _Run:
             _native.encode(str(out) if out is not None else ""), _native.encode(front_end),
             _native.encode(str(restart) if restart is not None else ""), out is not None)
         if status != _native.STATUS_OK:
-            raise CaseError(_native.reply(n_reply))
+            raise _native.refusal(status, n_reply)
         self.handle = handle
         self.start_step = step
         self.dt = case.derived["dt"]
@@ -191,7 +204,8 @@ def run(case: Case | str | Path, out: str | Path | None = None,
         snapshot_done: SnapshotCallback | None = None,
         progress: ProgressCallback | None = None,
         warning: Callable[[str], None] | None = None,
-        chunk_seconds: float = CHUNK_SECONDS, front_end: str = "python") -> Result:
+        chunk_seconds: float = CHUNK_SECONDS, front_end: str = "python",
+        started: Callable[[], None] | None = None) -> Result:
     """Run a case from rest (or from a checkpoint) to t_end, or to steady
     state if steady_tol > 0.
 
@@ -213,7 +227,7 @@ def run(case: Case | str | Path, out: str | Path | None = None,
         (``case.checkpoint``), else none (from rest). With ``out``, the files
         continue the record of the checkpoint's run, from t = 0.
     snapshot_done : callable, optional
-        Called as ``snapshot_done(snapshot, errors, line)`` after each output
+        Called as ``snapshot_done(snapshot, measures, line)`` after each output
         time; ``line`` is what the command line prints for it.
     progress : callable, optional
         Called as ``progress(step, n_steps, result)`` after each chunk of
@@ -221,6 +235,10 @@ def run(case: Case | str | Path, out: str | Path | None = None,
     warning : callable, optional
         Called with the text of a warning the core raises during the run
         (the early warning of an x-varying mode); result.warnings keeps them.
+    started : callable, optional
+        Called once the core has accepted the run (its output folder made,
+        a restart's checkpoint checked), before the first step: the command
+        line prints the case's report there, after any refusal.
 
     Raises
     ------
@@ -241,14 +259,12 @@ def run(case: Case | str | Path, out: str | Path | None = None,
     >>> case = sphchannel.load_case("couette_re0.1", nx=20, ny=40, t_end=0.1,
     ...                             output_times=[0.01, 0.1])
     >>> result = sphchannel.run(case)
-    >>> [round(e["t"], 6) for e in result.errors]
+    >>> [round(e["t"], 6) for e in result.measures]
     [0.01, 0.1]
-    >>> result.errors[-1]["l2"] < 0.002      # L2 error over V_ref, against the exact solution
+    >>> result.measures[-1]["l2"] < 0.002      # L2 error over V_ref, against the exact solution
     True
     """
     if isinstance(case, (str, Path)):
-        from .case import load_case
-
         case = load_case(case)
     elif not isinstance(case, Case):
         raise TypeError(f"run() takes a Case (sphchannel.load_case) or a case file's path, "
@@ -258,37 +274,81 @@ def run(case: Case | str | Path, out: str | Path | None = None,
         restart = case.checkpoint     # the case of a checkpoint continues it
     restart_path = Path(restart) if restart is not None else None
     result = Result(case=case, out=out_path, restarted_from=restart_path)
-    # A stop while the core sets the run up (its output files already open)
-    # waits until the loop below can take it: the run then ends at its first
-    # step with a checkpoint, like any stop, and leaves no .part file.
-    mask = signals.pthread_sigmask(signals.SIG_BLOCK, STOP_SIGNALS)
-    try:
+    # Ctrl-C and the stop signals only note their name while the run is in
+    # the core's hands (stop_noting): the loop below takes it once the reply
+    # in hand is fully recorded (no snapshot half taken), and the core stops
+    # the run where it is. A stop while the core sets the run up (its output
+    # files already open) is taken at the first reply: the run ends at its
+    # first step with a checkpoint, like any stop, and leaves no .part file.
+    stop: list[str] = []
+    with stop_noting(stop):
         core = _Run(case, out_path, restart_path, front_end)
-    except BaseException:
-        signals.pthread_sigmask(signals.SIG_SETMASK, mask)
-        raise
-    result.start_step = result.steps = core.start_step
-    n_steps = case.derived["n_steps"]
-    stop: str | None = None      # set on Ctrl-C or a stop signal: its name ('' for Ctrl-C)
+        try:
+            if started is not None:
+                started()
+            result.start_step = result.steps = core.start_step
+            n_steps = case.derived["n_steps"]
+            while True:
+                try:
+                    # A second stop only asks again.
+                    reply = core.step(chunk_seconds) if not stop else core.interrupt(stop[0])
+                    if _take(reply, core, result, n_steps, snapshot_done, progress, warning,
+                             stop[0] if stop else ""):
+                        return result
+                except KeyboardInterrupt as error:
+                    # Off the main thread (no handler of ours), or from a callback.
+                    if isinstance(error, RunInterrupted):
+                        raise
+                    if not stop:
+                        stop.append(error.name if isinstance(error, StopSignal) else "SIGINT")
+        finally:
+            core.close()
+
+
+@contextlib.contextmanager
+def stop_noting(stop: list[str]) -> Iterator[None]:
+    """Within it, Ctrl-C and the stop signals (STOP_SIGNALS) append their
+    name to stop instead of raising (once: a second adds nothing); the
+    handlers before are restored on leaving. Off the main thread, where
+    Python runs no signal handler, it changes nothing."""
+    def note(number: int, frame: object) -> None:
+        if not stop:
+            stop.append(signals.Signals(number).name)
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {number: signals.signal(number, note) for number in STOP_SIGNALS}
     try:
-        while True:
-            try:
-                if mask is not None:          # a stop that came meanwhile is raised here
-                    signals.pthread_sigmask(signals.SIG_SETMASK, mask)
-                    mask = None
-                # After Ctrl-C or a signal (wherever it struck), the core
-                # stops the run where it is; a second one only asks again.
-                reply = core.step(chunk_seconds) if stop is None else core.interrupt(stop)
-                if _take(reply, core, result, n_steps, snapshot_done, progress, warning,
-                         stop or ""):
-                    return result
-            except KeyboardInterrupt as error:
-                if isinstance(error, RunInterrupted):
-                    raise
-                if stop is None or isinstance(error, StopSignal):
-                    stop = error.name if isinstance(error, StopSignal) else "SIGINT"
+        yield
     finally:
-        core.close()
+        for number, old in previous.items():
+            signals.signal(number, old)
+
+
+@contextlib.contextmanager
+def stop_signals_stop_runs() -> Iterator[None]:
+    """SIGTERM and SIGHUP raise :class:`StopSignal` (a KeyboardInterrupt,
+    as Ctrl-C raises) outside a run too (while the figures are drawn, or
+    between the points of a sweep), so that a program stops with its
+    files; the handlers before are restored on leaving."""
+    def handler(number: int, frame: object) -> None:
+        raise StopSignal(signals.Signals(number).name)
+
+    previous = {number: signals.signal(number, handler)
+                for number in (signals.SIGTERM, signals.SIGHUP)}
+    try:
+        yield
+    finally:
+        for number, old in previous.items():
+            signals.signal(number, old)
+
+
+def exit_status(name: str) -> int:
+    """128 + the number of the signal of that name (130 for Ctrl-C), as a
+    shell reports a process the signal killed; the signals that stop a run
+    are STOP_SIGNALS."""
+    return 128 + int(getattr(signals, name or "SIGINT"))
 
 
 def _take(reply: dict, core: _Run, result: Result, n_steps: int,
@@ -313,13 +373,13 @@ def _take(reply: dict, core: _Run, result: Result, n_steps: int,
             progress(result.steps, n_steps, result)
     elif event == "snapshot":
         snap = core.fluid(reply["step"], reply["n_fluid"])
-        errors = {k: reply[k] for k in measure_names()}
+        measures = {k: reply[k] for k in measure_names()}
         result.snapshots.append(snap)
-        result.errors.append(errors)
+        result.measures.append(measures)
         if progress is not None:
             progress(result.steps, n_steps, result)
         if snapshot_done is not None:
-            snapshot_done(snap, errors, reply["line"])
+            snapshot_done(snap, measures, reply["line"])
     elif event == "finished":
         result.outcome = reply["outcome"]
         result.final_line = reply["line"]

@@ -26,6 +26,11 @@ def settings_schema() -> list[dict[str, Any]]:
     return _table("settings.json")
 
 
+def namelist_groups() -> list[str]:
+    """The namelist groups of a case file, in the table's order."""
+    return list(dict.fromkeys(entry["group"] for entry in settings_schema()))
+
+
 @cache
 def derived_schema() -> list[dict[str, Any]]:
     """One dict a derived number: name (its key in ``case.derived``), group,

@@ -7,6 +7,7 @@ guide, "Sweeps")."""
 from __future__ import annotations
 
 import contextlib
+import csv
 import json
 import os
 import signal
@@ -22,7 +23,7 @@ from typing import Any
 
 from ._point import NOT_STARTED
 from .progress import SweepProgress
-from .settings import measures_schema
+from .settings import measures_schema, provenance
 from .sweep_file import Point, Sweep, SweepError, load_sweep, point_id
 
 __all__ = ["SweepError", "SweepInterrupted", "SweepResult", "load_sweep", "point_id", "sweep"]
@@ -385,10 +386,6 @@ def _run_on_dask(scheduler, specs, by_id, record, progress) -> None:
 def _write_results(out: Path, plan: Sweep, rows: list[dict], figure: bool = True) -> None:
     """sweep.csv, sweep.json and pareto.png (without figure: an old one
     removed), each under a temporary name renamed when complete."""
-    import csv
-
-    from .settings import provenance
-
     shared_times = None
     for row in rows:
         times = {k for k in row if is_at_column(k)}

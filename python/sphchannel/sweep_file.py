@@ -142,7 +142,7 @@ def load_sweep(path: str | Path, quick: bool = False) -> Sweep:
 
 def _point_case(folder: Path, case_file: Any, settings: dict) -> Case:
     if not isinstance(case_file, str):
-        raise CaseError(f"case = {case_file!r} is not accepted: expected a case file name")
+        raise CaseError(f"case = {case_file!r} is not accepted: expected a case file name", "value")
     local = folder / case_file
     source = local if local.exists() else case_file       # else a shipped case
     resolution = settings.pop("resolution", None)
@@ -154,12 +154,12 @@ def _point_case(folder: Path, case_file: Any, settings: dict) -> Case:
         if not isinstance(resolution, (int, float)) or isinstance(resolution, bool) \
                 or resolution <= 0:
             raise CaseError(f"setting resolution = {resolution!r} is not accepted: "
-                            "expected a factor > 0 on nx and ny")
+                            "expected a factor > 0 on nx and ny", "value")
         for name in ("nx", "ny"):
             scaled = base.settings[name] * resolution
             if abs(scaled - round(scaled)) > 1e-9 or round(scaled) < 1:
                 raise CaseError(f"setting resolution = {resolution!r} is not accepted: "
                                 f"{name} = {base.settings[name]} x {resolution} = {scaled:g} "
-                                "is not a whole number of particles")
+                                "is not a whole number of particles", "value")
             settings[name] = round(scaled)
     return load_case(source, **settings)
