@@ -1,6 +1,8 @@
 """What every benchmark shares: the command line (--quick, --out), where the
-results go, running its sweep file (benchmarks/sweeps/), and the provenance every results file carries (version, commit,
-native or portable build, compiler, CPU model, threads)."""
+results go, running its sweep file (benchmarks/sweeps/), and the provenance
+every results file carries (version, commit, and with a dirty build the
+files changed from it, native or portable build, compiler, CPU model,
+threads)."""
 
 from __future__ import annotations
 
@@ -111,18 +113,41 @@ def run_environment(threads: int | None, build: Path | None) -> dict:
 
 
 def provenance(threads: int) -> dict:
-    """The build and machine, with the thread count the timed runs used."""
+    """The build and machine, with the thread count the timed runs used. A
+    build from a tree with changes (commit ...-dirty) also records which
+    files of the repository differ from that commit now ("changed"), and
+    says so on stderr: a result to commit comes from a clean build."""
     import sphchannel.settings
 
     info = dict(sphchannel.settings.provenance())
     info["threads"] = threads
     info["build"] = "native" if info.pop("native") else "portable"
+    if info["commit"].endswith("-dirty"):
+        info["changed"] = " ".join(changed_files(info["commit"].removesuffix("-dirty")))
+        print(f"note: a build with uncommitted changes ({info['commit']}); files changed "
+              f"now: {info['changed'] or 'none'}", file=sys.stderr)
     return info
 
 
+def changed_files(commit: str) -> list[str]:
+    """The repository's files that differ from commit (tracked or not),
+    as git names them; [] where git cannot tell."""
+    try:
+        done = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain",
+                               "--untracked-files=normal"], capture_output=True, text=True,
+                              check=True)
+        moved = subprocess.run(["git", "-C", str(ROOT), "diff", "--name-only", commit, "HEAD"],
+                               capture_output=True, text=True, check=True)
+    except (OSError, subprocess.CalledProcessError):
+        return []
+    names = [line[3:] for line in done.stdout.splitlines() if line.strip()]
+    return sorted(set(names) | set(moved.stdout.split()))
+
+
 def provenance_line(info: dict) -> str:
-    return (f"sphchannel {info['version']} (commit {info['commit']}, {info['build']} build, "
-            f"{info['compiler']}), {info['cpu']}, {info['threads']} threads")
+    changed = f"; changed from it: {info['changed']}" if info.get("changed") else ""
+    return (f"sphchannel {info['version']} (commit {info['commit']}{changed}, {info['build']} "
+            f"build, {info['compiler']}), {info['cpu']}, {info['threads']} threads")
 
 
 def write_csv(path: Path, rows: list[dict], info: dict) -> None:

@@ -1,6 +1,7 @@
 """The pages of the documentation that come from the program itself, written
 at build time by conf.py: the settings table (from the declarations, through
-``sphchannel settings --markdown``) and the help of every command."""
+``sphchannel settings --markdown``), the table of a snapshot's measures and
+the help of every command."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from sphchannel.settings import settings_markdown
+from sphchannel.settings import measures_markdown, settings_markdown
 
 #: The commands whose help the command-line reference shows, in its order.
 HELP_COMMANDS = [
@@ -43,10 +44,12 @@ def help_text(command: list[str]) -> str:
 
 
 def write_generated_pages(folder: Path) -> list[Path]:
-    """settings_table.md and help_<command>.txt into folder; returns them."""
+    """settings_table.md, measures_table.md and help_<command>.txt into
+    folder; returns them."""
     folder.mkdir(exist_ok=True)
-    written = [folder / "settings_table.md"]
+    written = [folder / "settings_table.md", folder / "measures_table.md"]
     written[0].write_text(settings_markdown(), encoding="utf-8")
+    written[1].write_text(measures_markdown(), encoding="utf-8")
     for command in HELP_COMMANDS:
         path = folder / ("help_" + "_".join(w.lstrip("-") for w in command[:-1]) + ".txt")
         path.write_text(help_text(command), encoding="utf-8")

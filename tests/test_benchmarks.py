@@ -25,13 +25,14 @@ SCRIPTS = {
     "bodies.py": ["bodies.csv", "bodies.md", "bodies.png", "bodies_channel.csv",
                   "bodies_channel.md", "bodies_channel.png", "bodies_channel_lines.png"],
     "speed_builds.py": ["speed_builds.csv", "speed_builds.md"],
+    "stop_latency.py": ["stop_latency.csv", "stop_latency.md"],
 }
 #: Arguments a script needs beyond --quick: the build to compare with (here
 #: the installed one itself: the quick run only checks that the script runs).
 ARGUMENTS = {"speed_builds.py": ["--baseline", str(sphchannel.__file__).rsplit("/", 2)[0]]}
 #: Scripts with no l2 or linf columns: scenes without an exact solution,
 #: and timing alone.
-NO_EXACT = {"bodies.py", "speed_builds.py"}
+NO_EXACT = {"bodies.py", "speed_builds.py", "stop_latency.py"}
 
 
 @pytest.mark.slow
@@ -66,8 +67,9 @@ def test_benchmark_runs_quickly_and_records_its_provenance(script, tmp_path):
             # schemes only (the quick runs are coarse and short: the
             # largest seen, 3.0 %, is Linf of shear flow under the mirror
             # rule with beta_max 1.5 at t = 0.01 s, the start-up's steep
-            # profile; a sign error or a missing term gives tens of %). The stress and stability studies go past the limits on
-            # purpose, and a quick run may not reach a time: nan.
+            # profile; a sign error or a missing term gives tens of %). The
+            # stress and stability studies go past the limits on purpose,
+            # and a quick run may not reach a time: nan.
             bounded = script not in ("stress.py", "stability.py")
             errors = [float(value) for row in rows for key, value in row.items()
                       if value and (key in ("l2", "linf") or key.startswith(("l2_", "linf_")))]

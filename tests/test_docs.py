@@ -23,7 +23,7 @@ from pathlib import Path
 import pytest
 import sphchannel
 from conftest import ROOT
-from sphchannel.settings import settings_schema
+from sphchannel.settings import namelist_groups, settings_schema
 
 sys.path.insert(0, str(ROOT / "docs"))
 from generate_pages import write_generated_pages
@@ -127,7 +127,7 @@ def test_the_settings_page_is_the_declared_table(tmp_path):
     settings_page = (ROOT / "docs" / "guide" / "settings.md").read_text()
     assert "_generated/settings_table.md" in settings_page
     # The command-line reference shows each command's own help.
-    helps = {p.name: p.read_text() for p in written[1:]}
+    helps = {p.name: p.read_text() for p in written[2:]}
     assert "--restart" in helps["help_sphchannel_run.txt"]
     assert "--scheduler" in helps["help_sphchannel_sweep.txt"]
     assert "--set" in helps["help_sphchannel-fortran.txt"]
@@ -137,3 +137,36 @@ def test_the_api_reference_lists_every_public_name():
     reference = (ROOT / "docs" / "reference" / "api.md").read_text()
     for name in sphchannel.__all__:
         assert re.search(rf"\bsphchannel\.{name}\b", reference), name
+
+
+def command_output(*args: str) -> str:
+    done = subprocess.run([sys.executable, "-m", "sphchannel", *args], capture_output=True,
+                          text=True, check=True, env={"COLUMNS": "80", "PATH": "/usr/bin:/bin"})
+    return done.stdout
+
+
+def test_every_group_setting_and_case_is_named_where_a_user_looks():
+    """The namelist groups, the settings and the shipped cases come from
+    their declarations; the pages and the help that name them by hand must
+    keep up with the next one."""
+    groups = [f"&{group}" for group in namelist_groups()]
+    case_files = (ROOT / "docs" / "guide" / "case-files.md").read_text()
+    run_help = command_output("run", "--help")
+    listing = command_output("settings")
+    for group in groups:
+        assert f"`{group}`" in case_files, group
+        assert group in run_help, group
+        assert re.search(rf"^{group}$", listing, flags=re.MULTILINE), group
+    for entry in settings_schema():
+        assert re.search(rf"^  {entry['name']} ", listing, flags=re.MULTILINE), entry["name"]
+    getting_started = (ROOT / "docs" / "getting-started.md").read_text()
+    for case in sorted((ROOT / "cases").glob("*.nml")):
+        assert f"`{case.stem}`" in getting_started, case.stem
+
+
+def test_the_help_and_the_case_listing_fit_an_80_column_terminal(tmp_path):
+    texts = {p.name: p.read_text() for p in write_generated_pages(tmp_path)[2:]}
+    texts["sphchannel cases"] = command_output("cases")
+    for name, text in texts.items():
+        for line in text.splitlines():
+            assert len(line) <= 80, (name, line)

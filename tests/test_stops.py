@@ -8,6 +8,7 @@ run that was never stopped."""
 import csv
 import json
 import os
+import re
 import resource
 import signal
 import subprocess
@@ -17,7 +18,8 @@ from pathlib import Path
 
 import pytest
 import sphchannel
-from conftest import CASES, fortran_executable, run_command
+from conftest import CASES, ROOT, fortran_executable, run_command
+from sphchannel import plots
 
 PAPER = CASES / "poiseuille_re0.1.nml"
 # The full lattice of 20 x 40 (one column would be over before a signal):
@@ -109,6 +111,31 @@ def test_a_signal_stops_the_run_with_its_files(tmp_path, name, number, status):
     assert summary["outcome"] == "interrupted" and summary["signal"] == signame
     assert (out / "checkpoint.sphc").exists() and (out / "profiles.csv").exists()
     assert not list(out.glob("*.part")) and not list(out.glob("*.part.png"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("delay", [0.0, 0.013, 0.029, 0.047, 0.071])
+def test_every_snapshot_the_summary_holds_was_printed(tmp_path, delay):
+    """A stop between the core's snapshot and its line on the console must
+    not leave a snapshot in summary.json that the console never showed:
+    the signal is taken once the reply in hand is recorded. Snapshots every
+    20 steps (a few ms apart) and stops at delays spread over that window."""
+    settings = ["nx=20", "ny=40", "reduction=none", "dt=2e-5", "t_end=0.2",
+                "output_times=", "output_interval=4e-4", "write_vtk=.false."]
+    child = start(front("python") + [str(PAPER), "--out", "out"] + sets(settings), tmp_path)
+    printed = 0
+    for line in child.stdout:
+        if line.startswith("t = "):
+            printed += 1
+            if printed == 3:
+                break
+    time.sleep(delay)
+    child.send_signal(signal.SIGINT)
+    stdout, stderr = finish(child, 120)
+    assert child.returncode == 130, stderr
+    printed += sum(line.startswith("t = ") for line in stdout.splitlines())
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert len(summary["snapshots"]) == printed, (len(summary["snapshots"]), printed)
 
 
 @pytest.mark.parametrize(("stopper", "resumer"), [
@@ -230,7 +257,8 @@ def test_the_next_run_removes_stale_part_files_and_figures(tmp_path):
     out.mkdir()
     stale = ["profiles.csv.part", "summary.json.part", "checkpoint.sphc.part",
              "particles.pvd.part", "particles_0000.vtu", "particles_0001.vtu",
-             "particles_0002.vtu.part", "history.png", "particles.png", "history.part.png"]
+             "particles_0002.vtu.part", "history.png", "particles.png", "history.part.png",
+             "forces.png"]
     for name in stale:
         (out / name).write_text("stale")
     settings = ["nx=4", "ny=8", "t_end=0.01", "output_times=0.01", "write_vtk=.false."]
@@ -240,6 +268,16 @@ def test_the_next_run_removes_stale_part_files_and_figures(tmp_path):
     assert not left & set(stale), left & set(stale)   # one output time: no history.png
     assert left == {"summary.json", "profiles.csv", "checkpoint.sphc", "profiles.png",
                     "errors.png"}
+
+
+def test_the_core_removes_every_figure_python_draws():
+    """A run removes the figures an earlier run of its folder drew: the
+    core's list (figure_names) must be the one plots.py draws from."""
+    source = (ROOT / "fortran" / "run" / "sph_run_files.f90").read_text()
+    declared = re.search(r"figure_names\(\d+\) = \[character\(len=\d+\) :: (.*?)\]",
+                         source, flags=re.DOTALL).group(1)
+    names = set(re.findall(r"'(\w+)'", declared))
+    assert {f"{name}.png" for name in names} == set(plots.FIGURES)
 
 
 #: The points of the sweeps below: the paper case on a 20 x 40 full lattice,

@@ -129,11 +129,12 @@ contains
 
   subroutine print_help()
     write (output_unit, '(a)') &
-      'usage: sphchannel-fortran CASE.nml [--set key=value ...] [--out DIR] [--restart FILE]', &
+      'usage: sphchannel-fortran CASE.nml [--set key=value ...] [--out DIR]', &
+      '                          [--restart FILE]', &
       '       sphchannel-fortran --restart FILE [--set key=value ...] [--out DIR]', &
       '', &
-      'Runs a channel-flow case (a Fortran namelist file, see cases/) with the', &
-      'Fortran SPH core alone and compares it with the exact solution at every', &
+      'Runs a case (a Fortran namelist file, see cases/) with the Fortran SPH', &
+      'core alone; a flow with an exact solution is compared with it at every', &
       'output time. The same core and the same files as `sphchannel run`.', &
       '', &
       '  --set key=value  override a setting of the case file (repeatable),', &

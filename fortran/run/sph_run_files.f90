@@ -26,8 +26,8 @@ module sph_run_files
 
   !> The figures the Python front end draws (python/sphchannel/plots.py),
   !> as <name>.png: a run removes those of an earlier run of its folder.
-  character(len=*), parameter :: figure_names(4) = [character(len=9) :: 'profiles', &
-    'errors', 'history', 'particles']
+  character(len=*), parameter :: figure_names(5) = [character(len=9) :: 'profiles', &
+    'errors', 'history', 'particles', 'forces']
 
 contains
 

@@ -13,7 +13,7 @@ from . import __version__
 from .case import CaseError, load_case_with_entries, load_restart_with_entries
 from .cases import copy_cases, describe, shipped_cases
 from .output import OutputFolderError, load_output
-from .plots import plot_all
+from .plots import plot_all, prepare_figures
 from .progress import RunProgress
 from .runner import (
     OutputError,
@@ -33,45 +33,64 @@ EXIT_OK, EXIT_FAILED_POINTS, EXIT_BAD_INPUT, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0
 DESCRIPTION = """\
 SPH simulation of viscous flow between parallel plates (Poiseuille, Couette,
 shear and any mix), periodic along the flow, checked against the exact
-series solution at every output time."""
+series solution at every output time; and of the flow past cylinders held
+in the channel or in a periodic array (their drag, lift and the walls'
+friction)."""
 
+#: The run command's epilog; {groups} is the paragraph on the case files.
 RUN_EPILOG = """\
-case files are Fortran namelists with the groups {groups}
-(see cases/*.nml; `sphchannel settings` lists every
-setting with its default). Any setting can be overridden, e.g. --set nx=20
---set ny=40 --set t_end=0.1 --set kernel=cubic --set dt=0 (0 = the largest
-stable step).
+{groups}
 
 writes to DIR (default: output_dir of the case, else output/<case name>; with
 --restart and no case, the checkpoint's folder):
-  summary.json         settings, derived numbers, outcome, timing, and per output
-                       time the errors (fractions of V_ref: 0.001 = 0.1 %), wall
-                       shear stresses and flow rate; with a body, the force on
-                       each body and K of an array (no exact solution: no errors)
-  profiles.csv         t,x,y,u,v,rho,p,u_exact for every fluid particle and time
-                       (no u_exact with a body)
-  particles_NNNN.vtu   every particle at t = 0 and each output time (ParaView),
-  particles.pvd        listed with their times: open particles.pvd in ParaView
-  checkpoint.sphc      every checkpoint_interval and at the end; --restart it
-  profiles.png, errors.png, history.png, particles.png (with a body: forces.png,
-  particles.png)       the figures (sphchannel plot DIR redraws them)
+  summary.json        settings, derived numbers, outcome, timing, and per
+                      output time the errors (fractions of V_ref: 0.001 =
+                      0.1 %), wall shear stresses and flow rate; with a body
+                      the force on each body and K of an array (no exact
+                      solution: no errors)
+  profiles.csv        t,x,y,u,v,rho,p,u_exact for every fluid particle and
+                      output time (no u_exact with a body)
+  particles_NNNN.vtu  every particle at t = 0 and each output time, listed
+  particles.pvd       with their times: open particles.pvd in ParaView
+  checkpoint.sphc     every checkpoint_interval and at the end; --restart it
+  *.png               the figures: profiles, errors, history, particles
+                      (with a body: forces, particles); `sphchannel plot
+                      DIR` redraws them
   on a blow-up also diagnosis.json and last_good_state.csv.
 
 stopping: Ctrl-C, SIGTERM (a batch scheduler, `timeout`) or SIGHUP stop the
-run within a fraction of a second, with checkpoint.sphc at the current step,
-the snapshots so far, the figures and summary.json (outcome "interrupted" and
-the signal); `sphchannel run --restart DIR/checkpoint.sphc` continues it bit
-for bit, and every file of DIR then covers the run from t = 0 as if it had not
-stopped. A restart may change only t_end, the output settings,
-checkpoint_interval, steady_tol, skin_factor and the blow-up settings (--set
-them). No
+run within a second, with checkpoint.sphc at the current step, the snapshots
+so far, the figures and summary.json (outcome "interrupted" and the signal);
+`sphchannel run --restart DIR/checkpoint.sphc` continues it bit for bit, and
+every file of DIR then covers the run from t = 0 as if it had not stopped.
+A restart may change only t_end, the output settings, checkpoint_interval,
+steady_tol, skin_factor and the blow-up settings (--set them). No
 half-written file is left under its name; the next run in a folder removes
-the .part files of a killed one. On a terminal a progress bar shows on stderr.
+the .part files of a killed one. On a terminal a progress bar shows on
+stderr.
 
 exit status: 0 success, 2 bad input (or a file that cannot be written),
 3 the run went unstable, 130 Ctrl-C, 143 SIGTERM, 129 SIGHUP.
 threads: the run measures which thread count steps fastest on the cores free
 now (up to SPHCHANNEL_THREADS, else all cores); OMP_NUM_THREADS fixes it."""
+
+
+def _paragraph(text: str) -> str:
+    """A paragraph of help kept as written (the raw formatters), filled to an
+    80-column terminal."""
+    return textwrap.fill(text, width=79, break_on_hyphens=False, break_long_words=False)
+
+
+def run_epilog() -> str:
+    """The run command's epilog, its groups from the settings table."""
+    groups = ", ".join(f"&{g}" for g in namelist_groups())
+    paragraph = _paragraph(
+        f"case files are Fortran namelists with the groups {groups} (see "
+        "cases/*.nml; `sphchannel settings` lists every setting with its "
+        "default). Any setting can be overridden, e.g. --set nx=20 --set ny=40 "
+        "--set t_end=0.1 --set kernel=cubic --set dt=0 (0 = the largest stable "
+        "step).")
+    return RUN_EPILOG.format(groups=paragraph)
 
 
 def fail(message: str, code: int) -> int:
@@ -104,6 +123,9 @@ def command_run(args: argparse.Namespace) -> int:
         if not args.quiet:
             print(f"case         {case.path}")
             print(case.report, end="", flush=True)
+        # The figures are drawn at the end however the run ends: their
+        # library loaded now is not loaded after a stop.
+        prepare_figures()
 
     progress = RunProgress(args.quiet, case.derived["n_steps"], case.derived["dt"])
     try:
@@ -206,17 +228,17 @@ def command_sweep(args: argparse.Namespace) -> int:
 
 
 SWEEP_EPILOG = """the sweep file (TOML):
-  case = "poiseuille_re0.1.nml"   # relative to the sweep file, or a shipped case
-  workers = 2                     # optional; --workers wins
-  [set]                           # overrides for every point
+  case = "poiseuille_re0.1.nml"  # relative to the sweep file, or shipped
+  workers = 2                    # optional; --workers wins
+  [set]                          # overrides for every point
   t_end = 0.1
-  [grid]                          # the Cartesian product of these lists (6 points)
+  [grid]                         # the product of these lists (6 points)
   kernel = ["quintic", "wendland"]
-  resolution = [0.5, 1, 2]        # a factor on nx and ny (square particles)
-  [[points]]                      # and/or explicit points (each a table); with a
-  label = "wide kernel"           # [grid], every point is combined with each grid
-  h_factor = 1.3                  # point: here 6 points, each with h_factor 1.3
-  [quick]                         # overrides with --quick
+  resolution = [0.5, 1, 2]       # a factor on nx and ny (square particles)
+  [[points]]                     # and/or explicit points (each a table);
+  label = "wide kernel"          # with [grid], each is combined with every
+  h_factor = 1.3                 # grid point: 6 points with h_factor 1.3
+  [quick]                        # overrides with --quick
   t_end = 0.01
 Settings go by their namelist names; two keys are not settings: resolution
 (above) and label (a name for the point, a column of sweep.csv). case may be
@@ -293,9 +315,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="print the version and exit")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     run_parser = commands.add_parser(
-        "run", help="run a case file and compare with the exact solution",
-        description="Run a case file and compare with the exact solution.",
-        epilog=RUN_EPILOG.format(groups=", ".join(f"&{g}" for g in namelist_groups())),
+        "run", help="run a case file (against the exact solution where there is one)",
+        description=_paragraph("Run a case file; a flow with an exact solution is compared "
+                               "with it at every output time."),
+        epilog=run_epilog(),
         formatter_class=argparse.RawDescriptionHelpFormatter)
     run_parser.add_argument("case", nargs="?",
                             help="namelist case file, or the name of a shipped case "
@@ -313,15 +336,16 @@ def build_parser() -> argparse.ArgumentParser:
     run_parser.set_defaults(handler=command_run)
     plot_parser = commands.add_parser(
         "plot", help="redraw the figures of a run from its output folder",
-        description="Redraw profiles.png, errors.png, history.png and particles.png from the "
-                    "files of a "
-                    "run (summary.json, profiles.csv, the ParaView series), without rerunning.")
+        description="Redraw a run's figures (profiles.png, errors.png, history.png, "
+                    "particles.png; with a body forces.png) from its files (summary.json, "
+                    "profiles.csv, the ParaView series), without rerunning.")
     plot_parser.add_argument("folder", metavar="DIR", help="the output folder of a run")
     plot_parser.set_defaults(handler=command_plot)
     cases_parser = commands.add_parser(
         "cases", help="list the case files shipped with sphchannel, copy them, find one",
-        description="The paper's cases ship with the package: `sphchannel run NAME` runs one "
-                    "by name (a file of that name wins).")
+        description="The paper's cases, two oscillating flows and three scenes with "
+                    "cylinders ship with the package: `sphchannel run NAME` runs one by "
+                    "name (a file of that name wins).")
     what = cases_parser.add_mutually_exclusive_group()
     what.add_argument("--copy", metavar="DIR", help="copy every shipped case into DIR, to edit")
     what.add_argument("--path", metavar="NAME",
@@ -329,8 +353,8 @@ def build_parser() -> argparse.ArgumentParser:
     cases_parser.set_defaults(handler=command_cases)
     sweep_parser = commands.add_parser(
         "sweep", help="run the points of a sweep file (TOML) on a local pool or a Dask cluster",
-        description="Run every point of a sweep file: settings on a grid and/or listed, "
-                    "each checked against the exact solution.",
+        description=_paragraph("Run every point of a sweep file (settings on a grid and/or "
+                               "listed) and gather their measures in one table."),
         epilog=SWEEP_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     sweep_parser.add_argument("file", metavar="FILE", help="the sweep file (TOML)")
     sweep_parser.add_argument("--out", metavar="DIR", help="results folder")

@@ -21,12 +21,21 @@ MAX_CURVES = 8
 
 
 def _pyplot():
+    """matplotlib's pyplot on the file backend (imported on first use: the
+    package loads without it; the command line loads it as a run starts,
+    prepare_figures)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def prepare_figures() -> None:
+    """Load the figure library now (about 0.2 s on a free core), so that a
+    run that is stopped draws its figures and exits sooner."""
+    _pyplot()
 
 
 def _save(fig, path: Path) -> None:

@@ -47,7 +47,7 @@ def measures_schema() -> dict[str, Any]:
 
 
 def measure_names() -> list[str]:
-    """The measures of a snapshot, in order (the keys of a result's errors)."""
+    """The measures of a snapshot, in order (the keys of a result's measures)."""
     return [m["name"] for m in measures_schema()["measures"]]
 
 
@@ -79,6 +79,15 @@ def settings_markdown() -> str:
         group = entry["group"]
         lines.append(f"| {shown} | `{entry['name']}` | {default_text(entry)} "
                      f"| {accepted_text(entry)} | {entry['unit']} | {entry['meaning']} |")
+    return "\n".join(lines) + "\n"
+
+
+def measures_markdown() -> str:
+    """The table of a snapshot's measures in Markdown (the outputs page)."""
+    lines = ["| measure | unit | meaning |", "|---|---|---|"]
+    for entry in measures_schema()["measures"]:
+        null = " (null where the scene has none)" if entry.get("nullable") else ""
+        lines.append(f"| `{entry['name']}` | {entry['unit']} | {entry['meaning']}{null} |")
     return "\n".join(lines) + "\n"
 
 
