@@ -57,6 +57,7 @@ REFUSALS = {
     "overlaps another body": ({"body_x": [3e-4, 5e-4], "body_y": [5e-4, 5e-4],
                                "body_radius": [1.5e-4, 1.5e-4]}, "body_x"),
     "overlaps a wall": ({"periodic_y": False, "body_y": [1.2e-4]}, "body_y"),
+    "nothing drives a periodic cell": ({"body_force": 0.0}, "body_force"),
 }
 
 
@@ -77,6 +78,7 @@ WORDING = {
     "no fluid between it and its image": ["length - dx", "no fluid between"],
     "overlaps another body": ["overlaps body 1", "body 2"],
     "overlaps a wall": ["from each wall", "body 1"],
+    "nothing drives a periodic cell": ["a non-zero force", "periodic_y has no walls"],
 }
 
 
@@ -86,6 +88,10 @@ def test_the_body_refusals_say_which_body_and_why():
             small_case(**REFUSALS[label][0])
         for word in words:
             assert word in str(error.value), (label, word, str(error.value))
+    # periodic_y refuses a wall speed: the remedy does not offer one.
+    with pytest.raises(sphchannel.CaseError) as error:
+        small_case(body_force=0.0)
+    assert "wall speed" not in str(error.value)
 
 
 def test_both_front_ends_refuse_a_body_with_exit_2_and_write_nothing(tmp_path):

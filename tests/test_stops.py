@@ -212,6 +212,10 @@ def test_a_restart_may_change_only_what_the_table_allows(tmp_path):
     assert refused.returncode == 2
     assert "setting nu = 2e-06 differs from the checkpoint's 1e-06" in refused.stderr
     assert "a restart may change only t_end, " in refused.stderr
+    assert refused.stdout == ""          # refused before the case's report
+    again = run_command(front("fortran") + ["--restart", str(first / "checkpoint.sphc"),
+                                            "--set", "nu=2e-6"])
+    assert again.returncode == 2 and again.stdout == "", again.stdout
     longer = run_command(front("fortran") + ["--restart", str(first / "checkpoint.sphc"),
                                              "--set", "t_end=0.006",
                                              "--set", "output_times=0.004, 0.006"])
