@@ -217,11 +217,15 @@ def test_a_checkpoint_with_a_body_restarts_bit_for_bit(tmp_path):
     whole = read_checkpoint(tmp_path / "whole" / "checkpoint.sphc")
     second = read_checkpoint(tmp_path / "second" / "checkpoint.sphc")
     for name in ("x", "y", "u", "v", "rho", "p", "drho", "ax", "ay", "owner", "wraps",
-                 "wraps_y", "records"):
+                 "wraps_y", "records", "forces", "torques", "force_rows"):
         np.testing.assert_array_equal(whole[name], second[name], err_msg=name)
-    # Each record: the measures, then [F_x, F_y] of the one body.
-    fields = len(sphchannel.settings.measure_names()) - 1
-    assert whole["records"].shape[1] == fields + 2
+    assert (tmp_path / "whole" / "forces.csv").read_bytes() == \
+        (tmp_path / "second" / "forces.csv").read_bytes()
+    # Each record: the fixed measures, then each per-solid measure's count
+    # and values: [F_x, F_y] and the torque of the one body, no walls.
+    measures = sphchannel.settings.measures_schema()["measures"]
+    fields = sum(m["type"] not in ("forces", "torques") for m in measures)
+    assert whole["records"].shape[1] == fields + (1 + 2) + (1 + 1) + (1 + 0)
 
 
 def test_the_estimated_reference_speed_bounds_the_flow_and_says_what_it_is(steady):

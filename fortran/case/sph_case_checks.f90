@@ -13,11 +13,11 @@ module sph_case_checks
   use sph_text, only: number_text, int_text
   use sph_refusals, only: refused_value, refused_combination, refused_limit
   use sph_settings, only: wall_rule_mirror, wall_rule_shepard, setting_count, setting_names, &
-    setting_groups, setting_types, setting_list_size, setting_value
-  use sph_solids, only: solid_t, solids_of, first_body
-  use sph_periodic, only: periodic_box_t, cell_box
+    setting_groups, setting_types, setting_list_size, setting_value, setting_optional
+  use sph_solids, only: solid_t, motion_t, solids_of, first_body, pose_at, moves
+  use sph_periodic, only: periodic_box_t, cell_box, separation, wrap_everywhere, wrap_periodic
   use sph_shapes, only: shape_extent, inscribed_radius, shape_outline, signed_distance, &
-    size_setting
+    size_setting, reach_radius
   implicit none
   private
   public :: check_case
@@ -75,6 +75,8 @@ contains
       return
     end if
     call check_bodies()
+    if (len(message) > 0) return
+    if (c%bodies_move) call check_paths()
     if (len(message) > 0) return
 
     ! Flow (docs/physics.md, "Reference speed and sound speed").
@@ -182,11 +184,14 @@ contains
         if (first == 0) first = k
         associate (given => setting_list_size(c%settings_t, k), &
             expected => setting_list_size(c%settings_t, first))
+          if (given == 0 .and. setting_optional(k)) cycle
           if (given /= expected) then
             message = 'setting ' // trim(setting_names(k)) // ' = ' &
               // setting_value(c%settings_t, k, .false.) // ' is not accepted: ' &
               // count_text(given) // ' given, ' // int_text(expected) &
-              // ' expected (one per body, as ' // trim(setting_names(first)) // ')'
+              // ' expected (one per body, as ' // trim(setting_names(first))
+            if (setting_optional(k)) message = message // ', or none: 0 for every body'
+            message = message // ')'
             status = refused_combination
             return
           end if
@@ -273,6 +278,139 @@ contains
         end do
       end do
     end subroutine check_bodies
+
+    !> The moving bodies (docs/physics.md, "Moving solids"): an amplitude
+    !> needs its body's frequency; and on its path to t_end each body keeps
+    !> at least dx from each wall and from every other body, sampled at
+    !> steps that move no body by more than dx / 10 (at most
+    !> max_path_samples; a body turning about its reference point is
+    !> taken as the disc it sweeps).
+    subroutine check_paths()
+      integer, parameter :: max_path_samples = 1000000
+      type(solid_t), allocatable :: solids(:)
+      type(periodic_box_t) :: box
+      real(dp), allocatable :: low(:), high(:), reach(:), x(:), y(:)
+      real(dp) :: t, dt_path, dx, dy, angle, extent(4), gap, d_x, d_y
+      integer :: k, m, n, step, n_samples, crossed
+
+      solids = solids_of(c)
+      box = cell_box(c)
+      n = size(solids)
+      allocate (low(n), high(n), reach(n), x(n), y(n))
+      do k = first_body(c), n
+        associate (mo => solids(k)%motion, number => solids(k)%number)
+          if ((mo%amplitude_x /= 0 .or. mo%amplitude_y /= 0 .or. mo%amplitude_angle /= 0) &
+              .and. .not. (mo%omega > 0)) then
+            call refuse('body_frequency', '0', 'a frequency > 0 [Hz] for body ' &
+              // int_text(number) // ': an amplitude of its motion is not 0')
+            return
+          end if
+          extent = shape_extent(solids(k)%shape, box)
+          reach(k) = reach_radius(solids(k)%shape, box)
+          low(k) = extent(3) - solids(k)%y0
+          high(k) = extent(4) - solids(k)%y0
+          if (mo%spin /= 0 .or. mo%amplitude_angle /= 0) then
+            low(k) = -reach(k)
+            high(k) = reach(k)
+          end if
+        end associate
+      end do
+      dt_path = c%t_end
+      if (c%body_speed_peak > 0) dt_path = 0.1_dp * c%dx / c%body_speed_peak
+      n_samples = int(min(real(max_path_samples, dp), c%t_end / dt_path + 1))
+      do step = 0, n_samples
+        t = c%t_end * step / n_samples
+        do k = first_body(c), n
+          call pose_at(solids(k)%motion, t, dx, dy, angle)
+          x(k) = solids(k)%x0 + dx
+          y(k) = solids(k)%y0 + dy
+          crossed = 0
+          call wrap_periodic(x(k), c%length, crossed)
+          if (c%periodic_y) call wrap_periodic(y(k), c%height, crossed)
+          if (.not. c%periodic_y .and. moves(solids(k)%motion)) then
+            gap = min(y(k) + low(k), c%height - (y(k) + high(k)))   ! (y not wrapped)
+            if (gap < c%dx * (1 - 1.0e-9_dp)) then
+              call refuse(path_setting(solids(k)%motion, .true.), &
+                path_value(solids(k)%motion, .true.), 'a motion that keeps body ' &
+                // int_text(solids(k)%number) // ' at least dx = ' // number_text(c%dx) &
+                // ' m from each wall to t_end = ' // number_text(c%t_end) // ' s (at t = ' &
+                // number_text(t) // ' s it comes within ' // number_text(max(gap, 0.0_dp)) &
+                // ' m of the ' // trim(merge('bottom', 'top   ', y(k) + low(k) < c%height &
+                - (y(k) + high(k)))) // ' wall)')
+              return
+            end if
+          end if
+          do m = first_body(c), k - 1
+            if (.not. (moves(solids(k)%motion) .or. moves(solids(m)%motion))) cycle
+            call separation(box, wrap_everywhere(box), x(k), y(k), x(m), y(m), d_x, d_y)
+            gap = hypot(d_x, d_y) - reach(k) - reach(m)
+            if (gap < c%dx * (1 - 1.0e-9_dp)) then
+              associate (mover => solids(merge(k, m, moves(solids(k)%motion))))
+                call refuse(path_setting(mover%motion, .false.), &
+                  path_value(mover%motion, .false.), 'a motion that keeps bodies ' &
+                  // int_text(solids(m)%number) // ' and ' // int_text(solids(k)%number) &
+                  // ' at least dx = ' // number_text(c%dx) // ' m apart to t_end = ' &
+                  // number_text(c%t_end) // ' s (at t = ' // number_text(t) // ' s their' &
+                  // ' gap is ' // number_text(gap) // ' m)')
+              end associate
+              return
+            end if
+          end do
+        end do
+      end do
+    end subroutine check_paths
+
+    !> The motion setting a refused path names: the first that is not 0,
+    !> across y first for a wall (across) or along x first for a body.
+    function path_setting(mo, across) result(name)
+      type(motion_t), intent(in) :: mo
+      logical, intent(in) :: across
+      character(len=:), allocatable :: name
+      real(dp) :: values(6)
+      character(len=20) :: names(6)
+      integer :: k
+      call path_settings(mo, across, names, values)
+      name = trim(names(1))
+      do k = 1, 6
+        if (values(k) /= 0) then
+          name = trim(names(k))
+          return
+        end if
+      end do
+    end function path_setting
+
+    function path_value(mo, across) result(text)
+      type(motion_t), intent(in) :: mo
+      logical, intent(in) :: across
+      character(len=:), allocatable :: text
+      real(dp) :: values(6)
+      character(len=20) :: names(6)
+      integer :: k
+      call path_settings(mo, across, names, values)
+      text = number_text(values(1))
+      do k = 1, 6
+        if (values(k) /= 0) then
+          text = number_text(values(k))
+          return
+        end if
+      end do
+    end function path_value
+
+    subroutine path_settings(mo, across, names, values)
+      type(motion_t), intent(in) :: mo
+      logical, intent(in) :: across
+      character(len=20), intent(out) :: names(6)
+      real(dp), intent(out) :: values(6)
+      if (across) then
+        names = [character(len=20) :: 'body_v', 'body_amplitude_y', 'body_spin', &
+          'body_amplitude_angle', 'body_u', 'body_amplitude_x']
+        values = [mo%v, mo%amplitude_y, mo%spin, mo%amplitude_angle, mo%u, mo%amplitude_x]
+      else
+        names = [character(len=20) :: 'body_u', 'body_amplitude_x', 'body_v', &
+          'body_amplitude_y', 'body_spin', 'body_amplitude_angle']
+        values = [mo%u, mo%amplitude_x, mo%v, mo%amplitude_y, mo%spin, mo%amplitude_angle]
+      end if
+    end subroutine path_settings
 
     !> '1 value', '2 values'.
     function count_text(n) result(text)

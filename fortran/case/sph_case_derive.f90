@@ -18,9 +18,10 @@ module sph_case_derive
   use sph_growth, only: choose_kernel, choose_shifting, auto_reinit_interval
   use sph_periodic, only: image_count
   use sph_bodies, only: estimated_reference_speed
-  use sph_solids, only: solid_t, solids_of, count_lattice, body, body_count
+  use sph_solids, only: solid_t, solids_of, count_lattice, body, body_count, moves, &
+    speed_peak, acceleration_peak
   use sph_periodic, only: cell_box
-  use sph_shapes, only: shape_area
+  use sph_shapes, only: shape_area, reach_radius
   implicit none
   private
   public :: derive_case, support_cells, morris_sound_speed, max_particles
@@ -31,13 +32,17 @@ module sph_case_derive
 
   !> The fewest steps in a period of an oscillating drive when dt = 0.
   real(dp), parameter :: steps_per_period = 100
+
+  !> Rows of forces.csv a run with force_interval = 0 (and a row every
+  !> snapshot).
+  real(dp), parameter :: rows_per_run = 250
   real(dp), parameter :: pi = 3.14159265358979323846_dp
 
 contains
 
   subroutine derive_case(c)
     type(case_t), intent(inout) :: c
-    real(dp) :: limit, particles
+    real(dp) :: limit, particles, reach
     logical :: reduce
     integer :: n_lattice_fluid, n_body, k
     type(solid_t), allocatable :: solids(:)
@@ -49,12 +54,28 @@ contains
     ! Bodies (docs/physics.md, "Bodies"); the checks refuse lists of
     ! different lengths, so the shortest is the count until then.
     c%n_bodies = body_count(c)
-    c%exact_known = c%n_bodies == 0
+    c%exact_known = c%n_bodies == 0 .and. c%initial_u == 0 .and. c%initial_v == 0
     solids = solids_of(c)
     c%solid_fraction = 0
+    c%bodies_move = .false.; c%bodies_oscillate = .false.
+    c%body_speed_peak = 0; c%body_acceleration_peak = 0
+    c%dt_oscillation = huge(1.0_dp)
     do k = 1, size(solids)
-      if (solids(k)%kind == body) c%solid_fraction = c%solid_fraction &
-        + shape_area(solids(k)%shape, cell_box(c))
+      if (solids(k)%kind /= body) cycle
+      associate (m => solids(k)%motion)
+        c%solid_fraction = c%solid_fraction + shape_area(solids(k)%shape, cell_box(c))
+        ! (Moving solids: docs/physics.md, "Moving solids".)
+        if (.not. moves(m)) cycle
+        c%bodies_move = .true.
+        reach = reach_radius(solids(k)%shape, cell_box(c))
+        c%body_speed_peak = max(c%body_speed_peak, speed_peak(m, reach))
+        c%body_acceleration_peak = max(c%body_acceleration_peak, acceleration_peak(m, reach))
+        if (m%omega > 0 .and. (m%amplitude_x /= 0 .or. m%amplitude_y /= 0 &
+            .or. m%amplitude_angle /= 0)) then
+          c%bodies_oscillate = .true.
+          c%dt_oscillation = min(c%dt_oscillation, 2 * pi / m%omega / steps_per_period)
+        end if
+      end associate
     end do
     c%solid_fraction = c%solid_fraction / (c%length * c%height)
 
@@ -68,8 +89,17 @@ contains
     if (c%reference_speed > 0) then
       c%v_ref = c%reference_speed
       c%v_ref_of = 'reference_speed'
-    else if (c%n_bodies > 0) then
+    else if (c%n_bodies > 0 .or. .not. c%exact_known) then
       call estimated_reference_speed(c, c%v_ref, c%v_ref_of)
+      ! What moves the fluid besides the drive: the bodies, its start.
+      if (c%body_speed_peak > c%v_ref) then
+        c%v_ref = c%body_speed_peak
+        c%v_ref_of = 'the bodies'' largest surface speed (body_speed_peak)'
+      end if
+      if (hypot(c%initial_u, c%initial_v) > c%v_ref) then
+        c%v_ref = hypot(c%initial_u, c%initial_v)
+        c%v_ref_of = 'the fluid''s initial speed'
+      end if
     else if (c%oscillating .and. c%omega > 0) then
       c%v_ref = periodic_reference_speed(drive_of(c))
     else
@@ -87,7 +117,7 @@ contains
       c%c = morris_sound_speed(c%v_ref, c%nu, c%height, c%force_peak)
     end if
     c%mach = c%v_ref / c%c
-    c%watch_mach = c%n_bodies > 0 .or. c%reference_speed > 0
+    c%watch_mach = .not. c%exact_known .or. c%reference_speed > 0
 
     ! The kernel and h (docs/physics.md, "The x-varying instability").
     call choose_kernel(c, c%kernel_id, c%kernel_note)
@@ -127,15 +157,16 @@ contains
 
     ! Time-step limits (Morris 1997; docs/physics.md, "Time-step limits").
     c%dt_acoustic = 0.25_dp * c%h / c%c
-    if (c%force_peak /= 0) then
-      c%dt_force = 0.25_dp * sqrt(c%h / c%force_peak)
+    if (max(c%force_peak, c%body_acceleration_peak) > 0) then
+      c%dt_force = 0.25_dp * sqrt(c%h / max(c%force_peak, c%body_acceleration_peak))
     else
       c%dt_force = huge(1.0_dp)
     end if
     c%dt_viscous = 0.125_dp * c%h**2 / c%nu
-    ! An oscillation is followed with at least steps_per_period steps.
-    c%dt_oscillation = huge(1.0_dp)
-    if (c%oscillating .and. c%omega > 0) c%dt_oscillation = 2 * pi / c%omega / steps_per_period
+    ! An oscillation (the drive's, a body's) is followed with at least
+    ! steps_per_period steps.
+    if (c%oscillating .and. c%omega > 0) c%dt_oscillation = min(c%dt_oscillation, &
+      2 * pi / c%omega / steps_per_period)
     limit = min(c%dt_acoustic, c%dt_force, c%dt_viscous, c%dt_oscillation)
     if (c%dt == 0) then
       ! dt_fraction 1 by default: the limits already hold Morris's margins
@@ -148,6 +179,10 @@ contains
     c%n_steps = 0
     if (c%dt_used > 0 .and. c%t_end / c%dt_used <= max_steps) &
       c%n_steps = steps_to(c%t_end, c%dt_used)
+    ! forces.csv: force_interval steps a row, or about rows_per_run rows.
+    c%force_interval_used = c%force_interval
+    if (c%force_interval == 0) c%force_interval_used = max(1, ceiling(real(c%n_steps, dp) &
+      / rows_per_run))
     c%semi_implicit_density = c%integrator_kind == integrator_euler &
       .and. c%c**2 * c%dt_used / c%nu > explicit_density_limit
 

@@ -7,7 +7,7 @@ module sph_report
   use sph_json, only: json_object_t, json_array_t
   use sph_values, only: reals_json
   use sph_text, only: number_text, int_text, sci, fixed
-  use sph_solids, only: solid_t, solids_of, first_body, bottom_wall, top_wall
+  use sph_solids, only: solid_t, motion_t, solids_of, first_body, bottom_wall, top_wall, moves
   use sph_periodic, only: cell_box
   use sph_shapes, only: shape_names, shape_description, shape_outline, shape_area, &
     shape_moment
@@ -18,6 +18,8 @@ module sph_report
   !> Every how many outline points the JSON keeps (sph_shapes: 512 a body,
   !> 128 kept: enough to draw).
   integer, parameter :: outline_stride = 4
+
+  real(dp), parameter :: pi = 3.14159265358979323846_dp
 
 contains
 
@@ -79,6 +81,26 @@ contains
 
   end function solids_json
 
+  !> A body's motion in the report's words: 'held fixed', or what moves it
+  !> (sph_solids, the law of &bodies).
+  function motion_description(m) result(text)
+    type(motion_t), intent(in) :: m
+    character(len=:), allocatable :: text
+    if (.not. moves(m)) then
+      text = 'held fixed'
+      return
+    end if
+    text = 'moving:'
+    if (m%u /= 0 .or. m%v /= 0) text = text // ' velocity (' // sci(m%u) // ', ' &
+      // sci(m%v) // ') m/s'
+    if (m%spin /= 0) text = text // ' spin ' // sci(m%spin) // ' 1/s'
+    if (m%omega > 0 .and. (m%amplitude_x /= 0 .or. m%amplitude_y /= 0 &
+        .or. m%amplitude_angle /= 0)) text = text // ' oscillating (' &
+      // sci(m%amplitude_x) // ', ' // sci(m%amplitude_y) // ') m, ' &
+      // sci(m%amplitude_angle) // ' rad at ' // number_text(m%omega / (2 * pi)) &
+      // ' Hz, phase ' // number_text(m%phase)
+  end function motion_description
+
   !> 'bottom wall', 'top wall', 'body 1', ...
   function solid_name(solid) result(name)
     type(solid_t), intent(in) :: solid
@@ -115,7 +137,8 @@ contains
     solids = solids_of(c)
     do k = first_body(c), size(solids)
       text = text // column_name(solid_name(solids(k))) &
-        // shape_description(solids(k)%shape, c%dx) // ', held fixed' // nl
+        // shape_description(solids(k)%shape, c%dx) // ', ' &
+        // motion_description(solids(k)%motion) // nl
     end do
     if (c%n_bodies > 0) text = text // 'solid        phi = ' // fixed(c%solid_fraction) &
       // ' (nominal), phi_eff = 1 - n_fluid dx^2 / (length height) = ' &

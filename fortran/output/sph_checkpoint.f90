@@ -17,12 +17,15 @@
 !>              float64 the times of the n_series VTK files written so far,
 !>              int64 length + the case's source (its file name),
 !>              int32 n_records, n_fields, float64 the snapshot
-!>              records so far (n_fields each: record_fields, then 2 a
-!>              body for the body forces; sph_record), int64
+!>              records so far (n_fields each: record_fields, then each
+!>              per-solid measure's count and values; sph_record), int64
 !>              length + the run's warnings (JSON strings), and the early
 !>              warning's state: int32 decades, warned, float64 crossed(4),
 !>              rate, int64 length + its message; int32 the Mach warning
-!>              given (1) or not (0)
+!>              given (1) or not (0); int32 n_solids, float64 each solid's
+!>              force (2 each) and torque at the step (kdk's forces come
+!>              from the last step's evaluation, which a restart does not
+!>              repeat), int32 the rows of forces.csv written so far
 !>   int64      CRC-32 of the payload (zlib's), so a corrupted file is refused
 !>
 !> A restart continues the record from these: the summary holds every
@@ -43,7 +46,7 @@ module sph_checkpoint
   public :: checkpoint_t, write_checkpoint, read_checkpoint, format_version
 
   character(len=*), parameter :: magic = 'SPHCHKPT'
-  integer, parameter :: format_version = 5
+  integer, parameter :: format_version = 6
 
   type :: checkpoint_t
     character(len=:), allocatable :: version   !< sphchannel version that wrote it
@@ -56,6 +59,8 @@ module sph_checkpoint
     character(len=:), allocatable :: warnings  !< JSON strings, comma-separated
     type(row_watch_t) :: watch
     logical :: mach_warned = .false.           !< the Mach watch has warned
+    real(dp), allocatable :: forces(:, :), torques(:)   !< on each solid at the step
+    integer :: force_rows = 0                  !< rows of forces.csv written so far
   end type checkpoint_t
 
 contains
@@ -94,7 +99,9 @@ contains
       else
         payload = payload // text8('')
       end if
-      payload = payload // i4(merge(1, 0, checkpoint%mach_warned))
+      payload = payload // i4(merge(1, 0, checkpoint%mach_warned)) &
+        // i4(size(checkpoint%torques)) // r8(reshape(checkpoint%forces, &
+        [size(checkpoint%forces)])) // r8(checkpoint%torques) // i4(checkpoint%force_rows)
     end associate
     call open_output(file, path, .true.)
     call write_bytes(file, magic // i4(format_version) // i8(int(len(payload), 8)) &
@@ -195,6 +202,7 @@ contains
       return
     end if
     checkpoint%mach_warned = get_i4() == 1
+    if (.not. get_forces()) return
     if (at /= 21 + payload_bytes) then
       call refuse('is damaged (its parts do not add up to its length)')
       return
@@ -227,18 +235,34 @@ contains
         n_records = get_i4()
         n_fields = get_i4()
         ok = n_records >= 0 .and. n_fields >= record_fields .and. &
-          mod(n_fields - record_fields, 2) == 0 .and. &
           at - 1 + 8_8 * n_fields * n_records <= 20 + payload_bytes
       end if
+      if (ok) then
+        allocate (checkpoint%records(n_records))
+        do k = 1, n_records
+          call record_of(get_r8(n_fields), checkpoint%records(k), ok)
+          if (.not. ok) exit
+        end do
+      end if
+      if (.not. ok) call refuse('is damaged (its snapshot records do not match its length)')
+    end function get_records
+
+    !> The solids' forces and torques, and the rows of forces.csv.
+    logical function get_forces() result(ok)
+      integer :: n_solids
+      ok = at + 4 - 1 <= 20 + payload_bytes
+      if (ok) then
+        n_solids = get_i4()
+        ok = n_solids >= 0 .and. at - 1 + 24_8 * n_solids + 4 <= 20 + payload_bytes
+      end if
       if (.not. ok) then
-        call refuse('is damaged (its snapshot records do not match its length)')
+        call refuse('is damaged (it ends inside the solids'' forces)')
         return
       end if
-      allocate (checkpoint%records(n_records))
-      do k = 1, n_records
-        checkpoint%records(k) = record_of(get_r8(n_fields))
-      end do
-    end function get_records
+      checkpoint%forces = reshape(get_r8(2 * n_solids), [2, n_solids])
+      checkpoint%torques = get_r8(n_solids)
+      checkpoint%force_rows = get_i4()
+    end function get_forces
 
     subroutine refuse(what)
       character(len=*), intent(in) :: what

@@ -4,6 +4,9 @@
 !>                         restart and checkpoint, the errors at every snapshot
 !>   profiles.csv          t,x,y,u,v,rho,p,u_exact of every fluid particle at
 !>                         every snapshot (write_profiles)
+!>   forces.csv            the force and torque on every solid and the fluid's
+!>                         flow rate and momentum, every force_interval steps
+!>                         and at every snapshot (force_header, force_row)
 !>   diagnosis.json        what failed, where and when (unstable runs)
 !>   last_good_state.csv   t,x,y,u,v,rho,p of the fluid at the last check that
 !>                         passed (unstable runs)
@@ -21,10 +24,13 @@ module sph_output
   use sph_json, only: json_object_t, json_array_t
   use sph_files, only: output_file_t, open_output, write_line, close_output
   use sph_report, only: solids_json
+  use sph_solids, only: solid_t, body, bottom_wall
+  use sph_text, only: int_text, number_json
   implicit none
   private
   public :: profile_header, profile_header_of, write_profile_rows, write_state_file, write_text_file
   public :: summary_json, diagnosis_json, early_warning_json, run_summary_t
+  public :: force_header, force_row
 
   !> What summary.json says of the run besides the case and the snapshots.
   type :: run_summary_t
@@ -54,6 +60,47 @@ contains
     header = profile_header
     if (.not. exact_known) header = profile_header(:index(profile_header, ',u_exact') - 1)
   end function profile_header_of
+
+  !> forces.csv's header: t, step, the flow rate and the fluid's momentum,
+  !> then each body's force and torque (body_<n>_fx, _fy, _torque; n its
+  !> number in &bodies), then each wall's force (bottom_wall_fx, ...).
+  function force_header(solids) result(header)
+    type(solid_t), intent(in) :: solids(:)
+    character(len=:), allocatable :: header, name
+    integer :: k
+    header = 't,step,flow_rate,momentum_x,momentum_y'
+    do k = 1, size(solids)
+      if (solids(k)%kind /= body) cycle
+      name = 'body_' // int_text(solids(k)%number)
+      header = header // ',' // name // '_fx,' // name // '_fy,' // name // '_torque'
+    end do
+    do k = 1, size(solids)
+      if (solids(k)%kind == body) cycle
+      name = trim(merge('bottom_wall', 'top_wall   ', solids(k)%kind == bottom_wall))
+      header = header // ',' // name // '_fx,' // name // '_fy'
+    end do
+  end function force_header
+
+  !> A line of forces.csv from a row of the force history (sph_time_stepping,
+  !> record_forces: the step, Q, p_x, p_y, then each solid's F_x, F_y, T),
+  !> in force_header's order; 17 digits.
+  function force_row(solids, dt, row) result(line)
+    type(solid_t), intent(in) :: solids(:)
+    real(dp), intent(in) :: dt, row(:)
+    character(len=:), allocatable :: line
+    integer :: k
+    line = number_json(row(1) * dt) // ',' // int_text(nint(row(1))) // ',' &
+      // number_json(row(2)) // ',' // number_json(row(3)) // ',' // number_json(row(4))
+    do k = 1, size(solids)
+      if (solids(k)%kind /= body) cycle
+      line = line // ',' // number_json(row(2 + 3 * k)) // ',' // number_json(row(3 + 3 * k)) &
+        // ',' // number_json(row(4 + 3 * k))
+    end do
+    do k = 1, size(solids)
+      if (solids(k)%kind == body) cycle
+      line = line // ',' // number_json(row(2 + 3 * k)) // ',' // number_json(row(3 + 3 * k))
+    end do
+  end function force_row
 
   !> The rows of one snapshot: one a fluid particle (u_exact empty: no such column).
   subroutine write_profile_rows(file, t, x, y, u, v, rho, p, u_exact)

@@ -36,7 +36,7 @@ module sph_equations
   use sph_periodic, only: periodic_box_t, wrapping_t, separation, wrapping_near
   use sph_pair_scratch, only: pair_scratch_t, tabulate_images, col_x, col_y, col_u, col_v, &
     col_p_rho2, col_inv_rho, col_mass, col_weight, col_volume, col_u_div, col_v_div, &
-    term_div, term_ax, term_ay, term_geo_x, term_geo_y, contact_beta
+    term_div, term_ax, term_ay, term_geo_x, term_geo_y, contact_beta, contact_fx, contact_fy
   use sph_walls, only: mirror_factor
   use sph_settings, only: wall_rule_mirror, continuity_form_volume
   implicit none
@@ -93,7 +93,7 @@ contains
     n = size(s%x)
     nf = s%n_fluid
     volume_form = c%continuity_form_kind == continuity_form_volume
-    call fill_columns(s, volume_form, scratch%q)
+    call fill_columns(box, s, volume_form, scratch%q)
     if (box%images > 0) call tabulate_images(box, table, list, scratch)
 
     !$omp parallel do schedule(static) private(sums, wrap) if (n >= parallel_min_particles)
@@ -180,7 +180,8 @@ contains
   !> The particles' columns (col_*) from the state (the continuity velocity
   !> of the solid particles only: the fluid's is its velocity, which the
   !> pair loops read).
-  subroutine fill_columns(s, volume_form, q)
+  subroutine fill_columns(box, s, volume_form, q)
+    type(periodic_box_t), intent(in) :: box
     type(state_t), intent(in) :: s
     logical, intent(in) :: volume_form
     real(dp), contiguous, intent(inout) :: q(:, :)
@@ -205,8 +206,8 @@ contains
       associate (solid => s%solids(s%owner(j)))
         q(j, col_u_div) = s%u(j)
         q(j, col_v_div) = s%v(j)
-        if (solid%kind == body) call velocity_at(solid, s%x(j), s%y(j), q(j, col_u_div), &
-          q(j, col_v_div))
+        if (solid%kind == body) call velocity_at(solid, box, s%x(j), s%y(j), &
+          q(j, col_u_div), q(j, col_v_div))
       end associate
     end do
     !$omp end do nowait
@@ -299,10 +300,12 @@ contains
   !> Pass 1 of fluid particle i over its solid neighbours b, continuing
   !> sums (inner_pairs): the same terms, with b's continuity velocity
   !> (col_u_div) in D and, under the mirror rule, v_ib = beta (v_i - v_wall)
-  !> (the wall's particle carries v_wall). A solid particle takes no share;
-  !> the pair's geometry F x_ib is kept in geometry, by its contact entry,
-  !> where the semi-implicit density or shifting needs it, and beta under
-  !> the mirror rule (the semi-implicit density's increment reuses it).
+  !> (the wall's particle carries v_wall). A solid particle takes no share
+  !> of the rates; kept in geometry, by the pair's contact entry: the force
+  !> on it, m_i m_b (A, B) (the solids' forces sum them, sph_solid_forces),
+  !> the pair's geometry F x_ib where the semi-implicit density or shifting
+  !> needs it, and beta under the mirror rule (the semi-implicit density's
+  !> increment reuses it).
   subroutine contact_pairs(c, box, wrap, table, list, i, owner, solids, q, geometry, images, &
       sums)
     type(case_t), intent(in) :: c
@@ -317,7 +320,7 @@ contains
     real(dp), contiguous, intent(inout) :: geometry(:, :) !< F x_ib of each contact pair
     real(dp), contiguous, intent(in) :: images(:, :)      !< their image sums (tabulate_images)
     real(dp), intent(inout) :: sums(3)
-    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, nu_s, x_ib, y_ib, beta, f, g
+    real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, nu_s, x_ib, y_ib, beta, f, g
     real(dp) :: sum_div, sum_ax, sum_ay, beyond_r2
     type(pair_t) :: p
     logical :: keep_geometry, mirror
@@ -325,7 +328,7 @@ contains
 
     if (list%contact%start(i + 1) == list%contact%start(i)) return   ! (most particles)
     xi = q(i, col_x); yi = q(i, col_y); ui = q(i, col_u); vi = q(i, col_v)
-    pi_i = q(i, col_p_rho2); inv_rho_i = q(i, col_inv_rho)
+    pi_i = q(i, col_p_rho2); inv_rho_i = q(i, col_inv_rho); mi = q(i, col_mass)
     nu_s = c%nu * c%viscous_scale
     keep_geometry = c%semi_implicit_density .or. c%shift_particles
     mirror = c%wall_rule_kind == wall_rule_mirror
@@ -337,7 +340,9 @@ contains
       call separation(box, wrap, xi, yi, q(b, col_x), q(b, col_y), x_ib, y_ib)
       if (x_ib * x_ib + y_ib * y_ib >= beyond_r2) then
         ! In the skin, beyond the support: exact zeros (inner_pairs).
-        if (keep_geometry) geometry(k, :) = 0
+        geometry(k, contact_fx) = 0
+        geometry(k, contact_fy) = 0
+        if (keep_geometry) geometry(k, 1:contact_beta) = 0
         cycle
       end if
       if (mirror) then
@@ -363,6 +368,8 @@ contains
       sum_div = sum_div + q(b, col_weight) * p%d
       sum_ax = sum_ax - q(b, col_mass) * p%a
       sum_ay = sum_ay - q(b, col_mass) * p%b
+      geometry(k, contact_fx) = mi * q(b, col_mass) * p%a
+      geometry(k, contact_fy) = mi * q(b, col_mass) * p%b
     end do
     sums = [sum_div, sum_ax, sum_ay]
   end subroutine contact_pairs

@@ -12,15 +12,16 @@
 !> start-up diffusion length sqrt(nu t) and the Stokes layer sqrt(2 nu / w).
 !> Flow rate per unit depth Q = integral of u dy = sum_i m_i u_i / (rho0 P),
 !> P the periodic length stepped (the x momentum per length over rho0).
-!> Kinetic energy per unit depth E = sum_i m_i (u_i^2 + v_i^2) / 2 over the
-!> case's nx columns (the columns stepped, times nx / columns).
+!> Kinetic energy per unit depth E = sum_i m_i (u_i^2 + v_i^2) / 2 and the
+!> momentum per unit depth sum_i m_i v_i over the case's nx columns (the
+!> columns stepped, times nx / columns).
 module sph_flow_measures
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_drive, only: bottom_wall, top_wall, wall_speed_at
   implicit none
   private
-  public :: wall_shear_estimate, flow_rate_estimate, kinetic_energy
+  public :: wall_shear_estimate, flow_rate_estimate, kinetic_energy, fluid_momentum
 
   !> The fewest rows of particles in the wall-shear fit (it has two unknowns).
   real(dp), parameter :: min_rows = 3
@@ -72,5 +73,15 @@ contains
     real(dp), intent(in) :: u(:), v(:), mass(:)  !< the fluid particles
     e = 0.5_dp * sum(mass * (u**2 + v**2)) * (real(c%nx, dp) / c%columns)
   end function kinetic_energy
+
+  !> The fluid's momentum per unit depth, (p_x, p_y) = sum_i m_i (u_i, v_i)
+  !> [kg/(m s)].
+  pure subroutine fluid_momentum(c, u, v, mass, p_x, p_y)
+    type(case_t), intent(in) :: c
+    real(dp), intent(in) :: u(:), v(:), mass(:)  !< the fluid particles
+    real(dp), intent(out) :: p_x, p_y
+    p_x = sum(mass * u) * (real(c%nx, dp) / c%columns)
+    p_y = sum(mass * v) * (real(c%nx, dp) / c%columns)
+  end subroutine fluid_momentum
 
 end module sph_flow_measures

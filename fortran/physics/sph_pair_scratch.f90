@@ -14,7 +14,8 @@ module sph_pair_scratch
   public :: pair_scratch_t, fit_pair_scratch, tabulate_images
   public :: col_x, col_y, col_u, col_v, col_p_rho2, col_inv_rho, col_mass, col_weight, &
     col_volume, col_u_div, col_v_div
-  public :: term_div, term_ax, term_ay, term_geo_x, term_geo_y, contact_beta
+  public :: term_div, term_ax, term_ay, term_geo_x, term_geo_y, contact_beta, contact_fx, &
+    contact_fy
 
   !> Columns of the particles the pair loops read (a row a particle, set
   !> each step by sph_equations' fill_columns): position, velocity,
@@ -30,15 +31,18 @@ module sph_pair_scratch
   !> number (sph_neighbours): j's shares of the continuity rate and of the
   !> two accelerations, and the pair geometry F x_ij summed over the images
   !> (kept for the semi-implicit density and shifting). A contact pair
-  !> keeps its geometry (columns 1 and 2) and, under the mirror rule, its
-  !> factor beta (contact_beta); a solid particle takes no share.
+  !> keeps its geometry (columns 1 and 2), under the mirror rule its factor
+  !> beta (contact_beta), and the force of the fluid particle on the solid
+  !> particle (contact_fx, contact_fy: what the solid's force sums); a solid
+  !> particle takes no share of the rates.
   integer, parameter :: term_div = 1, term_ax = 2, term_ay = 3, term_geo_x = 4, &
-    term_geo_y = 5, n_terms = 5, contact_beta = 3
+    term_geo_y = 5, n_terms = 5, contact_beta = 3, contact_fx = 4, contact_fy = 5, &
+    n_contact_terms = 5
 
   type :: pair_scratch_t
     real(dp), allocatable :: q(:, :)          !< (particles, n_columns)
     real(dp), allocatable :: inner(:, :)      !< (>= inner pairs, n_terms)
-    real(dp), allocatable :: contact(:, :)    !< (>= contact pairs, 3): F x_ib, beta
+    real(dp), allocatable :: contact(:, :)    !< (>= contact pairs, 5): F x_ib, beta, force
     !> The fluid's concentration gradient grad C_i = sum_j V_j grad_i W_ij
     !> (shifting; zeros without).
     real(dp), allocatable :: grad_cx(:), grad_cy(:)   !< (fluid particles)
@@ -67,7 +71,7 @@ contains
       scratch%grad_cx(s%n_fluid), scratch%grad_cy(s%n_fluid), source=0.0_dp)
     call fit_rows(scratch%inner, list%n_pairs, n_terms)
     n_contact = list%contact%start(size(list%contact%start)) - 1
-    call fit_rows(scratch%contact, n_contact, 3)
+    call fit_rows(scratch%contact, n_contact, n_contact_terms)
     call fit_rows(scratch%inner_images, merge(list%n_pairs, 0, box%images > 0), 3)
     call fit_rows(scratch%contact_images, merge(n_contact, 0, box%images > 0), 3)
 

@@ -19,7 +19,7 @@ module sph_particles
   use sph_case_type, only: case_t
   use sph_periodic, only: wrap_periodic
   use sph_periodic, only: cell_box
-  use sph_solids, only: solid_t, solids_of, body_holding, set_solid_motion, &
+  use sph_solids, only: solid_t, solids_of, body_holding, set_solid_motion, velocity_at, &
     bottom_wall, top_wall
   implicit none
   private
@@ -47,8 +47,9 @@ module sph_particles
 
 contains
 
-  !> Fluid at rest at uniform density; virtual particles carry their
-  !> solid's velocity until the wall rule sets them. `jitter` displaces the
+  !> Fluid at rest (or at the uniform initial_u, initial_v) at uniform
+  !> density; virtual particles carry their solid's velocity until the wall
+  !> rule sets them. `jitter` displaces the
   !> fluid particles by up to jitter dx in each direction (a reproducible
   !> sequence).
   subroutine initial_state(case, state)
@@ -112,18 +113,20 @@ contains
       end associate
     end do
     if (n /= n_particles) error stop 'sph_particles: the lattice holds other counts than the case'
-    ! The fluid at rest, the solids at their speeds at t = 0 (sph_drive:
-    ! u_wall + u_wall_amplitude cos 0).
-    state%u = 0
+    ! The fluid at rest (or at initial_u, initial_v), the solids at their
+    ! speeds at t = 0 (sph_drive: u_wall + u_wall_amplitude cos 0; a body's
+    ! material at its point, sph_solids).
+    state%u(:state%n_fluid) = case%initial_u
+    state%v(:state%n_fluid) = case%initial_v
     do n = state%n_fluid + 1, n_particles
-      state%u(n) = state%solids(state%owner(n))%u
+      call velocity_at(state%solids(state%owner(n)), cell_box(case), state%x(n), state%y(n), &
+        state%u(n), state%v(n))
     end do
-    state%v = 0
     ! A seeded perturbation for stability studies (zero at the walls; a
     ! seed, not a solution of the equations).
     if (case%perturbation_amplitude > 0) then
       do n = 1, state%n_fluid
-        state%v(n) = case%perturbation_amplitude * case%v_ref &
+        state%v(n) = state%v(n) + case%perturbation_amplitude * case%v_ref &
           * sin(2 * pi * case%perturbation_wavenumber * state%x(n) / case%length) &
           * sin(pi * state%y(n) / case%height)
       end do

@@ -15,7 +15,10 @@
 !> Adding a shape: its name in shape_names, its settings in the settings
 !> table (&bodies), and here its distance function (called from
 !> signed_distance), its reading from the settings (body_shape) and its
-!> line of the report (shape_description). A closed shape must be
+!> line of the report (shape_description). A body may turn (body_spin):
+!> its particles turn with it (sph_walls), but its shape here does not, which
+!> a circle does not need; a shape that is not a circle needs an angle that
+!> signed_distance turns the point by. A closed shape must be
 !> star-shaped about its reference point (every ray from it crosses the
 !> surface once) and centred on it (the checks bound its width by the
 !> period less dx, which then keeps it within half a period of the point,
@@ -29,7 +32,7 @@ module sph_shapes
   private
   public :: shape_t, shape_names, body_shape, plane_shape
   public :: signed_distance, shape_outline, shape_area, shape_moment, shape_extent
-  public :: inscribed_radius, size_setting, shape_description
+  public :: inscribed_radius, reach_radius, size_setting, shape_description
 
   !> The shapes, by kind: a circle (a body), and a plane (a flat wall: the
   !> solid on one side of the line y = y_ref, across the whole period).
@@ -228,6 +231,18 @@ contains
     call shape_outline(shape, box, x, y, r)
     extent = [minval(x), maxval(x), minval(y), maxval(y)]
   end function shape_extent
+
+  !> The largest distance of the surface from the reference point (a
+  !> circle's radius): how far a turning solid reaches.
+  real(dp) function reach_radius(shape, box) result(radius)
+    type(shape_t), intent(in) :: shape
+    type(periodic_box_t), intent(in) :: box
+    real(dp), allocatable :: x(:), y(:), r(:)
+    radius = 0
+    if (.not. shape%closed) return
+    call shape_outline(shape, box, x, y, r)
+    radius = maxval(r)
+  end function reach_radius
 
   !> The radius of the largest disc inside a closed shape: the deepest of
   !> the reference point and of a grid of points over the extent (for a

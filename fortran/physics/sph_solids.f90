@@ -8,34 +8,56 @@
 !> The solids are numbered: the bottom wall 1 and the top wall 2 (none with
 !> periodic_y), then the bodies in the order of &bodies. Their particles
 !> are laid out after the fluid in that order (sph_particles).
+!>
+!> Motion (docs/physics.md, "Moving solids"): a wall slides along x with
+!> the drive (sph_drive); a body follows its prescribed motion of &bodies,
+!> the path of its reference point and its angle about it,
+!>   X(t) = X(0) + U t + A_x (sin(w t + phase) - sin(phase))   (Y likewise)
+!>   angle(t) = spin t + A_angle (sin(w t + phase) - sin(phase)),
+!> w = 2 pi body_frequency, as a rigid body: the material point at r from
+!> the reference point moves at V + spin x r.
 module sph_solids
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
-  use sph_settings, only: setting_count, setting_groups, setting_types, setting_list_size
-  use sph_periodic, only: periodic_box_t, cell_box
+  use sph_settings, only: setting_count, setting_groups, setting_types, setting_list_size, &
+    setting_optional
+  use sph_periodic, only: periodic_box_t, cell_box, separation, wrap_everywhere, wrap_periodic
   use sph_shapes, only: shape_t, plane_shape, body_shape, signed_distance
   use sph_drive, only: bottom_wall, top_wall, wall_speed_at, wall_acceleration_at, &
     wall_displacement
   implicit none
   private
-  public :: solid_t, solids_of, set_solid_motion, solid_displacement, &
-    velocity_at, body_holding, count_lattice, first_body, body_count
+  public :: solid_t, motion_t, solids_of, set_solid_motion, solid_step, pose_at, &
+    velocity_at, acceleration_at, solid_offset, body_holding, count_lattice, first_body, &
+    body_count, body_motion, moves, speed_peak, acceleration_peak
   public :: bottom_wall, top_wall, body
 
   !> A solid's kind: bottom_wall and top_wall (sph_drive), or a body. It is
   !> the `kind` of its particles in the VTK output (the fluid's is 0).
   integer, parameter :: body = 3
 
+  real(dp), parameter :: pi = 3.14159265358979323846_dp
+
+  !> A body's prescribed motion (the module header's law): the steady
+  !> velocity of the reference point [m/s] and spin [1/s], the amplitudes of
+  !> the oscillation [m, m, rad], its angular frequency w [1/s] and phase.
+  type :: motion_t
+    real(dp) :: u = 0, v = 0, spin = 0
+    real(dp) :: amplitude_x = 0, amplitude_y = 0, amplitude_angle = 0
+    real(dp) :: omega = 0, phase = 0
+  end type motion_t
+
   type :: solid_t
     integer :: id = 0          !< its number among the solids: the owner of its particles
     integer :: kind = 0        !< bottom_wall, top_wall or body
     integer :: number = 0      !< a body's number in &bodies (0 for a wall)
+    !> Its shape where it is at the time set_solid_motion was last given
+    !> (a body's reference point moves with it).
     type(shape_t) :: shape
-    !> The rigid motion at the time set_solid_motion was last given: the
-    !> velocity of the shape's reference point [m/s], the angular velocity
-    !> about it [1/s], and their rates. A wall slides along x (u, and du in
-    !> its wall pressure); a body is held at rest (all zero: v, spin and
-    !> their rates are the place of a motion no solid has yet).
+    real(dp) :: x0 = 0, y0 = 0 !< the reference point at t = 0
+    type(motion_t) :: motion   !< a body's prescribed motion (a wall's is the drive's)
+    !> The rigid motion at that time: the velocity of the reference point
+    !> [m/s], the angular velocity about it [1/s], and their rates.
     real(dp) :: u = 0, v = 0, spin = 0
     real(dp) :: du = 0, dv = 0, dspin = 0
   end type solid_t
@@ -60,21 +82,96 @@ contains
       solids(walls + k)%kind = body
       solids(walls + k)%number = k
       solids(walls + k)%shape = body_shape(c, k)
+      solids(walls + k)%motion = body_motion(c, k)
     end do
     do k = 1, size(solids)
       solids(k)%id = k
+      solids(k)%x0 = solids(k)%shape%x_ref
+      solids(k)%y0 = solids(k)%shape%y_ref
     end do
   end function solids_of
 
-  !> The bodies the settings describe: the shortest list of &bodies (the
-  !> checks refuse lists of different lengths, sph_case_checks).
+  !> Body k's motion from &bodies (an empty list: 0 for every body).
+  pure function body_motion(c, k) result(motion)
+    type(case_t), intent(in) :: c
+    integer, intent(in) :: k
+    type(motion_t) :: motion
+    motion%u = value_of(c%body_u)
+    motion%v = value_of(c%body_v)
+    motion%spin = value_of(c%body_spin)
+    motion%amplitude_x = value_of(c%body_amplitude_x)
+    motion%amplitude_y = value_of(c%body_amplitude_y)
+    motion%amplitude_angle = value_of(c%body_amplitude_angle)
+    motion%omega = 2 * pi * value_of(c%body_frequency)
+    motion%phase = value_of(c%body_phase)
+  contains
+    pure real(dp) function value_of(list)
+      real(dp), intent(in) :: list(:)
+      value_of = 0
+      if (size(list) >= k) value_of = list(k)
+    end function value_of
+  end function body_motion
+
+  !> Whether a motion moves its body at all.
+  pure logical function moves(motion)
+    type(motion_t), intent(in) :: motion
+    moves = motion%u /= 0 .or. motion%v /= 0 .or. motion%spin /= 0 .or. oscillates(motion)
+  end function moves
+
+  pure logical function oscillates(motion)
+    type(motion_t), intent(in) :: motion
+    oscillates = motion%omega > 0 .and. (motion%amplitude_x /= 0 .or. &
+      motion%amplitude_y /= 0 .or. motion%amplitude_angle /= 0)
+  end function oscillates
+
+  !> How far the motion has taken the reference point from where it was at
+  !> t = 0, and the angle it has turned (the module header's law).
+  pure subroutine pose_at(motion, t, dx, dy, angle)
+    type(motion_t), intent(in) :: motion
+    real(dp), intent(in) :: t
+    real(dp), intent(out) :: dx, dy, angle
+    real(dp) :: swing
+    swing = 0
+    if (oscillates(motion)) swing = sin(motion%omega * t + motion%phase) - sin(motion%phase)
+    dx = motion%u * t + motion%amplitude_x * swing
+    dy = motion%v * t + motion%amplitude_y * swing
+    angle = motion%spin * t + motion%amplitude_angle * swing
+  end subroutine pose_at
+
+  !> The largest speed of a point at most `reach` from the reference point
+  !> (a bound: the amplitudes' peaks taken together).
+  pure real(dp) function speed_peak(motion, reach) result(speed)
+    type(motion_t), intent(in) :: motion
+    real(dp), intent(in) :: reach
+    real(dp) :: w
+    w = merge(motion%omega, 0.0_dp, oscillates(motion))
+    speed = sqrt((abs(motion%u) + abs(motion%amplitude_x) * w)**2 &
+      + (abs(motion%v) + abs(motion%amplitude_y) * w)**2) &
+      + (abs(motion%spin) + abs(motion%amplitude_angle) * w) * reach
+  end function speed_peak
+
+  !> The largest acceleration of a point at most `reach` from the reference
+  !> point (a bound): the oscillation's, the angular and the centripetal.
+  pure real(dp) function acceleration_peak(motion, reach) result(acceleration)
+    type(motion_t), intent(in) :: motion
+    real(dp), intent(in) :: reach
+    real(dp) :: w
+    w = merge(motion%omega, 0.0_dp, oscillates(motion))
+    acceleration = sqrt(motion%amplitude_x**2 + motion%amplitude_y**2) * w**2 &
+      + abs(motion%amplitude_angle) * w**2 * reach &
+      + (abs(motion%spin) + abs(motion%amplitude_angle) * w)**2 * reach
+  end function acceleration_peak
+
+  !> The bodies the settings describe: the shortest list of &bodies that
+  !> may not be left empty (the checks refuse lists of different lengths,
+  !> sph_case_checks).
   pure integer function body_count(c) result(n)
     type(case_t), intent(in) :: c
     integer :: k
     n = huge(1)
     do k = 1, setting_count
-      if (setting_groups(k) == 'bodies' .and. setting_types(k) == 'reals') &
-        n = min(n, setting_list_size(c%settings_t, k))
+      if (setting_groups(k) == 'bodies' .and. setting_types(k) == 'reals' &
+          .and. .not. setting_optional(k)) n = min(n, setting_list_size(c%settings_t, k))
     end do
     if (n == huge(1)) n = 0
   end function body_count
@@ -86,37 +183,106 @@ contains
     first_body = merge(1, 3, c%periodic_y)
   end function first_body
 
-  !> Each solid's motion at time t: a wall's from the drive (sph_drive), a
-  !> body's at rest.
+  !> Each solid's place and motion at time t: a wall's from the drive
+  !> (sph_drive), a body's from its prescribed motion (its reference point
+  !> taken into the period).
   pure subroutine set_solid_motion(c, solids, t)
     type(case_t), intent(in) :: c
     type(solid_t), intent(inout) :: solids(:)
     real(dp), intent(in) :: t
-    integer :: k
+    real(dp) :: dx, dy, angle, w, wave, swing
+    integer :: k, crossed
     do k = 1, size(solids)
-      solids(k)%u = wall_speed_at(c, solids(k)%kind, t)
-      solids(k)%du = wall_acceleration_at(c, solids(k)%kind, t)
+      associate (solid => solids(k), m => solids(k)%motion)
+        if (solid%kind /= body) then
+          solid%u = wall_speed_at(c, solid%kind, t)
+          solid%du = wall_acceleration_at(c, solid%kind, t)
+          cycle
+        end if
+        if (.not. moves(m)) cycle
+        call pose_at(m, t, dx, dy, angle)
+        crossed = 0
+        solid%shape%x_ref = solid%x0 + dx
+        call wrap_periodic(solid%shape%x_ref, c%length, crossed)
+        solid%shape%y_ref = solid%y0 + dy
+        if (c%periodic_y) call wrap_periodic(solid%shape%y_ref, c%height, crossed)
+        w = m%omega
+        wave = 0; swing = 0
+        if (oscillates(m)) then
+          wave = w * cos(w * t + m%phase)     ! d swing / dt
+          swing = -w * w * sin(w * t + m%phase)
+        end if
+        solid%u = m%u + m%amplitude_x * wave
+        solid%v = m%v + m%amplitude_y * wave
+        solid%spin = m%spin + m%amplitude_angle * wave
+        solid%du = m%amplitude_x * swing
+        solid%dv = m%amplitude_y * swing
+        solid%dspin = m%amplitude_angle * swing
+      end associate
     end do
   end subroutine set_solid_motion
 
-  !> How far a solid moves along x from t to t + dt (the exact integral of
-  !> its speed: sph_drive).
-  pure real(dp) function solid_displacement(c, solid, t, dt) result(distance)
+  !> How a solid moves from t to t + dt: its reference point by (dx, dy)
+  !> and its turn about it by `angle` (a wall: along x, the exact integral
+  !> of its speed, sph_drive; a body: its law's difference).
+  pure subroutine solid_step(c, solid, t, dt, dx, dy, angle)
     type(case_t), intent(in) :: c
     type(solid_t), intent(in) :: solid
     real(dp), intent(in) :: t, dt
-    distance = wall_displacement(c, solid%kind, t, dt)
-  end function solid_displacement
+    real(dp), intent(out) :: dx, dy, angle
+    real(dp) :: x0, y0, a0, x1, y1, a1
+    if (solid%kind /= body) then
+      dx = wall_displacement(c, solid%kind, t, dt)
+      dy = 0; angle = 0
+      return
+    end if
+    call pose_at(solid%motion, t, x0, y0, a0)
+    call pose_at(solid%motion, t + dt, x1, y1, a1)
+    dx = x1 - x0; dy = y1 - y0; angle = a1 - a0
+  end subroutine solid_step
+
+  !> (rx, ry): from the solid's reference point to (x, y), the point's
+  !> nearest periodic image.
+  pure subroutine solid_offset(solid, box, x, y, rx, ry)
+    type(solid_t), intent(in) :: solid
+    type(periodic_box_t), intent(in) :: box
+    real(dp), intent(in) :: x, y
+    real(dp), intent(out) :: rx, ry
+    call separation(box, wrap_everywhere(box), x, y, solid%shape%x_ref, solid%shape%y_ref, &
+      rx, ry)
+  end subroutine solid_offset
 
   !> The velocity of the solid's material at (x, y) (the point of a particle
   !> of it): its reference point's, plus the rotation about that point.
-  pure subroutine velocity_at(solid, x, y, u, v)
+  pure subroutine velocity_at(solid, box, x, y, u, v)
     type(solid_t), intent(in) :: solid
+    type(periodic_box_t), intent(in) :: box
     real(dp), intent(in) :: x, y
     real(dp), intent(out) :: u, v
-    u = solid%u - solid%spin * (y - solid%shape%y_ref)
-    v = solid%v + solid%spin * (x - solid%shape%x_ref)
+    real(dp) :: rx, ry
+    u = solid%u
+    v = solid%v
+    if (solid%spin == 0) return
+    call solid_offset(solid, box, x, y, rx, ry)
+    u = u - solid%spin * ry
+    v = v + solid%spin * rx
   end subroutine velocity_at
+
+  !> The acceleration of the solid's material at (x, y): its reference
+  !> point's, the angular dspin x r and the centripetal -spin^2 r.
+  pure subroutine acceleration_at(solid, box, x, y, ax, ay)
+    type(solid_t), intent(in) :: solid
+    type(periodic_box_t), intent(in) :: box
+    real(dp), intent(in) :: x, y
+    real(dp), intent(out) :: ax, ay
+    real(dp) :: rx, ry
+    ax = solid%du
+    ay = solid%dv
+    if (solid%spin == 0 .and. solid%dspin == 0) return
+    call solid_offset(solid, box, x, y, rx, ry)
+    ax = ax - solid%dspin * ry - solid%spin**2 * rx
+    ay = ay + solid%dspin * rx - solid%spin**2 * ry
+  end subroutine acceleration_at
 
   !> The body whose inside holds the point (x, y), 0 for none, and how deep
   !> inside its surface the point lies (0 for none). The bodies do not

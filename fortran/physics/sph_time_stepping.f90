@@ -12,7 +12,12 @@
 !>   a(n+1), drho(n+1) at x(n+1) and the predicted v' + dt/2 a(n),
 !>     rho' + dt/2 drho(n) (the viscous force needs a velocity)
 !>   v(n+1) = v' + dt/2 a(n+1),  rho(n+1) = rho' + dt/2 drho(n+1)  (kick)
-!> The rates a(n+1) are kept in the state for the next step.
+!> The rates a(n+1) are kept in the state for the next step. euler
+!> evaluates the rates of the state at the end of each step too (after the
+!> density re-initialisation and the list's refresh), for the next step to
+!> use: so that at every step the state's rates, and the forces on the
+!> solids from the same pairs (sph_solid_forces), are those of the state
+!> (kdk's: of its drifted positions and predicted velocities).
 !>
 !> The neighbour list is a Verlet list: built with reach = support + skin
 !> and rebuilt when particles that may be neighbours have moved by more
@@ -29,6 +34,8 @@ module sph_time_stepping
   use sph_verlet, only: list_still_valid, tuned_skin
   use sph_settings, only: integrator_kdk, neighbour_search_all_pair
   use sph_walls, only: update_virtual_particles, move_solids
+  use sph_solid_forces, only: solid_forces
+  use sph_flow_measures, only: flow_rate_estimate, fluid_momentum
   use sph_drive, only: body_force_at
   use sph_equations, only: fluid_rates, pressure_of_density
   use sph_pair_scratch, only: pair_scratch_t, fit_pair_scratch
@@ -39,7 +46,7 @@ module sph_time_stepping
   use sph_text, only: number_text
   implicit none
   private
-  public :: stepper_t, start_stepper, advance
+  public :: stepper_t, start_stepper, advance, record_forces, force_row_width
   public :: explicit_density_limit
 
   !> euler updates the density from the velocities before the kick while
@@ -82,6 +89,13 @@ module sph_time_stepping
     !> fluid's largest speed is checked against 0.1 c at every blow-up check.
     logical :: mach_warned = .false.
     character(len=:), allocatable :: mach_message
+    !> The force [N/m] and torque [N m/m] of the fluid on each solid at the
+    !> last rate evaluation (sph_solid_forces): the state's step's.
+    real(dp), allocatable :: forces(:, :), torques(:)
+    !> The history (forces.csv): a row every case%force_interval_used steps
+    !> (record_forces), which the run drains; force_row_width numbers each.
+    real(dp), allocatable :: force_rows(:, :)
+    integer :: n_force_rows = 0
   end type stepper_t
 
 contains
@@ -106,10 +120,51 @@ contains
     call build_kernel_table(case%kernel_id, case%h, (case%eta_factor * case%h)**2, &
       work%table)
     call fit_scratch(state, work)
-    if (case%integrator_kind == integrator_kdk .and. .not. rates_known) &
+    allocate (work%forces(2, size(state%solids)), work%torques(size(state%solids)), &
+      source=0.0_dp)
+    allocate (work%force_rows(force_row_width(state), 64))
+    ! kdk's rates of a checkpoint are those of its last step (at predicted
+    ! velocities, which the state no longer holds): kept, with its forces.
+    if (case%integrator_kind /= integrator_kdk .or. .not. rates_known) &
       call evaluate_rates(case, state%step * case%dt_used, state, work)
     call copy_state(state, work%good)
   end subroutine start_stepper
+
+  !> Numbers in a row of the force history: the step, the flow rate, the
+  !> fluid's momentum (x, y), then each solid's F_x, F_y and torque.
+  pure integer function force_row_width(state) result(width)
+    type(state_t), intent(in) :: state
+    width = 4 + 3 * size(state%solids)
+  end function force_row_width
+
+  !> A row of the force history for the state's step, from the last rate
+  !> evaluation's forces (work%forces), unless the last row is of this step.
+  subroutine record_forces(case, state, work)
+    type(case_t), intent(in) :: case
+    type(state_t), intent(in) :: state
+    type(stepper_t), intent(inout) :: work
+    real(dp), allocatable :: grown(:, :)
+    integer :: nf, n
+    if (work%n_force_rows > 0) then
+      if (nint(work%force_rows(1, work%n_force_rows)) == state%step) return
+    end if
+    if (work%n_force_rows == size(work%force_rows, 2)) then
+      allocate (grown(size(work%force_rows, 1), 2 * size(work%force_rows, 2)))
+      grown(:, :work%n_force_rows) = work%force_rows
+      call move_alloc(grown, work%force_rows)
+    end if
+    nf = state%n_fluid
+    n = work%n_force_rows + 1
+    associate (row => work%force_rows(:, n))
+      row(1) = state%step
+      row(2) = flow_rate_estimate(case, state%u(:nf), state%mass(:nf))
+      call fluid_momentum(case, state%u(:nf), state%v(:nf), state%mass(:nf), row(3), row(4))
+      row(5::3) = work%forces(1, :)
+      row(6::3) = work%forces(2, :)
+      row(7::3) = work%torques
+    end associate
+    work%n_force_rows = n
+  end subroutine record_forces
 
   !> The neighbour list built for the state's particles where they are now.
   subroutine build_list(case, state, work)
@@ -157,10 +212,14 @@ contains
     status = 0
     if (work%list%n_fluid /= state%n_fluid .or. size(work%list%built%x0) /= size(state%x)) then
       ! Particles entered or left since the last step: the list, the
-      ! scratch and the thread count (small runs step on one) for them.
+      ! scratch and the thread count (small runs step on one) for them,
+      ! and euler's rates for the next step (kdk carries the last step's:
+      ! zero for the new particles).
       call build_list(case, state, work)
       call fit_scratch(state, work)
       call start_tuner(work%tuner, size(state%x))
+      if (case%integrator_kind /= integrator_kdk) &
+        call evaluate_rates(case, state%step * case%dt_used, state, work)
     end if
     call tuner_enter(work%tuner)
     do while (state%step < target_step)
@@ -176,6 +235,11 @@ contains
       if (case%reinit_interval > 0) then
         if (mod(state%step, case%reinit_interval) == 0) call reinitialise_density(case, state, work)
       end if
+      ! euler: the rates (and the solids' forces) of the new state, which
+      ! the next step uses (kdk's came with its drift).
+      if (case%integrator_kind /= integrator_kdk) &
+        call evaluate_rates(case, state%step * case%dt_used, state, work)
+      if (mod(state%step, case%force_interval_used) == 0) call record_forces(case, state, work)
       if (mod(state%step, case%check_interval) == 0 .or. state%step == target_step) then
         call find_blow_up(case, state, status, diagnosis)
         if (status /= 0) then
@@ -271,6 +335,7 @@ contains
     end if
     call fluid_rates(case, work%box, work%table, work%list, body_force_at(case, t), state, &
       work%pairs)
+    call solid_forces(case, work%box, work%list, state, work%pairs, work%forces, work%torques)
   end subroutine evaluate_rates
 
   subroutine euler_step(case, state, work)
@@ -282,7 +347,7 @@ contains
 
     dt = case%dt_used
     t = state%step * dt
-    call evaluate_rates(case, t, state, work)
+    ! The rates of the state were evaluated at the end of the last step.
     if (case%semi_implicit_density) then
       ! The density from the velocities after the kick: drho(v + dt a).
       work%du = dt * state%ax(:state%n_fluid)
@@ -306,7 +371,7 @@ contains
       end do
       !$omp end parallel do
     end associate
-    call move_solids(case, t, dt, state)
+    call move_solids(case, work%box, t, dt, state)
     if (case%shift_particles) call shift_particles(case, state, work)
   end subroutine euler_step
 
@@ -374,7 +439,7 @@ contains
       end do
       !$omp end parallel do
     end associate
-    call move_solids(case, t, dt, state)
+    call move_solids(case, work%box, t, dt, state)
     ! The rates at the drifted positions, with the list for them: the drift
     ! may have brought pairs within the support (with no skin, the all-pair
     ! search misses every one of them).

@@ -4,12 +4,13 @@
 !> Each solid particle a takes a Shepard (zeroth-order CSPM) average of its
 !> fluid neighbours f, with V_f = m_f / rho_f:
 !>   f~_a = sum_f f_f W_af V_f / sum_f W_af V_f,
-!> then imposes no-slip, v_a = 2 v_s - v~_a with v_s its solid's velocity
-!> there, takes the pressure
-!>   P_a = sum_f (P_f + rho_f (F - a_s) (x_a - x_f)) W_af V_f / sum_f W_af V_f
-!> (Adami, Hu & Adams 2012, Eq. 27: the body force F(t) less the solid's
-!> acceleration a_s(t), both along x, the distance vector's x part; for a
-!> wall of any shape this is their generalised wall condition), and the
+!> then imposes no-slip, v_a = 2 v_s - v~_a with v_s the velocity of its
+!> solid's material there (V + spin x r), takes the pressure
+!>   P_a = sum_f (P_f + rho_f (g - a_s) . (x_a - x_f)) W_af V_f / sum_f W_af V_f
+!> (Adami, Hu & Adams 2012, Eq. 27: the body force g = F(t) e_x less the
+!> acceleration a_s of the solid's material at x_a, rates and centripetal
+!> part included, along the whole distance vector; for a solid of any
+!> shape and motion this is their generalised wall condition), and the
 !> density of the inverse equation of state. A solid particle with no fluid
 !> neighbour (the outer layers) keeps its solid's velocity and rho0: a
 !> Shepard average over nothing is 0/0.
@@ -24,7 +25,8 @@ module sph_walls
   use sph_kernels, only: kernel_table_t, table_value
   use sph_neighbours, only: neighbour_list_t
   use sph_particles, only: state_t
-  use sph_solids, only: solid_t, set_solid_motion, solid_displacement, velocity_at
+  use sph_solids, only: solid_t, set_solid_motion, solid_step, velocity_at, acceleration_at, &
+    solid_offset
   use sph_shapes, only: signed_distance
   use sph_drive, only: body_force_at
   use sph_periodic, only: periodic_box_t, separation, wrap_everywhere, wrap_periodic
@@ -43,18 +45,21 @@ contains
     type(neighbour_list_t), intent(in) :: list
     real(dp), intent(in) :: t
     type(state_t), intent(inout) :: s
-    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx0, dx, dy, r2, vw, u_solid, v_solid, force
-    real(dp) :: body_force
+    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx0, dx, dy, r2, vw, u_solid, v_solid
+    real(dp) :: body_force, force_x, force_y, a_x, a_y
     integer :: a, j, k, m, nf
 
     call set_solid_motion(case, s%solids, t)
     body_force = body_force_at(case, t)
     nf = s%n_fluid
     !$omp parallel do schedule(static) private(sum_w, sum_u, sum_v, sum_p, dx0, dx, dy, &
-    !$omp&   r2, vw, u_solid, v_solid, force, j, k, m) if (size(s%x) >= parallel_min_particles)
+    !$omp&   r2, vw, u_solid, v_solid, force_x, force_y, a_x, a_y, j, k, m) &
+    !$omp&   if (size(s%x) >= parallel_min_particles)
     do a = nf + 1, size(s%x)
       associate (solid => s%solids(s%owner(a)), rows => list%of_solid)
-        force = body_force - solid%du
+        call acceleration_at(solid, box, s%x(a), s%y(a), a_x, a_y)
+        force_x = body_force - a_x
+        force_y = -a_y
         sum_w = 0; sum_u = 0; sum_v = 0; sum_p = 0
         do k = rows%start(a - nf), rows%start(a - nf + 1) - 1
           j = rows%index(k)
@@ -68,10 +73,11 @@ contains
             sum_w = sum_w + vw
             sum_u = sum_u + s%u(j) * vw
             sum_v = sum_v + s%v(j) * vw
-            sum_p = sum_p + (s%p(j) + s%rho(j) * force * dx) * vw
+            ! (rho F) dx, the order of the flat channel's first runs.
+            sum_p = sum_p + (s%p(j) + s%rho(j) * force_x * dx + s%rho(j) * force_y * dy) * vw
           end do
         end do
-        call velocity_at(solid, s%x(a), s%y(a), u_solid, v_solid)
+        call velocity_at(solid, box, s%x(a), s%y(a), u_solid, v_solid)
         if (sum_w > 0) then
           s%p(a) = sum_p / sum_w
           if (case%wall_rule_kind == wall_rule_shepard) then
@@ -109,23 +115,38 @@ contains
   end function mirror_factor
 
   !> Moves the particles of moving solids with their solid from t to
-  !> t + dt; solids at rest are skipped.
-  subroutine move_solids(case, t, dt, s)
+  !> t + dt, rigidly: each by its solid's step of the reference point and
+  !> its turn about it (solid_step); solids at rest are skipped. Then the
+  !> solids' place and motion at t + dt.
+  subroutine move_solids(case, box, t, dt, s)
     type(case_t), intent(in) :: case
+    type(periodic_box_t), intent(in) :: box
     real(dp), intent(in) :: t, dt
     type(state_t), intent(inout) :: s
     integer :: a, k
-    real(dp) :: distance(size(s%solids))
+    real(dp) :: step_x(size(s%solids)), step_y(size(s%solids)), turn(size(s%solids))
+    real(dp) :: rx, ry, c_turn, s_turn
 
     do k = 1, size(s%solids)
-      distance(k) = solid_displacement(case, s%solids(k), t, dt)
+      call solid_step(case, s%solids(k), t, dt, step_x(k), step_y(k), turn(k))
     end do
-    if (all(distance == 0)) return
+    if (all(step_x == 0 .and. step_y == 0 .and. turn == 0)) return
     do a = s%n_fluid + 1, size(s%x)
-      if (distance(s%owner(a)) == 0) cycle
-      s%x(a) = s%x(a) + distance(s%owner(a))
+      k = s%owner(a)
+      if (step_x(k) == 0 .and. step_y(k) == 0 .and. turn(k) == 0) cycle
+      if (turn(k) /= 0) then
+        ! r -> R r about the reference point where it is at t.
+        call solid_offset(s%solids(k), box, s%x(a), s%y(a), rx, ry)
+        c_turn = cos(turn(k)); s_turn = sin(turn(k))
+        s%x(a) = s%x(a) + (c_turn - 1) * rx - s_turn * ry
+        s%y(a) = s%y(a) + s_turn * rx + (c_turn - 1) * ry
+      end if
+      s%x(a) = s%x(a) + step_x(k)
+      s%y(a) = s%y(a) + step_y(k)
       call wrap_periodic(s%x(a), case%period, s%wraps(a))
+      if (case%periodic_y) call wrap_periodic(s%y(a), case%period_y, s%wraps_y(a))
     end do
+    call set_solid_motion(case, s%solids, t + dt)
   end subroutine move_solids
 
 end module sph_walls

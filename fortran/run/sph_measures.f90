@@ -12,11 +12,7 @@ module sph_measures
   use sph_exact, only: velocity_errors, exact_wall_shear, exact_flow_rate
   use sph_flow_measures, only: wall_shear_estimate, flow_rate_estimate, kinetic_energy
   use sph_stability, only: row_spread
-  use sph_kernels, only: kernel_table_t
-  use sph_neighbours, only: neighbour_list_t
-  use sph_solid_forces, only: solid_forces
   use sph_solids, only: body, bottom_wall, top_wall
-  use sph_periodic, only: periodic_box_t
   use sph_reduction, only: output_count
   use, intrinsic :: ieee_arithmetic, only: ieee_value, ieee_quiet_nan
   implicit none
@@ -28,19 +24,17 @@ contains
   !> The measures of the state at its step; u_last, v_last: the fluid's
   !> velocities at the snapshot before (for the change), last: the record
   !> of that snapshot (with a body, for the change; absent at the first),
-  !> t_output: the output time asked for; box, table and list: the run's
-  !> periods, kernel table and neighbour list (for the solids' forces).
-  function measure_snapshot(c, s, u_last, v_last, t_output, box, table, list, last) result(r)
+  !> t_output: the output time asked for; forces and torques: those of the
+  !> fluid on each solid at the state's step (the stepping's, sph_solid_forces).
+  function measure_snapshot(c, s, u_last, v_last, t_output, forces, torques, last) result(r)
     type(case_t), intent(in) :: c
     type(state_t), intent(in) :: s
     real(dp), intent(in) :: u_last(:), v_last(:), t_output
-    type(periodic_box_t), intent(in) :: box
-    type(kernel_table_t), intent(in) :: table
-    type(neighbour_list_t), intent(in) :: list
+    real(dp), intent(in) :: forces(:, :), torques(:)
     type(snapshot_record_t), intent(in), optional :: last
     type(snapshot_record_t) :: r
     integer :: nf, k
-    real(dp) :: nan, forces(2, size(s%solids))
+    real(dp) :: nan
 
     nf = s%n_fluid
     r%t = s%step * c%dt_used
@@ -61,7 +55,19 @@ contains
       abs(r%tau_top - r%tau_top_exact)) / c%wall_shear_scale
     r%flow_rate_error = abs(r%flow_rate - r%flow_rate_exact) / c%flow_rate_scale
     r%kinetic_energy = kinetic_energy(c, s%u(:nf), s%v(:nf), s%mass(:nf))
-    allocate (r%body_forces(2, c%n_bodies))
+    allocate (r%body_forces(2, c%n_bodies), r%body_torques(c%n_bodies), &
+      r%wall_forces(2, count(s%solids%kind /= body)))
+    do k = 1, size(s%solids)
+      select case (s%solids(k)%kind)
+      case (body)
+        r%body_forces(:, s%solids(k)%number) = forces(:, k)
+        r%body_torques(s%solids(k)%number) = torques(k)
+      case (bottom_wall)
+        r%wall_forces(:, 1) = forces(:, k)
+      case (top_wall)
+        r%wall_forces(:, 2) = forces(:, k)
+      end select
+    end do
     nan = ieee_value(1.0_dp, ieee_quiet_nan)
     r%drag_coefficient = nan; r%wall_friction_bottom = nan; r%wall_friction_top = nan
     if (c%exact_known) return
@@ -69,18 +75,11 @@ contains
     r%l2 = nan; r%linf = nan
     r%tau_bottom = nan; r%tau_top = nan; r%tau_bottom_exact = nan; r%tau_top_exact = nan
     r%flow_rate_exact = nan; r%tau_error = nan; r%flow_rate_error = nan; r%spread = nan
-    call solid_forces(c, box, table, list, r%t, s, forces)
-    do k = 1, size(s%solids)
-      select case (s%solids(k)%kind)
-      case (body)
-        r%body_forces(:, s%solids(k)%number) = forces(:, k)
-      case (bottom_wall)
-        r%wall_friction_bottom = forces(1, k)
-      case (top_wall)
-        r%wall_friction_top = forces(1, k)
-      end select
-    end do
-    if (c%periodic_y .and. c%n_bodies == 1 .and. .not. c%oscillating) &
+    if (c%n_bodies > 0 .and. .not. c%periodic_y) then
+      r%wall_friction_bottom = r%wall_forces(1, 1)
+      r%wall_friction_top = r%wall_forces(1, 2)
+    end if
+    if (c%periodic_y .and. c%n_bodies == 1 .and. .not. c%oscillating .and. .not. c%bodies_move) &
       r%drag_coefficient = c%body_force * c%length * c%height**2 / (c%nu * r%flow_rate)
     ! The change: the largest relative change of the flow rate and of each
     ! body's force over the interval (a particle's own speed keeps changing

@@ -11,8 +11,8 @@
 !> wall time (0: no limit) and returns event_chunk, so that a front end can
 !> show progress or handle an interrupt (interrupt_run) in between; where
 !> the stepping is cut changes no number. With files, the run writes its
-!> folder: profiles.csv grows with each snapshot (under its temporary name
-!> until the run ends), particles_NNNN.vtu and particles.pvd at t = 0 and
+!> folder: profiles.csv grows with each snapshot and forces.csv with the
+!> force history (under their temporary names until the run ends), particles_NNNN.vtu and particles.pvd at t = 0 and
 !> each snapshot, checkpoint.sphc every checkpoint_interval and at the end,
 !> summary.json at the end, and on a blow-up diagnosis.json and
 !> last_good_state.csv.
@@ -22,7 +22,7 @@ module sph_run
   use sph_particles, only: initial_state, copy_state, add_fluid_particles
   use sph_solids, only: solids_of, set_solid_motion
   use sph_periodic, only: wrap_periodic
-  use sph_time_stepping, only: start_stepper, advance
+  use sph_time_stepping, only: start_stepper, advance, record_forces
   use sph_stability, only: find_blow_up
   use sph_reduction, only: expand_particles
   use sph_schedule, only: output_schedule, steps_to
@@ -30,12 +30,13 @@ module sph_run
   use sph_measures, only: measure_snapshot
   use sph_checkpoint, only: checkpoint_t, read_checkpoint
   use sph_files, only: discard_output, write_line, folder_of
-  use sph_output, only: profile_header_of
+  use sph_output, only: profile_header_of, force_header
   use sph_threads, only: most_used_threads
   use sph_run_state, only: run_t, add_warning, clock, seconds_since
   use sph_restart, only: restart_case, check_restart, keep_scheduled
   use sph_run_files, only: prepare_folder, continue_record, write_snapshot_files, &
-    write_series_file, save_checkpoint, write_files, write_blow_up_files, steps_per_second
+    write_series_file, save_checkpoint, write_files, write_blow_up_files, write_force_rows, &
+    steps_per_second
   use sph_text, only: number_text, int_text, sci, column
   implicit none
   private
@@ -103,6 +104,7 @@ contains
       run%u_last = checkpoint%u_last
       run%v_last = checkpoint%v_last
       run%watch_reported = checkpoint%watch%warned
+      run%force_rows = checkpoint%force_rows
     else
       allocate (run%series_times(0), run%series_listed(0))
       call initial_state(case, run%state)
@@ -117,18 +119,29 @@ contains
       run%work%watch = checkpoint%watch
       run%work%mach_warned = checkpoint%mach_warned
       run%mach_reported = checkpoint%mach_warned
+      ! (euler evaluated them again, to the same numbers; kdk cannot.)
+      run%work%forces = checkpoint%forces
+      run%work%torques = checkpoint%torques
+    else
+      call record_forces(case, run%state, run%work)     ! the row of t = 0
     end if
     run%threads = most_used_threads(run%work%tuner)
     run%wall_seconds = seconds_since(t0)
     if (.not. files) return
     if (len(restart) > 0) then
       call continue_record(run, folder_of(restart), status, message)
-    else if (case%write_profiles) then
-      call write_line(run%profiles, profile_header_of(run%case%exact_known))
+    else
+      if (case%write_profiles) call write_line(run%profiles, &
+        profile_header_of(run%case%exact_known))
+      call write_line(run%forces, force_header(run%state%solids))
     end if
+    if (status == 0) call write_force_rows(run, status, message)
     if (status == 0 .and. case%write_vtk .and. len(restart) == 0) &
       call write_series_file(run, status, message)
-    if (status /= 0) call discard_output(run%profiles)
+    if (status /= 0) then
+      call discard_output(run%profiles)
+      call discard_output(run%forces)
+    end if
   end subroutine start_run
 
 
@@ -187,6 +200,14 @@ contains
     if (run%next_checkpoint > 0) target = min(target, run%next_checkpoint)
     call advance(run%case, run%state, run%work, target, deadline, status, run%diagnosis)
     run%wall_seconds = run%wall_seconds + seconds_since(t0)
+    ! Every snapshot's step has its row of forces.csv.
+    if (status == 0 .and. run%state%step == run%out_steps(run%next_out)) &
+      call record_forces(run%case, run%state, run%work)
+    if (status == 0) call write_force_rows(run, status, message)
+    if (status /= 0 .and. status /= 3) then
+      call fail(run, message, event)
+      return
+    end if
     run%threads = most_used_threads(run%work%tuner)
     if (run%work%mach_warned .and. .not. run%mach_reported) then
       run%mach_reported = .true.
@@ -302,12 +323,11 @@ contains
     run%next_out = run%next_out + 1
     if (run%n_done > 1) then
       run%records(run%n_done) = measure_snapshot(run%case, run%state, run%u_last, &
-        run%v_last, run%out_times(run%next_out - 1), run%work%box, run%work%table, &
-        run%work%list, run%records(run%n_done - 1))
+        run%v_last, run%out_times(run%next_out - 1), run%work%forces, run%work%torques, &
+        run%records(run%n_done - 1))
     else
       run%records(run%n_done) = measure_snapshot(run%case, run%state, run%u_last, &
-        run%v_last, run%out_times(run%next_out - 1), run%work%box, run%work%table, &
-        run%work%list)
+        run%v_last, run%out_times(run%next_out - 1), run%work%forces, run%work%torques)
     end if
     associate (record => run%records(run%n_done))
       run%u_last = run%state%u(:nf)
@@ -434,6 +454,7 @@ contains
     integer, intent(out) :: event
     run%outcome = 'failed'
     call discard_output(run%profiles)
+    call discard_output(run%forces)
     run%line = message
     event = event_failed
   end subroutine fail

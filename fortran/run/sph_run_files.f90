@@ -1,14 +1,14 @@
 !> The files of a run, written through the one writer of each format
 !> (sph_output, sph_vtk, sph_checkpoint): the folder made and cleared of
 !> what an earlier run left, the record a restart continues, each
-!> snapshot's rows and VTK file, checkpoints, the summary, and the files of
-!> a blow-up. Every file goes through sph_files (temporary name, checked
+!> snapshot's rows and VTK file, the rows of the force history, checkpoints,
+!> the summary, and the files of a blow-up. Every file goes through sph_files (temporary name, checked
 !> writes, rename).
 module sph_run_files
   use sph_kinds, only: dp
   use sph_case, only: case_text
-  use sph_output, only: profile_header_of, write_profile_rows, write_state_file, &
-    write_text_file, summary_json, diagnosis_json, run_summary_t
+  use sph_output, only: profile_header_of, force_header, force_row, write_profile_rows, &
+    write_state_file, write_text_file, summary_json, diagnosis_json, run_summary_t
   use sph_vtk, only: write_vtu, write_pvd, vtu_name
   use sph_checkpoint, only: checkpoint_t, write_checkpoint
   use sph_files, only: output_file_t, open_output, write_line, close_output, &
@@ -22,7 +22,7 @@ module sph_run_files
   implicit none
   private
   public :: prepare_folder, continue_record, write_snapshot_files, write_series_file, &
-    save_checkpoint, write_files, write_blow_up_files, steps_per_second
+    save_checkpoint, write_files, write_blow_up_files, write_force_rows, steps_per_second
 
   !> The figures the Python front end draws (python/sphchannel/plots.py),
   !> as <name>.png: a run removes those of an earlier run of its folder.
@@ -43,9 +43,9 @@ contains
     integer, intent(in) :: kept_series   !< the VTK files the checkpoint's run wrote
     integer, intent(out) :: status
     character(len=:), allocatable, intent(out) :: message
-    character(len=*), parameter :: run_files(6) = [character(len=19) :: 'profiles.csv', &
+    character(len=*), parameter :: run_files(7) = [character(len=19) :: 'profiles.csv', &
       'summary.json', 'checkpoint.sphc', 'particles.pvd', 'diagnosis.json', &
-      'last_good_state.csv']
+      'last_good_state.csv', 'forces.csv']
     type(output_file_t) :: probe
     integer :: k, n_kept
     logical :: ok, own_folder
@@ -66,6 +66,7 @@ contains
     ! own replaces it (continue_record copies from it).
     if (.not. (own_folder .and. run%case%write_profiles)) &
       call remove_file(run%out_dir // '/profiles.csv')
+    if (.not. own_folder) call remove_file(run%out_dir // '/forces.csv')
     n_kept = 0
     if (own_folder) then
       n_kept = kept_series
@@ -90,6 +91,11 @@ contains
       ok = probe%ok
       message = probe%message
       call discard_output(probe)
+    end if
+    if (ok) then
+      call open_output(run%forces, run%out_dir // '/forces.csv', .false.)
+      ok = run%forces%ok
+      message = run%forces%message
     end if
     status = merge(0, refused_output, ok)
     if (ok) message = ''
@@ -130,6 +136,21 @@ contains
         return
       end if
     end if
+    ! The header and the rows of forces.csv up to the checkpoint.
+    wanted = 1 + run%force_rows
+    call copy_lines(earlier // '/forces.csv', run%forces, wanted, copied)
+    if (copied /= wanted) then
+      missing = .true.
+      call discard_output(run%forces)
+      call open_output(run%forces, run%out_dir // '/forces.csv', .false.)
+      call write_line(run%forces, force_header(run%state%solids))
+      run%force_rows = 0
+    end if
+    if (.not. run%forces%ok) then
+      status = refused_output
+      message = run%forces%message
+      return
+    end if
     do k = 1, size(run%series_times)
       if (.not. same_folder .and. file_exists(earlier // '/' // vtu_name(k - 1))) then
         call open_output(copy, run%out_dir // '/' // vtu_name(k - 1), .true.)
@@ -147,7 +168,7 @@ contains
       k = 1, size(run%series_times))]
     if (missing) call add_warning(run, 'warning: the files of the run before t = ' &
       // number_text(run%state%step * run%case%dt_used) // ' s are not all in ' // earlier &
-      // ' (profiles.csv, particles_NNNN.vtu): this record starts at the restart')
+      // ' (profiles.csv, forces.csv, particles_NNNN.vtu): this record starts at the restart')
     if (size(run%series_times) > 0 .and. run%case%write_vtk) &
       call write_series_list(run, status, message)
   end subroutine continue_record
@@ -260,6 +281,11 @@ contains
     checkpoint%warnings = run%warnings
     checkpoint%watch = run%work%watch
     checkpoint%mach_warned = run%work%mach_warned
+    call write_force_rows(run, status, message)
+    if (status /= 0) return
+    checkpoint%forces = run%work%forces
+    checkpoint%torques = run%work%torques
+    checkpoint%force_rows = run%force_rows
     call write_checkpoint(run%checkpoint, build_version, checkpoint, ok, message)
     run%write_seconds = run%write_seconds + seconds_since(t0)
     status = merge(0, refused_output, ok)
@@ -274,16 +300,18 @@ contains
     integer(8) :: t0
     logical :: ok
 
+    call write_force_rows(run, status, message)
     t0 = clock()
-    ok = .true.
-    message = ''
+    ok = status == 0
+    if (ok) message = ''
     if (run%case%write_profiles) then
-      if (run%n_done > 0) then
+      if (run%n_done > 0 .and. ok) then
         call close_output(run%profiles, ok, message)
       else
         call discard_output(run%profiles)
       end if
     end if
+    if (ok) call close_output(run%forces, ok, message)
     ! Member by member: gfortran garbles deferred-length texts in a
     ! structure constructor.
     summary%front_end = run%front_end
@@ -307,6 +335,34 @@ contains
     run%write_seconds = run%write_seconds + seconds_since(t0)
     status = merge(0, refused_output, ok)
   end subroutine write_files
+
+  !> The rows of the force history the stepping recorded since the last
+  !> call, into forces.csv.
+  subroutine write_force_rows(run, status, message)
+    type(run_t), intent(inout) :: run
+    integer, intent(out) :: status
+    character(len=:), allocatable, intent(out) :: message
+    integer :: k
+    integer(8) :: t0
+    status = 0
+    message = ''
+    if (.not. run%files) then
+      run%work%n_force_rows = 0
+      return
+    end if
+    t0 = clock()
+    do k = 1, run%work%n_force_rows
+      call write_line(run%forces, force_row(run%state%solids, run%case%dt_used, &
+        run%work%force_rows(:, k)))
+    end do
+    run%force_rows = run%force_rows + run%work%n_force_rows
+    run%work%n_force_rows = 0
+    if (.not. run%forces%ok) then
+      status = refused_output
+      message = run%forces%message
+    end if
+    run%write_seconds = run%write_seconds + seconds_since(t0)
+  end subroutine write_force_rows
 
   !> Particle-steps per second of this run (0 before its first step).
   real(dp) function steps_per_second(run) result(rate)

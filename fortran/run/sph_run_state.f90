@@ -43,6 +43,8 @@ module sph_run_state
     logical :: files = .false.
     character(len=:), allocatable :: out_dir, front_end, restarted_from, checkpoint
     type(output_file_t) :: profiles
+    type(output_file_t) :: forces                !< forces.csv, open while the run steps
+    integer :: force_rows = 0                    !< its rows written (a restart's included)
     real(dp), allocatable :: series_times(:)     !< every VTK file of the series so far
     logical, allocatable :: series_listed(:)     !< ... and whether particles.pvd lists it
     real(dp) :: wall_seconds = 0                 !< stepping only

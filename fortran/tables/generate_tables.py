@@ -64,8 +64,8 @@ def main(argv: list[str]) -> int:
                                       {"type", "unit", "meaning", "json"})
             text, schema_text = generate_derived(entries, table.name), derived_schema(entries)
         else:
-            entries, top = load_entries(table, ("real", "integer", "forces"),
-                                        {"type", "unit", "meaning", "nullable"})
+            entries, top = load_entries(table, ("real", "integer", "forces", "torques"),
+                                        {"type", "unit", "meaning", "nullable", "per"})
             check_measures(entries, top, table)
             text = generate_measures(entries, table.name)
             schema_text = measures_schema(entries, top)

@@ -22,7 +22,12 @@ FORTRAN_TYPES = {
     "logical": ("logical :: {name} = .false.", "logical_json"),
     "text": ("character(len=:), allocatable :: {name}", "json_string"),
     "forces": ("real(dp), allocatable :: {name}(:, :)", "vectors_json"),
+    "torques": ("real(dp), allocatable :: {name}(:)", "reals_json"),
 }
+
+#: Measures with a value per solid (a 'per' field: body or wall): forces,
+#: [F_x, F_y] each; torques, one number each.
+PER_SOLID = {"forces": 2, "torques": 1}
 
 
 def load_entries(path: Path, kinds: tuple[str, ...], fields: set[str]) -> tuple[list, dict]:
@@ -114,6 +119,11 @@ AGGREGATES = ("max", "final")
 
 def check_measures(entries: list[dict], top: dict, path: Path) -> None:
     names = {e["name"] for e in entries}
+    for e in entries:
+        per = e.get("per")
+        if (e["type"] in PER_SOLID) != (per is not None) or per not in (None, "body", "wall"):
+            raise TableError(f"{path.name}: {e['name']}: a forces or torques measure, and only "
+                             "one, has per = \"body\" or \"wall\"")
     for column in top.get("sweep_columns", []):
         measure, _, aggregate = column.rpartition("_")
         if measure not in names or aggregate not in AGGREGATES:
@@ -129,13 +139,12 @@ def check_measures(entries: list[dict], top: dict, path: Path) -> None:
 
 def generate_measures(entries: list[dict], source: str) -> str:
     """sph_record: snapshot_record_t, record_json, and its numbers in table
-    order for checkpoints (record_values, record_of). A 'forces' measure
-    (one vector of 2 numbers per body) comes after the fixed numbers, in
-    the JSON too."""
-    scalars = [e for e in entries if e["type"] != "forces"]
-    vectors = [e for e in entries if e["type"] == "forces"]
-    if len(vectors) > 1:
-        raise TableError("measures.toml: at most one 'forces' measure")
+    order for checkpoints (record_values, record_of). The measures with a
+    value per solid (forces: 2 numbers a solid, torques: 1; per body or per
+    wall) come after the fixed numbers, in the JSON too, and in the numbers
+    each as its count then its values."""
+    scalars = [e for e in entries if e["type"] not in PER_SOLID]
+    arrays = [e for e in entries if e["type"] in PER_SOLID]
     n = len(scalars)
     out = [f"!> GENERATED from {source} by generate_tables.py at build time: do not edit.",
            "!> The measures of one snapshot (declared in measures.toml, computed by",
@@ -143,11 +152,12 @@ def generate_measures(entries: list[dict], source: str) -> str:
            "module sph_record",
            "  use sph_kinds, only: dp",
            "  use sph_json, only: json_object_t, vectors_json",
+           "  use sph_values, only: reals_json",
            "  implicit none",
            "  private",
            "  public :: snapshot_record_t, record_json, record_values, record_of, record_fields",
            "",
-           "  !> The fixed numbers of a record (record_values; the forces follow them).",
+           "  !> The fixed numbers of a record (record_values; the per-solid ones follow).",
            f"  integer, parameter :: record_fields = {n}", "",
            "  !> One snapshot's measures; a measure without a value in a scene (no",
            "  !> exact solution) holds NaN, written as null.",
@@ -162,42 +172,66 @@ def generate_measures(entries: list[dict], source: str) -> str:
             "    character(len=:), allocatable :: json",
             "    type(json_object_t) :: j"]
     out += [f"    call j%add('{e['name']}', r%{e['name']})" for e in scalars]
-    out += [f"    call j%add_json('{e['name']}', vectors_json(r%{e['name']}))" for e in vectors]
+    for e in arrays:
+        if e["type"] == "forces":
+            out.append(f"    call j%add_json('{e['name']}', vectors_json(r%{e['name']}))")
+        else:
+            out += [f"    if (allocated(r%{e['name']})) then",
+                    f"      call j%add_json('{e['name']}', reals_json(r%{e['name']}))",
+                    "    else",
+                    f"      call j%add_json('{e['name']}', '[]')",
+                    "    end if"]
     out += ["    json = j%text()", "  end function record_json", "",
             "  !> The record's numbers in the table's order (integers exact as doubles),",
-            "  !> then those of its forces, body by body.",
+            "  !> then each per-solid measure's count and values.",
             "  pure function record_values(r) result(values)",
             "    type(snapshot_record_t), intent(in) :: r",
             "    real(dp), allocatable :: values(:)",
-            "    integer :: extra",
-            "    extra = 0"]
-    for e in vectors:
-        out.append(f"    if (allocated(r%{e['name']})) extra = size(r%{e['name']})")
-    out.append("    allocate (values(record_fields + extra))")
+            f"    allocate (values({n}))"]
     for k, e in enumerate(scalars, start=1):
         value = f"real(r%{e['name']}, dp)" if e["type"] == "integer" else f"r%{e['name']}"
         out.append(f"    values({k}) = {value}")
-    for e in vectors:
-        out.append(f"    if (extra > 0) values(record_fields + 1:) = "
-                   f"reshape(r%{e['name']}, [extra])")
+    for e in arrays:
+        name, width = e["name"], PER_SOLID[e["type"]]
+        out += [f"    if (allocated(r%{name})) then",
+                (f"      values = [values, real(size(r%{name}) / {width}, dp), "
+                 f"reshape(r%{name}, [size(r%{name})])]"),
+                "    else",
+                "      values = [values, 0.0_dp]",
+                "    end if"]
     out += ["  end function record_values", "",
-            "  !> The record of values(record_fields + 2 n_bodies) (record_values).",
-            "  pure function record_of(values) result(r)",
+            "  !> The record of its numbers (record_values); ok false where they do not",
+            "  !> make one (a count that does not fit).",
+            "  pure subroutine record_of(values, r, ok)",
             "    real(dp), intent(in) :: values(:)",
-            "    type(snapshot_record_t) :: r"]
+            "    type(snapshot_record_t), intent(out) :: r",
+            "    logical, intent(out) :: ok",
+            "    integer :: at, count",
+            "    ok = size(values) >= record_fields"]
+    out.append("    if (.not. ok) return")
     for k, e in enumerate(scalars, start=1):
         value = f"nint(values({k}))" if e["type"] == "integer" else f"values({k})"
         out.append(f"    r%{e['name']} = {value}")
-    for e in vectors:
-        out.append(f"    r%{e['name']} = reshape(values(record_fields + 1:), "
-                   "[2, (size(values) - record_fields) / 2])")
-    out += ["  end function record_of", "", "end module sph_record", ""]
+    out.append("    at = record_fields + 1")
+    for e in arrays:
+        name, width = e["name"], PER_SOLID[e["type"]]
+        shape = f"[{width}, count]" if e["type"] == "forces" else "[count]"
+        out += ["    ok = at <= size(values)",
+                "    if (.not. ok) return",
+                "    count = nint(values(at))",
+                f"    ok = count >= 0 .and. at + {width} * count <= size(values)",
+                "    if (.not. ok) return",
+                f"    r%{name} = reshape(values(at + 1:at + {width} * count), {shape})",
+                f"    at = at + 1 + {width} * count"]
+    out += ["    ok = at == size(values) + 1",
+            "  end subroutine record_of", "", "end module sph_record", ""]
     return check_lines("\n".join(out))
 
 
 def measures_schema(entries: list[dict], top: dict) -> str:
     document = {"measures": [{k: e[k] for k in ("name", "type", "unit", "meaning")}
-                             | {"nullable": e.get("nullable", False)} for e in entries],
+                             | {"nullable": e.get("nullable", False)}
+                             | ({"per": e["per"]} if "per" in e else {}) for e in entries],
                 "sweep_columns": top.get("sweep_columns", []),
                 "sweep_at": top.get("sweep_at", [])}
     return json.dumps(document, indent=1) + "\n"

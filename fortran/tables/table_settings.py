@@ -89,7 +89,7 @@ def load_table(path: Path) -> list[dict]:
                 raise TableError(f"{where} is declared twice (names are unique across groups)")
             seen.add(name)
             unknown = set(spec) - {"type", "default", "range", "choices", "unit", "meaning",
-                                   "restart"}
+                                   "restart", "optional"}
             if unknown:
                 raise TableError(f"{where}: unknown fields {sorted(unknown)}")
             for key in ("type", "default", "unit", "meaning"):
@@ -105,6 +105,10 @@ def load_table(path: Path) -> list[dict]:
                 raise TableError(f"{where}: choices need type text")
             if not isinstance(spec.get("restart", False), bool):
                 raise TableError(f"{where}: restart must be true or false")
+            if not isinstance(spec.get("optional", False), bool):
+                raise TableError(f"{where}: optional must be true or false")
+            if spec.get("optional", False) and (spec["type"] != "reals" or group != "bodies"):
+                raise TableError(f"{where}: only a list of &bodies may be optional")
             if "choices" in spec and spec["default"] not in spec["choices"]:
                 raise TableError(f"{where}: the default is not one of the choices")
             settings.append(dict(spec, name=name, group=group))
@@ -200,6 +204,8 @@ def schema(settings: list[dict]) -> str:
     for s in settings:
         row = {k: s[k] for k in ("name", "group", "type", "default", "unit", "meaning")}
         row["restart"] = s.get("restart", False)
+        if s.get("optional", False):
+            row["optional"] = True
         if "range" in s:
             row["range"] = s["range"]
         if "choices" in s:
@@ -228,7 +234,7 @@ def generate(settings: list[dict], source: str) -> str:
         "  public :: settings_t, default_settings, assign_setting, check_settings",
         "  public :: settings_json, settings_text, setting_value, setting_list_size",
         "  public :: setting_count, setting_names, setting_groups, setting_types, group_names",
-        "  public :: setting_restart, choice_index",
+        "  public :: setting_restart, setting_optional, choice_index",
         "",
         f"  integer, parameter :: setting_count = {n}",
         (f"  character(len=*), parameter :: setting_names(setting_count) = "
@@ -244,6 +250,12 @@ def generate(settings: list[dict], source: str) -> str:
     out.append("  !> Whether a restart may change the setting (the table's restart column).")
     out.append("  logical, parameter :: setting_restart(setting_count) = [ &")
     flags = [".true." if s.get("restart", False) else ".false." for s in settings]
+    out += ["    " + ", ".join(flags[k:k + 8]) + (", &" if k + 8 < n else "]")
+            for k in range(0, n, 8)]
+    out.append("  !> A list of &bodies that may be left empty (0 for every body; the")
+    out.append("  !> table's optional column); the others list one value a body.")
+    out.append("  logical, parameter :: setting_optional(setting_count) = [ &")
+    flags = [".true." if s.get("optional", False) else ".false." for s in settings]
     out += ["    " + ", ".join(flags[k:k + 8]) + (", &" if k + 8 < n else "]")
             for k in range(0, n, 8)]
     out.append(f"  character(len=*), parameter :: group_names({len(groups)}) = "

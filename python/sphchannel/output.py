@@ -24,7 +24,7 @@ class OutputFolderError(ValueError):
 
 
 #: The checkpoint layout read_checkpoint reads (fortran/output/sph_checkpoint.f90).
-CHECKPOINT_FORMAT = 5
+CHECKPOINT_FORMAT = 6
 
 
 def read_profiles(path: Path) -> dict[float, dict[str, np.ndarray]]:
@@ -80,10 +80,11 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
     """checkpoint.sphc as {"version", "text", "step", "x", "y", "u", "v",
     "rho", "p", "mass", "drho", "ax", "ay", "owner", "wraps", "wraps_y", "u_last",
     "v_last", "series_times", "source", "records", "warnings", "watch",
-    "mach_warned", "n_fluid"} (of
-    the particles stepped, the n_fluid fluid particles first; owner: 0 for
-    a fluid particle, else its solid's id; records: one row of numbers a
-    snapshot), after checking its CRC-32 (layout:
+    "mach_warned", "forces", "torques", "force_rows", "n_fluid"} (of the
+    particles stepped, the n_fluid fluid particles first; owner: 0 for a
+    fluid particle, else its solid's id; records: one row of numbers a
+    snapshot; forces and torques: each solid's at the step; force_rows: the
+    rows of forces.csv written so far), after checking its CRC-32 (layout:
     ``fortran/output/sph_checkpoint.f90``)."""
     raw = Path(path).read_bytes()
     if raw[:8] != b"SPHCHKPT":
@@ -136,6 +137,10 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
     out["watch"] = {"decades": decades, "warned": bool(warned), "crossed": crossed,
                     "rate": rate, "message": take("c", length).decode()}
     (out["mach_warned"],) = struct.unpack("<i", take("i"))
+    (n_solids,) = struct.unpack("<i", take("i"))
+    out["forces"] = np.frombuffer(take("d", 2 * n_solids), dtype="<f8").reshape(n_solids, 2)
+    out["torques"] = np.frombuffer(take("d", n_solids), dtype="<f8")
+    (out["force_rows"],) = struct.unpack("<i", take("i"))
     if at != len(payload):
         raise ValueError(f"{path}: {len(payload) - at} bytes left over after its last part")
     return out
