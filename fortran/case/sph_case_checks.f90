@@ -76,7 +76,7 @@ contains
     end if
     call check_bodies()
     if (len(message) > 0) return
-    if (c%bodies_move) call check_paths()
+    if (c%n_bodies > 0) call check_paths()
     if (len(message) > 0) return
 
     ! Flow (docs/physics.md, "Reference speed and sound speed").

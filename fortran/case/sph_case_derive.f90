@@ -114,7 +114,9 @@ contains
     if (c%sound_speed > 0) then
       c%c = c%sound_speed
     else
-      c%c = morris_sound_speed(c%v_ref, c%nu, c%height, c%force_peak)
+      ! (A body's acceleration presses on the fluid as the body force does.)
+      c%c = morris_sound_speed(c%v_ref, c%nu, c%height, &
+        max(c%force_peak, c%body_acceleration_peak))
     end if
     c%mach = c%v_ref / c%c
     c%watch_mach = .not. c%exact_known .or. c%reference_speed > 0

@@ -36,7 +36,8 @@ module sph_equations
   use sph_periodic, only: periodic_box_t, wrapping_t, separation, wrapping_near
   use sph_pair_scratch, only: pair_scratch_t, tabulate_images, col_x, col_y, col_u, col_v, &
     col_p_rho2, col_inv_rho, col_mass, col_weight, col_volume, col_u_div, col_v_div, &
-    term_div, term_ax, term_ay, term_geo_x, term_geo_y, contact_beta, contact_fx, contact_fy
+    term_div, term_ax, term_ay, term_geo_x, term_geo_y, contact_beta, contact_fx, contact_fy, &
+    contact_moment
   use sph_walls, only: mirror_factor
   use sph_settings, only: wall_rule_mirror, continuity_form_volume
   implicit none
@@ -340,8 +341,7 @@ contains
       call separation(box, wrap, xi, yi, q(b, col_x), q(b, col_y), x_ib, y_ib)
       if (x_ib * x_ib + y_ib * y_ib >= beyond_r2) then
         ! In the skin, beyond the support: exact zeros (inner_pairs).
-        geometry(k, contact_fx) = 0
-        geometry(k, contact_fy) = 0
+        geometry(k, contact_fx:contact_moment) = 0
         if (keep_geometry) geometry(k, 1:contact_beta) = 0
         cycle
       end if
@@ -370,6 +370,8 @@ contains
       sum_ay = sum_ay - q(b, col_mass) * p%b
       geometry(k, contact_fx) = mi * q(b, col_mass) * p%a
       geometry(k, contact_fy) = mi * q(b, col_mass) * p%b
+      geometry(k, contact_moment) = 0.5_dp * (x_ib * geometry(k, contact_fy) &
+        - y_ib * geometry(k, contact_fx))
     end do
     sums = [sum_div, sum_ax, sum_ay]
   end subroutine contact_pairs

@@ -15,7 +15,7 @@ module sph_pair_scratch
   public :: col_x, col_y, col_u, col_v, col_p_rho2, col_inv_rho, col_mass, col_weight, &
     col_volume, col_u_div, col_v_div
   public :: term_div, term_ax, term_ay, term_geo_x, term_geo_y, contact_beta, contact_fx, &
-    contact_fy
+    contact_fy, contact_moment
 
   !> Columns of the particles the pair loops read (a row a particle, set
   !> each step by sph_equations' fill_columns): position, velocity,
@@ -32,17 +32,20 @@ module sph_pair_scratch
   !> two accelerations, and the pair geometry F x_ij summed over the images
   !> (kept for the semi-implicit density and shifting). A contact pair
   !> keeps its geometry (columns 1 and 2), under the mirror rule its factor
-  !> beta (contact_beta), and the force of the fluid particle on the solid
-  !> particle (contact_fx, contact_fy: what the solid's force sums); a solid
-  !> particle takes no share of the rates.
+  !> beta (contact_beta), the force of the fluid particle on the solid
+  !> particle (contact_fx, contact_fy: what the solid's force sums) and its
+  !> moment about the solid particle when it acts half way between the two
+  !> (contact_moment: what the solid's torque adds); a solid particle takes
+  !> no share of the rates.
   integer, parameter :: term_div = 1, term_ax = 2, term_ay = 3, term_geo_x = 4, &
     term_geo_y = 5, n_terms = 5, contact_beta = 3, contact_fx = 4, contact_fy = 5, &
-    n_contact_terms = 5
+    contact_moment = 6, n_contact_terms = 6
 
   type :: pair_scratch_t
     real(dp), allocatable :: q(:, :)          !< (particles, n_columns)
     real(dp), allocatable :: inner(:, :)      !< (>= inner pairs, n_terms)
-    real(dp), allocatable :: contact(:, :)    !< (>= contact pairs, 5): F x_ib, beta, force
+    real(dp), allocatable :: contact(:, :)    !< (>= contact pairs, 6): F x_ib, beta, force,
+                                              !< its moment
     !> The fluid's concentration gradient grad C_i = sum_j V_j grad_i W_ij
     !> (shifting; zeros without).
     real(dp), allocatable :: grad_cx(:), grad_cy(:)   !< (fluid particles)

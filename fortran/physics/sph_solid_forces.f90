@@ -18,7 +18,8 @@ module sph_solid_forces
   use sph_particles, only: state_t
   use sph_periodic, only: periodic_box_t
   use sph_solids, only: solid_offset, body
-  use sph_pair_scratch, only: pair_scratch_t, contact_fx, contact_fy
+  use sph_shapes, only: shape_area
+  use sph_pair_scratch, only: pair_scratch_t, contact_fx, contact_fy, contact_moment
   implicit none
   private
   public :: solid_forces
@@ -41,13 +42,14 @@ contains
     real(dp) :: rx, ry, scale
     integer :: i, k, b, owner
 
-    allocate (on_particle(2, s%n_fluid + 1:size(s%x)), source=0.0_dp)
+    allocate (on_particle(3, s%n_fluid + 1:size(s%x)), source=0.0_dp)
     associate (contact => list%contact)
       do i = 1, s%n_fluid
         do k = contact%start(i), contact%start(i + 1) - 1
           b = contact%index(k)
           on_particle(1, b) = on_particle(1, b) + scratch%contact(k, contact_fx)
           on_particle(2, b) = on_particle(2, b) + scratch%contact(k, contact_fy)
+          on_particle(3, b) = on_particle(3, b) + scratch%contact(k, contact_moment)
         end do
       end do
     end associate
@@ -55,10 +57,20 @@ contains
     torques = 0
     do b = s%n_fluid + 1, size(s%x)
       owner = s%owner(b)
-      forces(:, owner) = forces(:, owner) + on_particle(:, b)
+      forces(:, owner) = forces(:, owner) + on_particle(1:2, b)
       if (s%solids(owner)%kind /= body) cycle
       call solid_offset(s%solids(owner), box, s%x(b), s%y(b), rx, ry)
-      torques(owner) = torques(owner) + rx * on_particle(2, b) - ry * on_particle(1, b)
+      torques(owner) = torques(owner) + rx * on_particle(2, b) - ry * on_particle(1, b) &
+        + on_particle(3, b)
+    end do
+    ! Morris's viscous term is nu times the Laplacian of v: its pairs give
+    ! the force of the viscous stress but, on a turning solid, not its
+    ! torque, which lacks mu (grad v)^T . n over the surface; on a rigid
+    ! no-slip surface that is -mu spin x n, whose torque is -2 mu spin A
+    ! (A the solid's area; docs/physics.md, "Moving solids").
+    do k = 1, size(s%solids)
+      if (s%solids(k)%kind == body .and. s%solids(k)%spin /= 0) torques(k) = torques(k) &
+        - 2 * c%rho0 * c%nu * s%solids(k)%spin * shape_area(s%solids(k)%shape, box)
     end do
     scale = real(c%nx, dp) / c%columns
     if (scale /= 1) then

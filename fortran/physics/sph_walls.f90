@@ -45,22 +45,22 @@ contains
     type(neighbour_list_t), intent(in) :: list
     real(dp), intent(in) :: t
     type(state_t), intent(inout) :: s
-    real(dp) :: sum_w, sum_u, sum_v, sum_p, dx0, dx, dy, r2, vw, u_solid, v_solid
-    real(dp) :: body_force, force_x, force_y, a_x, a_y
+    real(dp) :: sum_w, sum_u, sum_v, sum_p, sum_x, sum_y, dx0, dx, dy, r2, vw
+    real(dp) :: u_solid, v_solid, body_force, force_x, force_y, a_x, a_y
     integer :: a, j, k, m, nf
 
     call set_solid_motion(case, s%solids, t)
     body_force = body_force_at(case, t)
     nf = s%n_fluid
-    !$omp parallel do schedule(static) private(sum_w, sum_u, sum_v, sum_p, dx0, dx, dy, &
-    !$omp&   r2, vw, u_solid, v_solid, force_x, force_y, a_x, a_y, j, k, m) &
+    !$omp parallel do schedule(static) private(sum_w, sum_u, sum_v, sum_p, sum_x, sum_y, dx0, &
+    !$omp&   dx, dy, r2, vw, u_solid, v_solid, force_x, force_y, a_x, a_y, j, k, m) &
     !$omp&   if (size(s%x) >= parallel_min_particles)
     do a = nf + 1, size(s%x)
       associate (solid => s%solids(s%owner(a)), rows => list%of_solid)
         call acceleration_at(solid, box, s%x(a), s%y(a), a_x, a_y)
         force_x = body_force - a_x
         force_y = -a_y
-        sum_w = 0; sum_u = 0; sum_v = 0; sum_p = 0
+        sum_w = 0; sum_u = 0; sum_v = 0; sum_p = 0; sum_x = 0; sum_y = 0
         do k = rows%start(a - nf), rows%start(a - nf + 1) - 1
           j = rows%index(k)
           call separation(box, wrap_everywhere(box), s%x(a), s%y(a), s%x(j), s%y(j), dx0, dy)
@@ -75,9 +75,21 @@ contains
             sum_v = sum_v + s%v(j) * vw
             ! (rho F) dx, the order of the flat channel's first runs.
             sum_p = sum_p + (s%p(j) + s%rho(j) * force_x * dx + s%rho(j) * force_y * dy) * vw
+            sum_x = sum_x + dx * vw
+            sum_y = sum_y + dy * vw
           end do
         end do
-        call velocity_at(solid, box, s%x(a), s%y(a), u_solid, v_solid)
+        ! The solid's velocity at the mirror point, half way from the
+        ! particle to its fluid neighbours' centroid x~ (x_a - x~ = sum dx W V /
+        ! sum W V): there 2 v_s - v~ is exact for any rigid motion of the
+        ! fluid with the solid (a turning solid's velocity varies across its
+        ! particles' depth; a translation's does not: the point is then moot).
+        if (sum_w > 0) then
+          call velocity_at(solid, box, s%x(a) - 0.5_dp * sum_x / sum_w, &
+            s%y(a) - 0.5_dp * sum_y / sum_w, u_solid, v_solid)
+        else
+          call velocity_at(solid, box, s%x(a), s%y(a), u_solid, v_solid)
+        end if
         if (sum_w > 0) then
           s%p(a) = sum_p / sum_w
           if (case%wall_rule_kind == wall_rule_shepard) then

@@ -93,6 +93,12 @@ contains
         return
       end if
     end associate
+    if (size(checkpoint%torques) /= size(solids_of(case))) then
+      message = 'checkpoint ' // path // ' holds the forces of ' &
+        // int_text(size(checkpoint%torques)) // ' solids; this case has ' &
+        // int_text(size(solids_of(case)))
+      return
+    end if
     if (checkpoint%state%step > case%n_steps) then
       message = 'setting t_end = ' // number_text(case%t_end) // ' is not accepted: expected' &
         // ' at least the checkpoint''s time ' // number_text(checkpoint%state%step &
