@@ -7,7 +7,8 @@ module sph_report
   use sph_json, only: json_object_t, json_array_t
   use sph_values, only: reals_json
   use sph_text, only: number_text, int_text, sci, fixed
-  use sph_solids, only: solid_t, motion_t, solids_of, first_body, bottom_wall, top_wall, moves
+  use sph_solids, only: solid_t, motion_t, solids_of, first_body, bottom_wall, top_wall, body, &
+    moves
   use sph_periodic, only: cell_box
   use sph_shapes, only: shape_names, shape_description, shape_outline, shape_area, &
     shape_moment
@@ -75,9 +76,26 @@ contains
         call one%add('moment', shape_moment(shape, cell_box(case)))
         call one%add_json('reference_point', reals_json([shape%x_ref, shape%y_ref]))
         call one%add_json('outline', outline%text())
+        if (solid%kind == body) call one%add_json('motion', motion_json(solid%motion))
       end associate
       json = one%text()
     end function solid_json
+
+    !> A body's motion as the settings give it (sph_solids, motion_t).
+    function motion_json(m) result(json)
+      type(motion_t), intent(in) :: m
+      character(len=:), allocatable :: json
+      type(json_object_t) :: j
+      call j%add('u', m%u)
+      call j%add('v', m%v)
+      call j%add('spin', m%spin)
+      call j%add('amplitude_x', m%amplitude_x)
+      call j%add('amplitude_y', m%amplitude_y)
+      call j%add('amplitude_angle', m%amplitude_angle)
+      call j%add('frequency', m%omega / (2 * pi))
+      call j%add('phase', m%phase)
+      json = j%text()
+    end function motion_json
 
   end function solids_json
 
@@ -177,7 +195,9 @@ contains
     if (c%sound_speed > 0) then
       text = text // ' (set)'
     else
-      text = text // ' (Morris: c^2 = max(V^2, nu V/L, F L) / 0.01)'
+      text = text // ' (Morris: c^2 = max(V^2, nu V/L, F L) / 0.01'
+      if (c%body_acceleration_peak > c%force_peak) text = text // ', F the bodies'' acceleration'
+      text = text // ')'
     end if
     text = text // ', Mach ' // fixed(c%mach) // nl
     text = text // 'time step    dt = ' // sci(c%dt_used) // ' s'
@@ -185,7 +205,11 @@ contains
     text = text // nl
     text = text // '  acoustic   0.25 h / c          = ' // sci(c%dt_acoustic) &
       // ' s, dt is ' // fixed(c%dt_used / c%dt_acoustic) // ' of it' // nl
-    if (c%force_peak /= 0) then
+    if (c%body_acceleration_peak > c%force_peak) then
+      text = text // '  force      0.25 sqrt(h / |a|)  = ' // sci(c%dt_force) &
+        // ' s, dt is ' // fixed(c%dt_used / c%dt_force) // ' of it (a: the bodies'' ' &
+        // 'acceleration)' // nl
+    else if (c%force_peak /= 0) then
       text = text // '  force      0.25 sqrt(h / |F|)  = ' // sci(c%dt_force) &
         // ' s, dt is ' // fixed(c%dt_used / c%dt_force) // ' of it' // nl
     else
@@ -193,7 +217,8 @@ contains
     end if
     text = text // '  viscous    0.125 h^2 / nu      = ' // sci(c%dt_viscous) &
       // ' s, dt is ' // fixed(c%dt_used / c%dt_viscous) // ' of it' // nl
-    if (c%oscillating) text = text // '  period     1 / (100 f)         = ' &
+    if (c%oscillating .or. c%bodies_oscillate) text = text &
+      // '  period     1 / (100 f)         = ' &
       // sci(c%dt_oscillation) // ' s, dt is ' // fixed(c%dt_used / c%dt_oscillation) &
       // ' of it' // nl
     text = text // 'stability    ' // c%shifting_note

@@ -347,7 +347,7 @@ contains
 
   !> The line both front ends print for a snapshot: the errors against the
   !> exact solution or, with a body (no exact solution), the flow rate, K of
-  !> an array and the force on each body.
+  !> an array and the force on each body (and its torque if a body moves).
   function snapshot_line(c, record) result(line)
     type(case_t), intent(in) :: c
     type(snapshot_record_t), intent(in) :: record
@@ -365,6 +365,7 @@ contains
         if (size(record%body_forces, 2) > 1) line = line // int_text(k)
         line = line // ' = (' // sci(record%body_forces(1, k)) // ', ' &
           // sci(record%body_forces(2, k)) // ') N/m'
+        if (c%bodies_move) line = line // ' T = ' // sci(record%body_torques(k)) // ' N m/m'
       end do
       if (record%wall_friction_bottom == record%wall_friction_bottom) &
         line = line // '  walls x ' // sci(record%wall_friction_bottom) // ', ' &

@@ -88,7 +88,10 @@ class Case:
         "shape", "area", "moment" (the polar second moment of area about the
         reference point), "reference_point", "outline": {"x", "y"}} (a
         body's closed outline counter-clockwise, a wall's line over the
-        period), as the core makes them (``fortran/physics/sph_shapes.f90``).
+        period; both at t = 0), and a body's "motion" ({"u", "v", "spin",
+        "amplitude_x", "amplitude_y", "amplitude_angle", "frequency",
+        "phase"}, the settings of &bodies), as the core makes them
+        (``fortran/physics/sph_shapes.f90``, ``sph_solids.f90``).
     """
 
     path: str
