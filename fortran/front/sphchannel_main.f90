@@ -156,7 +156,8 @@ contains
       '', &
       'Writes summary.json, profiles.csv (t,x,y,u,v,rho,p,u_exact per fluid', &
       'particle and output time; no u_exact with a body, whose forces are in', &
-      'summary.json), particles_NNNN.vtu and particles.pvd (ParaView),', &
+      'summary.json), forces.csv (the force and torque on every solid, every', &
+      'force_interval steps), particles_NNNN.vtu and particles.pvd (ParaView),', &
       'checkpoint.sphc (every checkpoint_interval and at the end); on a blow-up', &
       'also diagnosis.json and last_good_state.csv. Every setting, its default', &
       'and its meaning: `sphchannel settings`.', &

@@ -52,6 +52,9 @@ writes to DIR (default: output_dir of the case, else output/<case name>; with
                       output time (no u_exact with a body)
   particles_NNNN.vtu  every particle at t = 0 and each output time, listed
   particles.pvd       with their times: open particles.pvd in ParaView
+  forces.csv          the force and torque on every solid (bodies, walls), the
+                      flow rate and the fluid's momentum, every force_interval
+                      steps and at every output time
   checkpoint.sphc     every checkpoint_interval and at the end; --restart it
   *.png               the figures: profiles, errors, history, particles
                       (with a body: forces, particles); `sphchannel plot

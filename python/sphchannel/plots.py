@@ -247,12 +247,17 @@ def _measure(result: Result, name: str) -> np.ndarray:
 
 def plot_forces(result: Result, path: Path) -> None:
     """A scene with bodies (no exact solution): against time, the flow rate,
-    the drag coefficient K of an array, and each body's force."""
+    the drag coefficient K of an array, each body's force and, where one
+    turns or feels a torque, each body's torque."""
     plt = _pyplot()
     t = np.array([e["t"] for e in result.measures])
     k = _measure(result, "drag_coefficient")
     forces = np.array([e["body_forces"] for e in result.measures])    # (times, bodies, 2)
-    panels = 3 if np.any(np.isfinite(k)) else 2
+    # (A summary written before the torques were measured has none.)
+    torques = np.array([e.get("body_torques") or [0.0] * forces.shape[1]
+                        for e in result.measures])                   # (times, bodies)
+    with_k, with_torque = np.any(np.isfinite(k)), np.any(torques != 0)
+    panels = 2 + int(with_k) + int(with_torque)
     fig, axes = plt.subplots(1, panels, figsize=(4 * panels, 3.6))
     axes[0].plot(t, [e["flow_rate"] for e in result.measures], "o-", ms=3)
     axes[0].set_ylabel("flow rate Q [m^2/s]")
@@ -265,9 +270,14 @@ def plot_forces(result: Result, path: Path) -> None:
             axes[1].plot(t, friction, marker, ms=3, label=f"F_x, {wall} wall")
     axes[1].set_ylabel("force on the body (walls) [N/m]")
     axes[1].legend(fontsize=7)
-    if panels == 3:
+    if with_k:
         axes[2].plot(t, k, "o-", ms=3)
         axes[2].set_ylabel("K = F length height / (nu U)")
+    if with_torque:
+        for body in range(torques.shape[1]):
+            axes[-1].plot(t, torques[:, body], "o-", ms=3, label=f"body {body + 1}")
+        axes[-1].set_ylabel("torque on the body [N m/m]")
+        axes[-1].legend(fontsize=7)
     for ax in axes:
         ax.set_xlabel("t [s]")
     fig.suptitle(f"{result.case.name}: flow rate and forces (no exact solution)", fontsize=10)
