@@ -76,7 +76,9 @@ def timed_run(case_name: str, threads: int | None = 2, build: Path | None = None
         "r = sphchannel.run(case)\n"
         "print(json.dumps(dict(steps=r.steps, seconds=r.wall_seconds,"
         " n=case.derived['n_total'], n_stepped=case.derived['n_stepped'],"
-        " dt=case.derived['dt'], errors=r.measures, threads=r.threads)))\n")
+        " dt=case.derived['dt'], threads=r.threads,"
+        # (A build before Result.measures named them Result.errors.)
+        " errors=getattr(r, 'measures', None) or r.errors)))\n")
     finished = subprocess.run([sys.executable, "-c", code, str(CASES / case_name),
                                json.dumps(overrides)], capture_output=True, text=True,
                               env=run_environment(threads, build), check=True)
@@ -93,7 +95,8 @@ def timed_restart(checkpoint: Path, t_end: float, out: Path, build: Path | None 
         "r = sphchannel.run(case, out=sys.argv[3])\n"
         "print(json.dumps(dict(steps=r.steps - r.start_step, seconds=r.wall_seconds,"
         " n_stepped=case.derived['n_stepped'], builds=r.neighbour_builds,"
-        " threads=r.threads, l2=r.measures[-1]['l2'])))\n")
+        " threads=r.threads,"
+        " l2=(getattr(r, 'measures', None) or r.errors)[-1]['l2'])))\n")
     finished = subprocess.run([sys.executable, "-c", code, str(checkpoint), repr(t_end),
                                str(out)], capture_output=True, text=True,
                               env=run_environment(None, build), check=True)

@@ -103,7 +103,7 @@ contains
       call inner_pairs(c, box, wrap, table, list, i, scratch%q, scratch%inner, &
         scratch%inner_images, sums)
       call contact_pairs(c, box, wrap, table, list, i, s%owner, s%solids, scratch%q, &
-        scratch%contact, scratch%contact_images, sums)
+        scratch%contact, scratch%contact_images, scratch%keep_forces, sums)
       s%drho(i) = sums(1); s%ax(i) = sums(2); s%ay(i) = sums(3)
       ! (While i's pairs' geometry is in the cache.)
       if (c%shift_particles) call own_gradient(list, i, scratch%q, scratch%inner, &
@@ -302,13 +302,14 @@ contains
   !> sums (inner_pairs): the same terms, with b's continuity velocity
   !> (col_u_div) in D and, under the mirror rule, v_ib = beta (v_i - v_wall)
   !> (the wall's particle carries v_wall). A solid particle takes no share
-  !> of the rates; kept in geometry, by the pair's contact entry: the force
-  !> on it, m_i m_b (A, B) (the solids' forces sum them, sph_solid_forces),
+  !> of the rates; kept in geometry, by the pair's contact entry: with
+  !> keep_forces, the force on it, m_i m_b (A, B), and its moment (the
+  !> solids' forces and torques sum them, sph_solid_forces),
   !> the pair's geometry F x_ib where the semi-implicit density or shifting
   !> needs it, and beta under the mirror rule (the semi-implicit density's
   !> increment reuses it).
   subroutine contact_pairs(c, box, wrap, table, list, i, owner, solids, q, geometry, images, &
-      sums)
+      keep_forces, sums)
     type(case_t), intent(in) :: c
     type(periodic_box_t), intent(in) :: box
     type(wrapping_t), intent(in) :: wrap   !< i's (wrapping_near)
@@ -320,6 +321,7 @@ contains
     real(dp), contiguous, intent(in) :: q(:, :)           !< the particles (fluid_rates)
     real(dp), contiguous, intent(inout) :: geometry(:, :) !< F x_ib of each contact pair
     real(dp), contiguous, intent(in) :: images(:, :)      !< their image sums (tabulate_images)
+    logical, intent(in) :: keep_forces                    !< keep each pair's force on b
     real(dp), intent(inout) :: sums(3)
     real(dp) :: xi, yi, ui, vi, pi_i, inv_rho_i, mi, nu_s, x_ib, y_ib, beta, f, g
     real(dp) :: sum_div, sum_ax, sum_ay, beyond_r2
@@ -341,7 +343,7 @@ contains
       call separation(box, wrap, xi, yi, q(b, col_x), q(b, col_y), x_ib, y_ib)
       if (x_ib * x_ib + y_ib * y_ib >= beyond_r2) then
         ! In the skin, beyond the support: exact zeros (inner_pairs).
-        geometry(k, contact_fx:contact_moment) = 0
+        if (keep_forces) geometry(k, contact_fx:contact_moment) = 0
         if (keep_geometry) geometry(k, 1:contact_beta) = 0
         cycle
       end if
@@ -368,10 +370,12 @@ contains
       sum_div = sum_div + q(b, col_weight) * p%d
       sum_ax = sum_ax - q(b, col_mass) * p%a
       sum_ay = sum_ay - q(b, col_mass) * p%b
-      geometry(k, contact_fx) = mi * q(b, col_mass) * p%a
-      geometry(k, contact_fy) = mi * q(b, col_mass) * p%b
-      geometry(k, contact_moment) = 0.5_dp * (x_ib * geometry(k, contact_fy) &
-        - y_ib * geometry(k, contact_fx))
+      if (keep_forces) then
+        geometry(k, contact_fx) = mi * q(b, col_mass) * p%a
+        geometry(k, contact_fy) = mi * q(b, col_mass) * p%b
+        geometry(k, contact_moment) = 0.5_dp * (x_ib * geometry(k, contact_fy) &
+          - y_ib * geometry(k, contact_fx))
+      end if
     end do
     sums = [sum_div, sum_ax, sum_ay]
   end subroutine contact_pairs

@@ -52,6 +52,10 @@ module sph_pair_scratch
     !> The one-column lattice's sums over each pair's images of F, F dx and
     !> G (tabulate_images; no rows where only the nearest image counts).
     real(dp), allocatable :: inner_images(:, :), contact_images(:, :)  !< (pairs, 3)
+    !> The contact pairs keep their forces (contact_fx, ...) at this
+    !> evaluation: where the solids' forces are asked for (a row of
+    !> forces.csv, a snapshot), not at every step.
+    logical :: keep_forces = .true.
   end type pair_scratch_t
 
 contains

@@ -1,7 +1,7 @@
-!> The force and torque of the fluid on every solid at every rate
-!> evaluation (docs/physics.md, "Solids"), from the pairs the momentum
-!> equation evaluates (sph_equations' contact_pairs keeps each contact
-!> pair's force on its solid particle b):
+!> The force and torque of the fluid on every solid at a rate evaluation
+!> that asks for them (docs/physics.md, "Solids"), from the pairs the
+!> momentum equation evaluates (sph_equations' contact_pairs keeps each
+!> contact pair's force on its solid particle b):
 !>   F_s = sum_b sum_f m_b m_f [ (P_f/rho_f^2 + P_b/rho_b^2) F_fb x_fb
 !>                               - nu s (1/rho_f + 1/rho_b) G_fb v_fb ],
 !>   T_s = sum_b (x_b - X_s) x F_b   (about the solid's reference point),

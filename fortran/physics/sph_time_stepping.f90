@@ -17,7 +17,10 @@
 !> density re-initialisation and the list's refresh), for the next step to
 !> use: so that at every step the state's rates, and the forces on the
 !> solids from the same pairs (sph_solid_forces), are those of the state
-!> (kdk's: of its drifted positions and predicted velocities).
+!> (kdk's: of its drifted positions and predicted velocities). The forces
+!> are summed at the steps that ask for them (a row of forces.csv, a
+!> snapshot, a checkpoint; force_interval = 1: every step), at no cost at
+!> the others.
 !>
 !> The neighbour list is a Verlet list: built with reach = support + skin
 !> and rebuilt when particles that may be neighbours have moved by more
@@ -126,7 +129,7 @@ contains
     ! kdk's rates of a checkpoint are those of its last step (at predicted
     ! velocities, which the state no longer holds): kept, with its forces.
     if (case%integrator_kind /= integrator_kdk .or. .not. rates_known) &
-      call evaluate_rates(case, state%step * case%dt_used, state, work)
+      call evaluate_rates(case, state%step * case%dt_used, state, work, .true.)
     call copy_state(state, work%good)
   end subroutine start_stepper
 
@@ -219,12 +222,12 @@ contains
       call fit_scratch(state, work)
       call start_tuner(work%tuner, size(state%x))
       if (case%integrator_kind /= integrator_kdk) &
-        call evaluate_rates(case, state%step * case%dt_used, state, work)
+        call evaluate_rates(case, state%step * case%dt_used, state, work, .true.)
     end if
     call tuner_enter(work%tuner)
     do while (state%step < target_step)
       if (case%integrator_kind == integrator_kdk) then
-        call kdk_step(case, state, work)
+        call kdk_step(case, state, work, forces_wanted(state%step + 1))
       else
         call euler_step(case, state, work)
       end if
@@ -237,8 +240,8 @@ contains
       end if
       ! euler: the rates (and the solids' forces) of the new state, which
       ! the next step uses (kdk's came with its drift).
-      if (case%integrator_kind /= integrator_kdk) &
-        call evaluate_rates(case, state%step * case%dt_used, state, work)
+      if (case%integrator_kind /= integrator_kdk) call evaluate_rates(case, &
+        state%step * case%dt_used, state, work, forces_wanted(state%step))
       if (mod(state%step, case%force_interval_used) == 0) call record_forces(case, state, work)
       if (mod(state%step, case%check_interval) == 0 .or. state%step == target_step) then
         call find_blow_up(case, state, status, diagnosis)
@@ -264,6 +267,16 @@ contains
       end if
     end do
     call tuner_leave(work%tuner)
+
+  contains
+
+    !> The solids' forces of the state at `step` are asked for: a row of
+    !> forces.csv, or the target (a snapshot, a checkpoint).
+    logical function forces_wanted(step)
+      integer, intent(in) :: step
+      forces_wanted = mod(step, case%force_interval_used) == 0 .or. step == target_step
+    end function forces_wanted
+
   end subroutine advance
 
   !> The neighbour list made valid for the particles' present positions:
@@ -319,11 +332,12 @@ contains
   end subroutine watch_mach
 
   !> Virtual particles from the fluid, then the rates of the fluid, at time t.
-  subroutine evaluate_rates(case, t, state, work)
+  subroutine evaluate_rates(case, t, state, work, forces_wanted)
     type(case_t), intent(in) :: case
     real(dp), intent(in) :: t
     type(state_t), intent(inout) :: state
     type(stepper_t), intent(inout) :: work
+    logical, intent(in) :: forces_wanted   !< the solids' forces of this state are asked for
 
     call update_virtual_particles(case, work%box, work%table, work%list, t, state)
     call fit_pair_scratch(work%box, state, work%list, work%pairs)
@@ -333,9 +347,11 @@ contains
       end if
       if (.not. allocated(work%share)) allocate (work%share(size(work%pairs%inner, 1)))
     end if
+    work%pairs%keep_forces = forces_wanted
     call fluid_rates(case, work%box, work%table, work%list, body_force_at(case, t), state, &
       work%pairs)
-    call solid_forces(case, work%box, work%list, state, work%pairs, work%forces, work%torques)
+    if (forces_wanted) call solid_forces(case, work%box, work%list, state, work%pairs, &
+      work%forces, work%torques)
   end subroutine evaluate_rates
 
   subroutine euler_step(case, state, work)
@@ -409,10 +425,11 @@ contains
     end do
   end subroutine shift_particles
 
-  subroutine kdk_step(case, state, work)
+  subroutine kdk_step(case, state, work, forces_wanted)
     type(case_t), intent(in) :: case
     type(state_t), intent(inout) :: state
     type(stepper_t), intent(inout) :: work
+    logical, intent(in) :: forces_wanted   !< those of the step's end are asked for
     integer :: i
     real(dp) :: dt, t
 
@@ -444,7 +461,7 @@ contains
     ! may have brought pairs within the support (with no skin, the all-pair
     ! search misses every one of them).
     call refresh_list(case, state, work)
-    call evaluate_rates(case, t + dt, state, work)
+    call evaluate_rates(case, t + dt, state, work, forces_wanted)
     associate (u => state%u, v => state%v, rho => state%rho, p => state%p, ax => state%ax, &
         ay => state%ay, drho => state%drho, u_half => work%u_half, v_half => work%v_half, &
         rho_half => work%rho_half)

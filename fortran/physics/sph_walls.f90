@@ -48,15 +48,17 @@ contains
     real(dp) :: sum_w, sum_u, sum_v, sum_p, sum_x, sum_y, dx0, dx, dy, r2, vw
     real(dp) :: u_solid, v_solid, body_force, force_x, force_y, a_x, a_y
     integer :: a, j, k, m, nf
+    logical :: turning
 
     call set_solid_motion(case, s%solids, t)
     body_force = body_force_at(case, t)
     nf = s%n_fluid
     !$omp parallel do schedule(static) private(sum_w, sum_u, sum_v, sum_p, sum_x, sum_y, dx0, &
-    !$omp&   dx, dy, r2, vw, u_solid, v_solid, force_x, force_y, a_x, a_y, j, k, m) &
+    !$omp&   dx, dy, r2, vw, u_solid, v_solid, force_x, force_y, a_x, a_y, j, k, m, turning) &
     !$omp&   if (size(s%x) >= parallel_min_particles)
     do a = nf + 1, size(s%x)
       associate (solid => s%solids(s%owner(a)), rows => list%of_solid)
+        turning = solid%spin /= 0
         call acceleration_at(solid, box, s%x(a), s%y(a), a_x, a_y)
         force_x = body_force - a_x
         force_y = -a_y
@@ -75,16 +77,25 @@ contains
             sum_v = sum_v + s%v(j) * vw
             ! (rho F) dx, the order of the flat channel's first runs.
             sum_p = sum_p + (s%p(j) + s%rho(j) * force_x * dx + s%rho(j) * force_y * dy) * vw
-            sum_x = sum_x + dx * vw
-            sum_y = sum_y + dy * vw
           end do
         end do
         ! The solid's velocity at the mirror point, half way from the
         ! particle to its fluid neighbours' centroid x~ (x_a - x~ = sum dx W V /
         ! sum W V): there 2 v_s - v~ is exact for any rigid motion of the
         ! fluid with the solid (a turning solid's velocity varies across its
-        ! particles' depth; a translation's does not: the point is then moot).
-        if (sum_w > 0) then
+        ! particles' depth; a translation's does not: the point is then moot,
+        ! and not looked for).
+        if (turning .and. sum_w > 0) then
+          do k = rows%start(a - nf), rows%start(a - nf + 1) - 1
+            j = rows%index(k)
+            call separation(box, wrap_everywhere(box), s%x(a), s%y(a), s%x(j), s%y(j), dx0, dy)
+            do m = -box%images, box%images
+              dx = dx0 + m * box%length
+              vw = table_value(table, dx * dx + dy**2) * s%mass(j) / s%rho(j)
+              sum_x = sum_x + dx * vw
+              sum_y = sum_y + dy * vw
+            end do
+          end do
           call velocity_at(solid, box, s%x(a) - 0.5_dp * sum_x / sum_w, &
             s%y(a) - 0.5_dp * sum_y / sum_w, u_solid, v_solid)
         else
