@@ -262,7 +262,7 @@ def test_the_next_run_removes_stale_part_files_and_figures(tmp_path):
     stale = ["profiles.csv.part", "summary.json.part", "checkpoint.sphc.part",
              "particles.pvd.part", "particles_0000.vtu", "particles_0001.vtu",
              "particles_0002.vtu.part", "history.png", "particles.png", "history.part.png",
-             "forces.png"]
+             "forces.png", "forces.csv.part"]
     for name in stale:
         (out / name).write_text("stale")
     settings = ["nx=4", "ny=8", "t_end=0.01", "output_times=0.01", "write_vtk=.false."]
@@ -270,8 +270,8 @@ def test_the_next_run_removes_stale_part_files_and_figures(tmp_path):
     assert done.returncode == 0, done.stderr
     left = {p.name for p in out.iterdir()}
     assert not left & set(stale), left & set(stale)   # one output time: no history.png
-    assert left == {"summary.json", "profiles.csv", "checkpoint.sphc", "profiles.png",
-                    "errors.png"}
+    assert left == {"summary.json", "profiles.csv", "forces.csv", "checkpoint.sphc",
+                    "profiles.png", "errors.png"}
 
 
 def test_the_core_removes_every_figure_python_draws():
