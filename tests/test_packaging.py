@@ -33,7 +33,8 @@ def sh(args, **kwargs):
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     work = tmp_path_factory.mktemp("packaging")
-    sh([sys.executable, "-m", "build", "--outdir", work / "dist", ROOT])
+    # From the work folder: a build/ folder in the clone would shadow the build module.
+    sh([sys.executable, "-m", "build", "--outdir", work / "dist", ROOT], cwd=work)
     sdist = next((work / "dist").glob("*.tar.gz"))
     wheel = next((work / "dist").glob("*.whl"))
     sh([sys.executable, "-m", "auditwheel", "repair", "--wheel-dir", work / "repaired", wheel])
