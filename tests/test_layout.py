@@ -79,3 +79,14 @@ def test_the_generated_modules_use_only_the_layers_below_the_tables(tmp_path):
             used = home.get(module.lower(), GENERATED.get(module.lower()))
             if used is not None:
                 assert order.index(used) <= order.index("tables"), (table, module, used)
+
+
+def test_no_hand_written_source_is_over_500_lines():
+    """A file that long holds more than one idea (the project's style):
+    split it where the ideas part. Generated sources are not counted."""
+    sources = [*FORTRAN.glob("*/*.f90"), *FORTRAN.glob("*/*.f90.in"),
+               *(ROOT / "python").rglob("*.py"), *(ROOT / "benchmarks").glob("*.py"),
+               *(ROOT / "scripts").glob("*.py"), *(ROOT / "tests").glob("*.py")]
+    long = {str(p.relative_to(ROOT)): n for p in sources
+            if (n := len(p.read_text().splitlines())) > 500}
+    assert not long, long
