@@ -76,13 +76,17 @@ CHOICES = [e for e in SCHEMA if "choices" in e]
 
 @pytest.mark.parametrize("entry", CHOICES, ids=[e["name"] for e in CHOICES])
 def test_every_choice_is_accepted_and_others_are_refused(entry):
+    # A list of texts (one a body) is tried on a case with one body; its
+    # choices that need sizes of their own are tried in test_shapes.py.
     name = entry["name"]
-    for choice in entry["choices"]:
-        case = sphchannel.load_case("cases/poiseuille_re0.1.nml", nx=20, ny=40,
-                                    **{name: choice})
-        assert case.settings[name] == choice
+    listed = entry["type"] == "texts"
+    path = "cases/cylinder_channel.nml" if listed else "cases/poiseuille_re0.1.nml"
+    for choice in entry["choices"][:1] if listed else entry["choices"]:
+        size = {} if listed else {"nx": 20, "ny": 40}
+        case = sphchannel.load_case(path, **size, **{name: choice})
+        assert case.settings[name] == ([choice] if listed else choice)
     with pytest.raises(sphchannel.CaseError) as caught:
-        sphchannel.load_case("cases/poiseuille_re0.1.nml", **{name: "bogus"})
+        sphchannel.load_case(path, **{name: "bogus"})
     assert (caught.value.kind, caught.value.setting) == ("value", name)
     assert str(caught.value).startswith(f"setting {name} = bogus is not accepted")
     for choice in entry["choices"]:

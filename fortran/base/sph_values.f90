@@ -5,11 +5,15 @@
 !> rather than read in part.
 module sph_values
   use sph_kinds, only: dp
-  use sph_text, only: number_json, number_text, lower
+  use sph_text, only: number_json, number_text, lower, json_string, quoted
   implicit none
   private
   public :: value_t, read_real, read_integer, read_logical, read_text, read_reals
-  public :: reals_json, reals_text, is_real_text
+  public :: read_texts, reals_json, reals_text, texts_json, texts_text, is_real_text
+  public :: text_item_length
+
+  !> The longest item of a list of texts (a settings list: one item a body).
+  integer, parameter :: text_item_length = 64
 
   !> One item of a value: its text (quotes removed) and whether it was quoted.
   type :: value_t
@@ -94,6 +98,23 @@ contains
     end do
     list = values
   end subroutine read_reals
+
+  !> Any number of texts, none included (an empty list); each at most
+  !> text_item_length characters.
+  subroutine read_texts(items, list, ok)
+    type(value_t), intent(in) :: items(:)
+    character(len=text_item_length), allocatable, intent(inout) :: list(:)
+    logical, intent(out) :: ok
+    character(len=text_item_length), allocatable :: values(:)
+    integer :: k
+    ok = all([(len(items(k)%text) <= text_item_length, k = 1, size(items))])
+    if (.not. ok) return
+    allocate (values(size(items)))
+    do k = 1, size(items)
+      values(k) = items(k)%text
+    end do
+    call move_alloc(values, list)
+  end subroutine read_texts
 
   subroutine parse_real(item, x, ok)
     type(value_t), intent(in) :: item
@@ -192,5 +213,30 @@ contains
       end if
     end do
   end function reals_text
+
+  !> The texts as a JSON array of strings.
+  function texts_json(list) result(json)
+    character(len=*), intent(in) :: list(:)
+    character(len=:), allocatable :: json
+    integer :: k
+    json = '['
+    do k = 1, size(list)
+      if (k > 1) json = json // ', '
+      json = json // json_string(trim(list(k)))
+    end do
+    json = json // ']'
+  end function texts_json
+
+  !> The texts as a namelist value: `'a', 'b'` ('' for an empty list).
+  function texts_text(list) result(text)
+    character(len=*), intent(in) :: list(:)
+    character(len=:), allocatable :: text
+    integer :: k
+    text = ''
+    do k = 1, size(list)
+      if (k > 1) text = text // ', '
+      text = text // quoted(trim(list(k)))
+    end do
+  end function texts_text
 
 end module sph_values

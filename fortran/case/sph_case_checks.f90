@@ -17,7 +17,7 @@ module sph_case_checks
   use sph_solids, only: solid_t, motion_t, solids_of, first_body, pose_at, moves
   use sph_periodic, only: periodic_box_t, cell_box, separation, wrap_everywhere, wrap_periodic
   use sph_shapes, only: shape_extent, inscribed_radius, shape_outline, signed_distance, &
-    size_setting, reach_radius
+    size_setting, size_problem, reach_radius
   implicit none
   private
   public :: check_case
@@ -176,11 +176,13 @@ contains
       type(solid_t), allocatable :: solids(:)
       type(periodic_box_t) :: box
       real(dp), allocatable :: ox(:), oy(:), r(:)
-      character(len=:), allocatable :: size_name, body_text
+      character(len=:), allocatable :: size_name, body_text, problem_name, problem_value, &
+        problem_accepted
 
       first = 0
       do k = 1, setting_count
-        if (setting_groups(k) /= 'bodies' .or. setting_types(k) /= 'reals') cycle
+        if (setting_groups(k) /= 'bodies') cycle
+        if (setting_types(k) /= 'reals' .and. setting_types(k) /= 'texts') cycle
         if (first == 0) first = k
         associate (given => setting_list_size(c%settings_t, k), &
             expected => setting_list_size(c%settings_t, first))
@@ -190,7 +192,10 @@ contains
               // setting_value(c%settings_t, k, .false.) // ' is not accepted: ' &
               // count_text(given) // ' given, ' // int_text(expected) &
               // ' expected (one per body, as ' // trim(setting_names(first))
-            if (setting_optional(k)) message = message // ', or none: 0 for every body'
+            if (setting_optional(k) .and. setting_types(k) == 'reals') &
+              message = message // ', or none: 0 for every body'
+            if (setting_optional(k) .and. setting_types(k) == 'texts') &
+              message = message // ', or none: the first choice for every body'
             message = message // ')'
             status = refused_combination
             return
@@ -229,7 +234,10 @@ contains
           call size_setting(shape, size_name, size_value)
           extent = shape_extent(shape, box)
           thickness = inscribed_radius(shape, box)
-          if (shape%x_ref >= c%length) then
+          call size_problem(shape, problem_name, problem_value, problem_accepted)
+          if (len(problem_name) > 0) then
+            call refuse(problem_name, problem_value, problem_accepted // ' (' // body_text // ')')
+          else if (shape%x_ref >= c%length) then
             call refuse('body_x', number_text(shape%x_ref), 'a position in [0, length = ' &
               // number_text(c%length) // ' m) (' // body_text // ')')
           else if (c%periodic_y .and. (shape%y_ref < 0 .or. shape%y_ref >= c%height)) then
@@ -306,7 +314,7 @@ contains
             return
           end if
           extent = shape_extent(solids(k)%shape, box)
-          reach(k) = reach_radius(solids(k)%shape, box)
+          reach(k) = reach_radius(solids(k)%shape)
           low(k) = extent(3) - solids(k)%y0
           high(k) = extent(4) - solids(k)%y0
           if (mo%spin /= 0 .or. mo%amplitude_angle /= 0) then

@@ -63,11 +63,11 @@ contains
     do k = 1, size(solids)
       if (solids(k)%kind /= body) cycle
       associate (m => solids(k)%motion)
-        c%solid_fraction = c%solid_fraction + shape_area(solids(k)%shape, cell_box(c))
+        c%solid_fraction = c%solid_fraction + shape_area(solids(k)%shape)
         ! (Moving solids: docs/physics.md, "Moving solids".)
         if (.not. moves(m)) cycle
         c%bodies_move = .true.
-        reach = reach_radius(solids(k)%shape, cell_box(c))
+        reach = reach_radius(solids(k)%shape)
         c%body_speed_peak = max(c%body_speed_peak, speed_peak(m, reach))
         c%body_acceleration_peak = max(c%body_acceleration_peak, acceleration_peak(m, reach))
         if (m%omega > 0 .and. (m%amplitude_x /= 0 .or. m%amplitude_y /= 0 &

@@ -70,7 +70,8 @@ contains
           return
         end if
         status = refused_value
-        if (size(as%items) == 0 .and. setting_types(k) /= 'reals') then
+        if (size(as%items) == 0 .and. setting_types(k) /= 'reals' &
+            .and. setting_types(k) /= 'texts') then
           message = where // 'setting ' // as%name // ' has no value (expected ' &
             // type_text(k) // ')'
           return
@@ -144,7 +145,7 @@ contains
         end if
       end if
       status = refused_value
-      if (size(items) == 0 .and. setting_types(k) /= 'reals') then
+      if (size(items) == 0 .and. setting_types(k) /= 'reals' .and. setting_types(k) /= 'texts') then
         message = 'setting ' // name // ' has no value (expected ' // type_text(k) // ')'
         return
       end if
@@ -266,6 +267,8 @@ contains
       text = '.true. or .false.'
     case ('reals')
       text = 'a list of real numbers'
+    case ('texts')
+      text = 'a list of quoted texts (at most 64 characters each)'
     case default
       text = 'one quoted text'
     end select

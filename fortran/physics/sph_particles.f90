@@ -21,6 +21,9 @@ module sph_particles
   use sph_periodic, only: cell_box
   use sph_solids, only: solid_t, solids_of, body_holding, set_solid_motion, velocity_at, &
     bottom_wall, top_wall
+  use sph_body_particles, only: fitted_points, fitted_layers
+  use sph_shapes, only: signed_distance
+  use sph_settings, only: body_particles_fitted
   implicit none
   private
   public :: state_t, initial_state, copy_state, particle_kind, add_fluid_particles
@@ -59,6 +62,7 @@ contains
     integer(8) :: random_state
     integer, allocatable :: owner_of(:, :)     !< the body of each lattice point, 0 for none
     real(dp), allocatable :: depth_of(:, :)    !< how deep inside it
+    real(dp), allocatable :: fitted_x(:), fitted_y(:), fitted_area(:), mass_of(:)
 
     state%solids = solids_of(case)
     call set_solid_motion(case, state%solids, 0.0_dp)
@@ -73,6 +77,8 @@ contains
     ! The case counted the lattice by the same rule (sph_solids, count_lattice).
     n_particles = case%n_stepped
     call allocate_particles(state, n_particles)
+    allocate (mass_of(n_particles))
+    mass_of = 0   ! 0: the lattice's rho0 dx^2
     state%step = 0
     random_state = 88172645463325252_8 + case%seed
     n = 0
@@ -82,6 +88,8 @@ contains
         n = n + 1
         state%x(n) = (i - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
         state%y(n) = (j - 0.5_dp) * case%dx + case%jitter * case%dx * uniform_sym()
+        if (case%body_particles_kind == body_particles_fitted) call clear_of_bodies(state%x(n), &
+          state%y(n))
         call wrap_periodic(state%x(n), case%period, state%wraps(n))
         if (case%periodic_y) call wrap_periodic(state%y(n), case%height, state%wraps_y(n))
       end do
@@ -100,6 +108,21 @@ contains
             end do
           end do
         case default
+          if (case%body_particles_kind == body_particles_fitted) then
+            call fitted_points(solid%shape, cell_box(case), case%dx, &
+              fitted_layers(case%dx, case%cutoff), fitted_x, fitted_y, fitted_area)
+            do k = 1, size(fitted_x)
+              n = n + 1
+              state%x(n) = fitted_x(k)
+              state%y(n) = fitted_y(k)
+              call wrap_periodic(state%x(n), case%period, state%wraps(n))
+              if (case%periodic_y) call wrap_periodic(state%y(n), case%height, state%wraps_y(n))
+              state%wraps(n) = 0; state%wraps_y(n) = 0
+              state%owner(n) = owner
+              mass_of(n) = case%rho0 * fitted_area(k)
+            end do
+            cycle
+          end if
           do j = 1, case%ny
             do i = 1, case%columns
               if (owner_of(i, j) /= owner .or. depth_of(i, j) >= case%cutoff) cycle
@@ -133,9 +156,26 @@ contains
     end if
     state%rho = case%rho0
     state%p = 0
-    state%mass = case%rho0 * case%dx**2
+    state%mass = merge(mass_of, case%rho0 * case%dx**2, mass_of > 0)
 
   contains
+
+    !> A fluid point nearer a body's surface than dx/2 (as near as its
+    !> first layer of fitted particles lies inside it) moved out along the
+    !> normal to dx/2.
+    subroutine clear_of_bodies(x, y)
+      real(dp), intent(inout) :: x, y
+      real(dp) :: d, nx, ny
+      integer :: k
+      do k = 1, size(state%solids)
+        if (state%solids(k)%kind == bottom_wall .or. state%solids(k)%kind == top_wall) cycle
+        call signed_distance(state%solids(k)%shape, cell_box(case), x, y, d, nx, ny)
+        if (d >= 0 .and. d < 0.5_dp * case%dx) then
+          x = x + (0.5_dp * case%dx - d) * nx
+          y = y + (0.5_dp * case%dx - d) * ny
+        end if
+      end do
+    end subroutine clear_of_bodies
 
     !> Uniform in [-1, 1) from a xorshift64 generator (Marsaglia 2003).
     real(dp) function uniform_sym()

@@ -12,32 +12,42 @@
 !> exact to rounding for a circle), the extents, and the radius of the
 !> largest disc inside (how thick the solid is).
 !>
-!> Adding a shape: its name in shape_names, its settings in the settings
-!> table (&bodies), and here its distance function (called from
-!> signed_distance), its reading from the settings (body_shape) and its
-!> line of the report (shape_description). A body may turn (body_spin):
-!> its particles turn with it (sph_walls), but its shape here does not, which
-!> a circle does not need; a shape that is not a circle needs an angle that
-!> signed_distance turns the point by. A closed shape must be
-!> star-shaped about its reference point (every ray from it crosses the
-!> surface once) and centred on it (the checks bound its width by the
-!> period less dx, which then keeps it within half a period of the point,
-!> the image signed_distance takes).
+!> The closed shapes are the choices of body_shape (the settings table):
+!> the circle, the ellipse and the rectangle with rounded corners, each
+!> in the body's own frame, turned by its angle (body_angle at t = 0, then
+!> the motion's: sph_solids sets shape%angle as it sets the reference
+!> point). Their area, moment, extents and reach are exact formulas.
+!>
+!> Adding a shape: its name among the choices of body_shape and its sizes
+!> in the settings table (&bodies), and here its distance in its own frame
+!> (called from signed_distance), its reading from the settings
+!> (body_shape), its exact area, moment, extents and reach, and its line of
+!> the report (shape_description). A closed shape must be star-shaped about
+!> its reference point (every ray from it crosses the surface once: the
+!> outline is found along rays) and centred on it (the checks bound its
+!> width by the period less dx, which then keeps it within half a period
+!> of the point, the image signed_distance takes).
 module sph_shapes
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
+  use sph_settings, only: body_shape_circle, body_shape_ellipse, body_shape_rectangle
   use sph_periodic, only: periodic_box_t, separation, wrap_everywhere
-  use sph_text, only: sci, fixed
+  use sph_text, only: sci, fixed, number_text
+  use sph_shape_distances, only: ellipse_distance, rectangle_distance
   implicit none
   private
   public :: shape_t, shape_names, body_shape, plane_shape
   public :: signed_distance, shape_outline, shape_area, shape_moment, shape_extent
-  public :: inscribed_radius, reach_radius, size_setting, shape_description
+  public :: inscribed_radius, reach_radius, size_setting, size_problem, shape_description
+  public :: level_curve
 
-  !> The shapes, by kind: a circle (a body), and a plane (a flat wall: the
-  !> solid on one side of the line y = y_ref, across the whole period).
-  integer, parameter :: shape_circle = 1, shape_plane = 2
-  character(len=*), parameter :: shape_names(2) = [character(len=6) :: 'circle', 'plane']
+  !> The shapes, by kind: a body's (the choices of body_shape), and a plane
+  !> (a flat wall: the solid on one side of the line y = y_ref, across the
+  !> whole period).
+  integer, parameter :: shape_circle = body_shape_circle, shape_ellipse = body_shape_ellipse, &
+    shape_rectangle = body_shape_rectangle, shape_plane = 4
+  character(len=*), parameter :: shape_names(4) = [character(len=9) :: 'circle', 'ellipse', &
+    'rectangle', 'plane']
 
   !> The rays of an outline: enough for the area and the moment to rounding
   !> on a smooth shape, and for a drawn outline; a multiple of 4, so that
@@ -51,33 +61,96 @@ module sph_shapes
     real(dp) :: x_ref = 0, y_ref = 0   !< the reference point: a circle's centre;
                                        !< a plane's point at x = 0
     real(dp) :: radius = 0             !< a circle's radius
+    real(dp) :: semi_x = 0, semi_y = 0 !< an ellipse's semi-axes, a rectangle's
+                                       !< half-sides, along its own x and y
+    real(dp) :: corner = 0             !< a rectangle's corner radius
+    real(dp) :: angle = 0              !< its own x axis from the channel's x (rad)
     real(dp) :: side = 0               !< a plane: -1 the solid below y_ref, +1 above
     logical :: closed = .false.        !< it has an area (a plane has none)
   end type shape_t
 
 contains
 
-  !> Body k of &bodies: a circle of radius body_radius centred at (body_x,
-  !> body_y).
+  !> Body k of &bodies: its shape (a circle where body_shape is empty)
+  !> about (body_x, body_y), its sizes and its angle at t = 0.
   pure function body_shape(c, k) result(shape)
     type(case_t), intent(in) :: c
     integer, intent(in) :: k
     type(shape_t) :: shape
     shape%kind = shape_circle
+    if (size(c%body_shape_kind) >= k) shape%kind = c%body_shape_kind(k)
     shape%x_ref = c%body_x(k)
     shape%y_ref = c%body_y(k)
-    shape%radius = c%body_radius(k)
+    shape%radius = value_of(c%body_radius)
+    shape%semi_x = value_of(c%body_semi_axis_x)
+    shape%semi_y = value_of(c%body_semi_axis_y)
+    shape%corner = value_of(c%body_corner_radius)
+    shape%angle = value_of(c%body_angle)
     shape%closed = .true.
+  contains
+    pure real(dp) function value_of(list)
+      real(dp), intent(in) :: list(:)
+      value_of = 0
+      if (size(list) >= k) value_of = list(k)
+    end function value_of
   end function body_shape
 
+  !> What is wrong with the sizes of a body's shape ('' if nothing), for
+  !> the refusal that names setting `name` with `value`.
+  subroutine size_problem(shape, name, value, accepted)
+    type(shape_t), intent(in) :: shape
+    character(len=:), allocatable, intent(out) :: name, value, accepted
+    name = ''; value = ''; accepted = ''
+    ! A size of another shape is a mistake, not a value to ignore.
+    if (shape%kind /= shape_circle .and. shape%radius /= 0) then
+      name = 'body_radius'; value = number_text(shape%radius)
+      accepted = '0 for ' // trim(merge('an', 'a ', shape%kind == shape_ellipse)) // ' ' &
+        // trim(shape_names(shape%kind)) // ' (a circle''s radius)'
+      return
+    else if (shape%kind == shape_circle .and. (shape%semi_x /= 0 .or. shape%semi_y /= 0)) then
+      name = merge('body_semi_axis_x', 'body_semi_axis_y', shape%semi_x /= 0)
+      value = number_text(max(shape%semi_x, shape%semi_y))
+      accepted = '0 for a circle (its size is body_radius)'
+      return
+    else if (shape%kind /= shape_rectangle .and. shape%corner /= 0) then
+      name = 'body_corner_radius'; value = number_text(shape%corner)
+      accepted = '0 for ' // trim(merge('an', 'a ', shape%kind == shape_ellipse)) // ' ' &
+        // trim(shape_names(shape%kind)) // ' (a rectangle''s corners)'
+      return
+    end if
+    select case (shape%kind)
+    case (shape_circle)
+      if (shape%radius > 0) return
+      name = 'body_radius'; value = '0'
+      accepted = 'a radius > 0 [m] for a circle'
+    case (shape_ellipse, shape_rectangle)
+      if (shape%semi_x > 0 .and. shape%semi_y > 0) then
+        if (shape%kind == shape_ellipse .or. shape%corner <= min(shape%semi_x, shape%semi_y)) &
+          return
+        name = 'body_corner_radius'; value = number_text(shape%corner)
+        accepted = 'at most the smaller half-side, ' &
+          // number_text(min(shape%semi_x, shape%semi_y)) &
+          // ' m'
+        return
+      end if
+      name = merge('body_semi_axis_x', 'body_semi_axis_y', .not. shape%semi_x > 0)
+      value = '0'
+      accepted = 'a size > 0 [m] for ' // trim(merge('an ellipse ', 'a rectangle', &
+        shape%kind == shape_ellipse))
+    end select
+  end subroutine size_problem
+
   !> The setting that holds the size of a body of this shape, and its
-  !> value, for the refusals that name it.
+  !> value, for the refusals that name it (the smaller of two).
   pure subroutine size_setting(shape, name, value)
     type(shape_t), intent(in) :: shape
     character(len=:), allocatable, intent(out) :: name
     real(dp), intent(out) :: value
     name = 'body_radius'
     value = shape%radius
+    if (shape%kind == shape_circle) return
+    name = merge('body_semi_axis_x', 'body_semi_axis_y', shape%semi_x <= shape%semi_y)
+    value = min(shape%semi_x, shape%semi_y)
   end subroutine size_setting
 
   !> The shape in the report's words: 'circle at (x, y) m, radius a m =
@@ -90,6 +163,14 @@ contains
     case (shape_circle)
       text = 'circle at (' // sci(shape%x_ref) // ', ' // sci(shape%y_ref) // ') m, radius ' &
         // sci(shape%radius) // ' m = ' // fixed(shape%radius / dx) // ' dx'
+    case (shape_ellipse, shape_rectangle)
+      text = trim(shape_names(shape%kind)) // ' at (' // sci(shape%x_ref) // ', ' &
+        // sci(shape%y_ref) // ') m, ' // trim(merge('semi-axes ', 'half-sides', &
+        shape%kind == shape_ellipse)) // ' ' // sci(shape%semi_x) // ' x ' // sci(shape%semi_y) &
+        // ' m = ' // fixed(shape%semi_x / dx) // ' x ' // fixed(shape%semi_y / dx) // ' dx'
+      if (shape%kind == shape_rectangle .and. shape%corner > 0) &
+        text = text // ', corners ' // sci(shape%corner) // ' m'
+      if (shape%angle /= 0) text = text // ', at ' // fixed(shape%angle) // ' rad'
     case (shape_plane)
       text = 'plane y = ' // sci(shape%y_ref) // ' m'
     case default
@@ -114,7 +195,7 @@ contains
     type(periodic_box_t), intent(in) :: box
     real(dp), intent(in) :: x, y
     real(dp), intent(out) :: d, normal_x, normal_y
-    real(dp) :: dx, dy, r
+    real(dp) :: dx, dy, r, c_turn, s_turn, local_x, local_y, n_x, n_y
 
     call separation(box, wrap_everywhere(box), x, y, shape%x_ref, shape%y_ref, dx, dy)
     select case (shape%kind)
@@ -125,6 +206,19 @@ contains
       if (r > 0) then
         normal_x = dx / r; normal_y = dy / r
       end if
+    case (shape_ellipse, shape_rectangle)
+      ! In the body's own frame: r_local = R(-angle) r, the normal back by R(angle).
+      c_turn = cos(shape%angle); s_turn = sin(shape%angle)
+      local_x = c_turn * dx + s_turn * dy
+      local_y = -s_turn * dx + c_turn * dy
+      if (shape%kind == shape_ellipse) then
+        call ellipse_distance(shape%semi_x, shape%semi_y, local_x, local_y, d, n_x, n_y)
+      else
+        call rectangle_distance(shape%semi_x, shape%semi_y, shape%corner, local_x, local_y, &
+          d, n_x, n_y)
+      end if
+      normal_x = c_turn * n_x - s_turn * n_y
+      normal_y = s_turn * n_x + c_turn * n_y
     case (shape_plane)   ! along y only, so no period along y applies
       d = -shape%side * (y - shape%y_ref)
       normal_x = 0
@@ -160,25 +254,56 @@ contains
     end do
   end subroutine shape_outline
 
+  !> The closed curve d = level (< 0: inside the surface) of a closed
+  !> shape, at n rays from its reference point, counter-clockwise from its
+  !> own x axis (theta_k = angle + 2 pi (k - 1) / n); empty where the level
+  !> lies deeper than the shape reaches (its reference point shallower).
+  subroutine level_curve(shape, box, level, n, x, y)
+    type(shape_t), intent(in) :: shape
+    type(periodic_box_t), intent(in) :: box
+    real(dp), intent(in) :: level
+    integer, intent(in) :: n
+    real(dp), allocatable, intent(out) :: x(:), y(:)
+    real(dp) :: theta, r, d, nx, ny
+    integer :: k
+    call signed_distance(shape, box, shape%x_ref, shape%y_ref, d, nx, ny)
+    if (d >= level) then
+      allocate (x(0), y(0))
+      return
+    end if
+    allocate (x(n), y(n))
+    do k = 1, n
+      theta = shape%angle + 2 * pi * (k - 1) / n
+      r = ray_crossing(shape, box, cos(theta), sin(theta), level)
+      x(k) = shape%x_ref + r * cos(theta)
+      y(k) = shape%y_ref + r * sin(theta)
+    end do
+  end subroutine level_curve
+
   !> Where the ray from the reference point along the unit vector (ex, ey)
   !> crosses the surface: Newton's method on d(r), the signed distance at r
   !> along the ray, whose derivative is the normal's component along it,
   !> from r = the depth of the reference point (a circle's radius: one
   !> step), kept within the bracket [inside, outside] found so far by
   !> bisection.
-  real(dp) function ray_crossing(shape, box, ex, ey) result(r)
+  real(dp) function ray_crossing(shape, box, ex, ey, level) result(r)
     type(shape_t), intent(in) :: shape
     type(periodic_box_t), intent(in) :: box
     real(dp), intent(in) :: ex, ey
-    real(dp) :: inside, outside, d, nx, ny, step
+    real(dp), intent(in), optional :: level   !< the curve d = level (0: the surface)
+    real(dp) :: inside, outside, d, nx, ny, step, offset
     integer :: k
 
+    offset = 0
+    if (present(level)) offset = level
     call signed_distance(shape, box, shape%x_ref, shape%y_ref, d, nx, ny)
+    d = d - offset
     r = max(-d, tiny(1.0_dp))
     inside = 0
     outside = huge(1.0_dp)
     do k = 1, 200
       call signed_distance(shape, box, shape%x_ref + r * ex, shape%y_ref + r * ey, d, nx, ny)
+      d = d - offset
       if (d == 0) return
       if (d < 0) then
         inside = r
@@ -198,50 +323,102 @@ contains
     end do
   end function ray_crossing
 
-  !> The area inside a closed shape (0 for a plane).
-  real(dp) function shape_area(shape, box) result(area)
+  !> The area inside a closed shape (0 for a plane): pi a^2, pi a b, and
+  !> 4 a b - (4 - pi) r^2 for the rectangle with corners of radius r.
+  pure real(dp) function shape_area(shape) result(area)
     type(shape_t), intent(in) :: shape
-    type(periodic_box_t), intent(in) :: box
-    real(dp), allocatable :: x(:), y(:), r(:)
-    area = 0
-    if (.not. shape%closed) return
-    call shape_outline(shape, box, x, y, r)
-    area = 0.5_dp * sum(r**2) * (2 * pi / outline_points)
+    select case (shape%kind)
+    case (shape_circle)
+      area = pi * shape%radius**2
+    case (shape_ellipse)
+      area = pi * shape%semi_x * shape%semi_y
+    case (shape_rectangle)
+      area = 4 * shape%semi_x * shape%semi_y - (4 - pi) * shape%corner**2
+    case default
+      area = 0
+    end select
   end function shape_area
 
   !> The polar second moment of area about the reference point,
-  !> J = int (x^2 + y^2) dA (0 for a plane): pi a^4 / 2 for a circle.
-  real(dp) function shape_moment(shape, box) result(moment)
+  !> J = int (x^2 + y^2) dA (0 for a plane): pi a^4 / 2 for a circle,
+  !> pi a b (a^2 + b^2) / 4 for an ellipse; for the rectangle, the sharp
+  !> one's 4 a b (a^2 + b^2) / 3 less four corners, each an r x r square
+  !> less a quarter disc about c = (a - r, b - r): the square's
+  !> r^4 / 6 + r^2 |m|^2 (m its centre), the quarter disc's
+  !> pi r^4 / 8 + 2 (r^3 / 3)(c_x + c_y) + (pi r^2 / 4)|c|^2 (parallel axes).
+  pure real(dp) function shape_moment(shape) result(moment)
     type(shape_t), intent(in) :: shape
-    type(periodic_box_t), intent(in) :: box
-    real(dp), allocatable :: x(:), y(:), r(:)
-    moment = 0
-    if (.not. shape%closed) return
-    call shape_outline(shape, box, x, y, r)
-    moment = 0.25_dp * sum(r**4) * (2 * pi / outline_points)
+    real(dp) :: a, b, r, square, quarter
+    select case (shape%kind)
+    case (shape_circle)
+      moment = 0.5_dp * pi * shape%radius**4
+    case (shape_ellipse)
+      moment = 0.25_dp * pi * shape%semi_x * shape%semi_y * (shape%semi_x**2 + shape%semi_y**2)
+    case (shape_rectangle)
+      a = shape%semi_x; b = shape%semi_y; r = shape%corner
+      square = r**4 / 6 + r**2 * ((a - r / 2)**2 + (b - r / 2)**2)
+      quarter = pi * r**4 / 8 + 2 * (r**3 / 3) * (a - r + b - r) &
+        + (pi * r**2 / 4) * ((a - r)**2 + (b - r)**2)
+      moment = 4 * a * b * (a**2 + b**2) / 3 - 4 * (square - quarter)
+    case default
+      moment = 0
+    end select
   end function shape_moment
 
-  !> The box the outline spans: x_low, x_high, y_low, y_high (unwrapped:
-  !> it may reach beyond [0, length)).
+  !> The half-widths of a closed shape's box along x and y, as turned: a
+  !> circle's radius; an ellipse's sqrt(a^2 cos^2 + b^2 sin^2) and
+  !> sqrt(a^2 sin^2 + b^2 cos^2); a rectangle's corner centres' reach
+  !> plus its corner radius.
+  pure subroutine half_widths(shape, half_x, half_y)
+    type(shape_t), intent(in) :: shape
+    real(dp), intent(out) :: half_x, half_y
+    real(dp) :: c_turn, s_turn, a, b, r
+    c_turn = abs(cos(shape%angle)); s_turn = abs(sin(shape%angle))
+    a = shape%semi_x; b = shape%semi_y; r = shape%corner
+    select case (shape%kind)
+    case (shape_circle)
+      half_x = shape%radius; half_y = shape%radius
+    case (shape_ellipse)
+      half_x = sqrt((a * c_turn)**2 + (b * s_turn)**2)
+      half_y = sqrt((a * s_turn)**2 + (b * c_turn)**2)
+    case (shape_rectangle)
+      half_x = (a - r) * c_turn + (b - r) * s_turn + r
+      half_y = (a - r) * s_turn + (b - r) * c_turn + r
+    case default
+      half_x = 0; half_y = 0
+    end select
+  end subroutine half_widths
+
+  !> The box a solid spans: x_low, x_high, y_low, y_high (unwrapped: it may
+  !> reach beyond [0, length)); a plane's is the period along x and its line.
   function shape_extent(shape, box) result(extent)
     type(shape_t), intent(in) :: shape
     type(periodic_box_t), intent(in) :: box
-    real(dp) :: extent(4)
-    real(dp), allocatable :: x(:), y(:), r(:)
-    call shape_outline(shape, box, x, y, r)
-    extent = [minval(x), maxval(x), minval(y), maxval(y)]
+    real(dp) :: extent(4), half_x, half_y
+    if (.not. shape%closed) then
+      extent = [0.0_dp, box%length, shape%y_ref, shape%y_ref]
+      return
+    end if
+    call half_widths(shape, half_x, half_y)
+    extent = [shape%x_ref - half_x, shape%x_ref + half_x, shape%y_ref - half_y, &
+      shape%y_ref + half_y]
   end function shape_extent
 
   !> The largest distance of the surface from the reference point (a
   !> circle's radius): how far a turning solid reaches.
-  real(dp) function reach_radius(shape, box) result(radius)
+  pure real(dp) function reach_radius(shape) result(radius)
     type(shape_t), intent(in) :: shape
-    type(periodic_box_t), intent(in) :: box
-    real(dp), allocatable :: x(:), y(:), r(:)
-    radius = 0
-    if (.not. shape%closed) return
-    call shape_outline(shape, box, x, y, r)
-    radius = maxval(r)
+    select case (shape%kind)
+    case (shape_circle)
+      radius = shape%radius
+    case (shape_ellipse)
+      radius = max(shape%semi_x, shape%semi_y)
+    case (shape_rectangle)
+      radius = sqrt((shape%semi_x - shape%corner)**2 + (shape%semi_y - shape%corner)**2) &
+        + shape%corner
+    case default
+      radius = 0
+    end select
   end function reach_radius
 
   !> The radius of the largest disc inside a closed shape: the deepest of

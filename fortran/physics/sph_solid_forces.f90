@@ -70,7 +70,7 @@ contains
     ! (A the solid's area; docs/physics.md, "Moving solids").
     do k = 1, size(s%solids)
       if (s%solids(k)%kind == body .and. s%solids(k)%spin /= 0) torques(k) = torques(k) &
-        - 2 * c%rho0 * c%nu * s%solids(k)%spin * shape_area(s%solids(k)%shape, box)
+        - 2 * c%rho0 * c%nu * s%solids(k)%spin * shape_area(s%solids(k)%shape)
     end do
     scale = real(c%nx, dp) / c%columns
     if (scale /= 1) then

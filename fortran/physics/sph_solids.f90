@@ -21,8 +21,10 @@ module sph_solids
   use sph_case_type, only: case_t
   use sph_settings, only: setting_count, setting_groups, setting_types, setting_list_size, &
     setting_optional
+  use sph_settings, only: body_particles_lattice, body_particles_fitted
   use sph_periodic, only: periodic_box_t, cell_box, separation, wrap_everywhere, wrap_periodic
   use sph_shapes, only: shape_t, plane_shape, body_shape, signed_distance
+  use sph_body_particles, only: fitted_points, fitted_layers
   use sph_drive, only: bottom_wall, top_wall, wall_speed_at, wall_acceleration_at, &
     wall_displacement
   implicit none
@@ -55,6 +57,7 @@ module sph_solids
     !> (a body's reference point moves with it).
     type(shape_t) :: shape
     real(dp) :: x0 = 0, y0 = 0 !< the reference point at t = 0
+    real(dp) :: angle0 = 0     !< the shape's angle at t = 0
     type(motion_t) :: motion   !< a body's prescribed motion (a wall's is the drive's)
     !> The rigid motion at that time: the velocity of the reference point
     !> [m/s], the angular velocity about it [1/s], and their rates.
@@ -88,6 +91,7 @@ contains
       solids(k)%id = k
       solids(k)%x0 = solids(k)%shape%x_ref
       solids(k)%y0 = solids(k)%shape%y_ref
+      solids(k)%angle0 = solids(k)%shape%angle
     end do
   end function solids_of
 
@@ -206,6 +210,7 @@ contains
         call wrap_periodic(solid%shape%x_ref, c%length, crossed)
         solid%shape%y_ref = solid%y0 + dy
         if (c%periodic_y) call wrap_periodic(solid%shape%y_ref, c%height, crossed)
+        solid%shape%angle = solid%angle0 + angle
         w = m%omega
         wave = 0; swing = 0
         if (oscillates(m)) then
@@ -312,16 +317,18 @@ contains
     end do
   end subroutine body_holding
 
-  !> The lattice's fluid points and the points that carry the bodies'
-  !> particles: inside a body within `cutoff` of its surface (deeper ones
-  !> stay empty: no fluid particle reaches them).
-  pure subroutine count_lattice(c, solids, cutoff, n_fluid, n_body)
+  !> The lattice's fluid points and the bodies' particles: on the lattice,
+  !> the points inside a body within `cutoff` of its surface (deeper ones
+  !> stay empty: no fluid particle reaches them); fitted, their layers
+  !> (sph_body_particles).
+  subroutine count_lattice(c, solids, cutoff, n_fluid, n_body)
     type(case_t), intent(in) :: c
     type(solid_t), intent(in) :: solids(:)
     real(dp), intent(in) :: cutoff
     integer, intent(out) :: n_fluid, n_body
     integer :: i, j, owner
     real(dp) :: depth
+    real(dp), allocatable :: x(:), y(:), area(:)
 
     n_fluid = 0
     n_body = 0
@@ -331,10 +338,17 @@ contains
           owner, depth)
         if (owner == 0) then
           n_fluid = n_fluid + 1
-        else if (depth < cutoff) then
+        else if (depth < cutoff .and. c%body_particles_kind == body_particles_lattice) then
           n_body = n_body + 1
         end if
       end do
+    end do
+    if (c%body_particles_kind /= body_particles_fitted) return
+    do i = 1, size(solids)
+      if (solids(i)%kind /= body) cycle
+      call fitted_points(solids(i)%shape, cell_box(c), c%dx, fitted_layers(c%dx, cutoff), &
+        x, y, area)
+      n_body = n_body + size(x)
     end do
   end subroutine count_lattice
 

@@ -15,7 +15,7 @@ except ModuleNotFoundError:  # Python 3.10
 
 from table_common import LINE, TableError
 
-TYPES = ("real", "integer", "logical", "text", "reals")
+TYPES = ("real", "integer", "logical", "text", "reals", "texts")
 
 
 def fortran_string(text: str) -> str:
@@ -101,15 +101,17 @@ def load_table(path: Path) -> list[dict]:
                 if spec["type"] not in ("real", "integer", "reals"):
                     raise TableError(f"{where}: a range needs a numeric type")
                 parse_range(spec["range"])
-            if "choices" in spec and spec["type"] != "text":
-                raise TableError(f"{where}: choices need type text")
+            if "choices" in spec and spec["type"] not in ("text", "texts"):
+                raise TableError(f"{where}: choices need type text or texts")
             if not isinstance(spec.get("restart", False), bool):
                 raise TableError(f"{where}: restart must be true or false")
             if not isinstance(spec.get("optional", False), bool):
                 raise TableError(f"{where}: optional must be true or false")
-            if spec.get("optional", False) and (spec["type"] != "reals" or group != "bodies"):
+            if spec.get("optional", False) and (spec["type"] not in ("reals", "texts")
+                                                or group != "bodies"):
                 raise TableError(f"{where}: only a list of &bodies may be optional")
-            if "choices" in spec and spec["default"] not in spec["choices"]:
+            defaults = spec["default"] if spec["type"] == "texts" else [spec["default"]]
+            if "choices" in spec and any(d not in spec["choices"] for d in defaults):
                 raise TableError(f"{where}: the default is not one of the choices")
             settings.append(dict(spec, name=name, group=group))
     return settings
@@ -124,6 +126,7 @@ def component(s: dict) -> str:
         "logical": f"  logical :: {s['name']} = .false.",
         "text": f"  character(len=:), allocatable :: {s['name']}",
         "reals": f"  real(dp), allocatable :: {s['name']}(:)",
+        "texts": f"  character(len=text_item_length), allocatable :: {s['name']}(:)",
     }[s["type"]]
     return doc + "\n  " + declaration
 
@@ -138,6 +141,9 @@ def default_value(s: dict) -> str:
         return ".true." if value else ".false."
     if s["type"] == "text":
         return fortran_string(value)
+    if s["type"] == "texts":
+        return ("[character(len=text_item_length) :: "
+                + ", ".join(fortran_string(v) for v in value) + "]")
     if not value:
         return "[real(dp) ::]"
     return "[real(dp) :: " + ", ".join(f"{float(v)!r}_dp" for v in value) + "]"
@@ -159,6 +165,12 @@ def check_block(s: dict) -> list[str]:
     """The check of one setting (refuse keeps only the first refusal)."""
     name = s["name"]
     accepted = fortran_string(accepted_text(s))
+    if "choices" in s and s["type"] == "texts":
+        test = " .or. ".join(f"s%{name}(k) == '{c}'" for c in s["choices"])
+        return [f"    do k = 1, size(s%{name})",
+                f"      if (.not. ({test})) &",
+                f"        call refuse('{name}', trim(s%{name}(k)), &\n        {accepted})",
+                "    end do"]
     if "choices" in s:
         test = " .or. ".join(f"s%{name} == '{c}'" for c in s["choices"])
         return [f"    if (.not. ({test})) &",
@@ -180,8 +192,8 @@ def check_block(s: dict) -> list[str]:
 def json_entry(s: dict) -> str:
     """The call that adds setting s to a json_object_t."""
     name = s["name"]
-    if s["type"] == "reals":
-        return f"add_json('{name}', reals_json(s%{name}))"
+    if s["type"] in ("reals", "texts"):
+        return f"add_json('{name}', {s['type']}_json(s%{name}))"
     return f"add('{name}', s%{name})"
 
 
@@ -194,6 +206,7 @@ def value_entry(s: dict) -> str:
         "logical": f"logical_text(s%{name})",
         "text": f"quoted(s%{name})",
         "reals": f"reals_text(s%{name}, exact)",
+        "texts": f"texts_text(s%{name})",
     }[s["type"]]
 
 
@@ -228,7 +241,8 @@ def generate(settings: list[dict], source: str) -> str:
         "  use sph_json, only: json_object_t",
         "  use sph_refusals, only: refused_value",
         "  use sph_values, only: value_t, read_real, read_integer, read_logical, &",
-        "    read_text, read_reals, reals_json, reals_text",
+        "    read_text, read_reals, reals_json, reals_text, read_texts, texts_json, texts_text, &",
+        "    text_item_length",
         "  implicit none",
         "  private",
         "  public :: settings_t, default_settings, assign_setting, check_settings",
@@ -273,7 +287,8 @@ def generate(settings: list[dict], source: str) -> str:
         out.append(f"    ! &{group}")
         out += [component(s) for s in settings if s["group"] == group]
     out.append("    ! The choices as their constants (set by check_settings).")
-    out += [f"    integer :: {s['name']}_kind = 0" for s in choices]
+    out += [f"    integer :: {s['name']}_kind = 0" if s["type"] == "text" else
+            f"    integer, allocatable :: {s['name']}_kind(:)" for s in choices]
     out += ["  end type settings_t", "", "contains", "",
             "  !> Every setting at its default.",
             "  subroutine default_settings(s)",
@@ -290,7 +305,7 @@ def generate(settings: list[dict], source: str) -> str:
             "    select case (k)"]
     for k, s in enumerate(settings, start=1):
         reader = {"real": "read_real", "integer": "read_integer", "logical": "read_logical",
-                  "text": "read_text", "reals": "read_reals"}[s["type"]]
+                  "text": "read_text", "reals": "read_reals", "texts": "read_texts"}[s["type"]]
         out.append(f"    case ({k}); call {reader}(items, s%{s['name']}, ok)")
     out += ["    case default", "      ok = .false.", "    end select",
             "  end subroutine assign_setting", "",
@@ -307,7 +322,12 @@ def generate(settings: list[dict], source: str) -> str:
     for s in settings:
         out += check_block(s)
     for s in choices:
-        out.append(f"    s%{s['name']}_kind = choice_index('{s['name']}', s%{s['name']})")
+        name = s["name"]
+        if s["type"] == "texts":
+            out.append(f"    s%{name}_kind = [(choice_index('{name}', trim(s%{name}(k))), "
+                       f"k = 1, size(s%{name}))]")
+        else:
+            out.append(f"    s%{name}_kind = choice_index('{name}', s%{name})")
     out += ["  contains",
             "    subroutine refuse(name, value, accepted)",
             "      character(len=*), intent(in) :: name, value, accepted",
@@ -355,7 +375,7 @@ def generate(settings: list[dict], source: str) -> str:
             "    n = -1",
             "    select case (k)"]
     out += [f"    case ({k}); n = size(s%{s['name']})" for k, s in enumerate(settings, start=1)
-            if s["type"] == "reals"]
+            if s["type"] in ("reals", "texts")]
     out += ["    end select",
             "  end function setting_list_size", "",
             "  !> Every setting as canonical key=value lines: read back as overrides",

@@ -28,7 +28,8 @@ def format_value(name: str, value: Any) -> str:
     """A setting's value in the namelist syntax the core reads.
 
     Python and NumPy numbers and booleans, strings (any characters but a
-    newline; quotes are escaped) and sequences of numbers (``output_times``).
+    newline; quotes are escaped), sequences of numbers (``output_times``)
+    and of strings (``body_shape``).
     """
     if isinstance(value, (bool, np.bool_)):
         return ".true." if value else ".false."
@@ -42,11 +43,14 @@ def format_value(name: str, value: Any) -> str:
             raise CaseError(f"setting {name} = {text!r} is not accepted: expected one line", "value")
         return "'" + text.replace("'", "''") + "'"
     if isinstance(value, (list, tuple, np.ndarray)):
+        flat = list(np.ravel(np.asarray(value, dtype=object)))
+        if flat and all(isinstance(item, (str, Path)) for item in flat):
+            return ", ".join(format_value(name, str(item)) for item in flat)   # body_shape
         items = []
-        for item in np.ravel(np.asarray(value, dtype=object)):
+        for item in flat:
             if isinstance(item, (bool, np.bool_)) or not isinstance(item, numbers.Real):
                 raise CaseError(f"setting {name} = {value!r} is not accepted: expected "
-                                "a list of real numbers", "value")
+                                "a list of real numbers or a list of texts", "value")
             items.append(repr(float(item)))
         return ", ".join(items)
     raise CaseError(f"setting {name} = {value!r} is not accepted: expected a number, "

@@ -60,6 +60,8 @@ def default_text(entry: dict[str, Any]) -> str:
         return f"'{value}'"
     if entry["type"] == "reals":
         return ", ".join(f"{v:g}" for v in value) if value else "none"
+    if entry["type"] == "texts":
+        return ", ".join(f"'{v}'" for v in value) if value else "none"
     return f"{value:g}"
 
 

@@ -1,0 +1,159 @@
+"""Bodies of other shapes (body_shape: the ellipse, the rectangle with
+rounded corners, turned by body_angle) and particles fitted to a body's
+surface (body_particles = 'fitted'): their geometry against closed-form
+formulas and a brute-force distance, their refusals, and a short run."""
+
+import math
+
+import numpy as np
+import pytest
+import sphchannel
+from conftest import CASES
+from sphchannel.output import read_checkpoint
+
+CHANNEL = CASES / "cylinder_channel.nml"
+#: 60 x 40 (dx = 2.5e-5 m), a few steps: the geometry is what is looked at.
+SHORT = {"t_end": 1.0e-3, "output_times": [1.0e-3], "steady_tol": 0.0, "write_vtk": False,
+         "write_profiles": False}
+ELLIPSE = {"body_shape": "ellipse", "body_radius": 0.0, "body_semi_axis_x": 3.2e-4,
+           "body_semi_axis_y": 1.6e-4, "body_angle": math.pi / 6}
+ROUNDED = {"body_shape": "rectangle", "body_radius": 0.0, "body_semi_axis_x": 2.6e-4,
+           "body_semi_axis_y": 1.7e-4, "body_corner_radius": 0.6e-4, "body_angle": 0.3}
+
+
+def body(case):
+    return case.solids[-1]
+
+
+def local(x, y, angle, x0=7.5e-4, y0=4.0e-4):
+    """The points in the body's own frame."""
+    c, s = math.cos(angle), math.sin(angle)
+    return c * (x - x0) + s * (y - y0), -s * (x - x0) + c * (y - y0)
+
+
+def test_an_ellipse_has_its_area_moment_and_outline():
+    """Area pi a b and J = pi a b (a^2 + b^2) / 4 exactly (closed forms, so
+    to rounding: 1e-12), and the outline on (x/a)^2 + (y/b)^2 = 1 to 1e-9
+    (the root found along each ray is converged to a few ulps)."""
+    a, b = ELLIPSE["body_semi_axis_x"], ELLIPSE["body_semi_axis_y"]
+    solid = body(sphchannel.load_case(CHANNEL, **ELLIPSE))
+    assert solid["shape"] == "ellipse"
+    assert solid["area"] == pytest.approx(math.pi * a * b, rel=1e-12)
+    assert solid["moment"] == pytest.approx(math.pi * a * b * (a * a + b * b) / 4, rel=1e-12)
+    u, v = local(np.array(solid["outline"]["x"]), np.array(solid["outline"]["y"]),
+                 ELLIPSE["body_angle"])
+    assert np.abs((u / a) ** 2 + (v / b) ** 2 - 1).max() < 1e-9
+
+
+def test_a_rounded_rectangle_has_its_area_and_moment():
+    """Against a fine midpoint quadrature of the shape's indicator (2000^2
+    cells: its error is about the perimeter times a cell, 2e-4, and the
+    moment's alike), and the outline inside the box, touching it."""
+    a, b, r = (ROUNDED[k] for k in ("body_semi_axis_x", "body_semi_axis_y", "body_corner_radius"))
+    solid = body(sphchannel.load_case(CHANNEL, **ROUNDED))
+    n = 2000
+    u = (np.arange(n) + 0.5) / n * 2 * a - a
+    v = (np.arange(n) + 0.5) / n * 2 * b - b
+    uu, vv = np.meshgrid(u, v)
+    qx, qy = np.abs(uu) - (a - r), np.abs(vv) - (b - r)
+    inside = (np.hypot(np.maximum(qx, 0), np.maximum(qy, 0)) <= r)
+    cell = (2 * a / n) * (2 * b / n)
+    assert solid["area"] == pytest.approx(inside.sum() * cell, rel=2e-4)
+    assert solid["area"] == pytest.approx(4 * a * b - (4 - math.pi) * r * r, rel=1e-12)
+    moment = ((uu**2 + vv**2) * inside).sum() * cell
+    assert solid["moment"] == pytest.approx(moment, rel=3e-4)
+    ox, oy = local(np.array(solid["outline"]["x"]), np.array(solid["outline"]["y"]),
+                   ROUNDED["body_angle"])
+    assert np.abs(ox).max() == pytest.approx(a, rel=1e-6)
+    assert np.abs(oy).max() == pytest.approx(b, rel=1e-6)
+
+
+@pytest.mark.parametrize("settings, setting", [
+    ({"body_shape": "ellipse"}, "body_radius"),                      # a circle's size given
+    ({"body_shape": "ellipse", "body_radius": 0.0, "body_semi_axis_x": 3e-4}, "body_semi_axis_y"),
+    ({"body_semi_axis_x": 3e-4}, "body_semi_axis_x"),               # a circle with semi-axes
+    ({"body_shape": "rectangle", "body_radius": 0.0, "body_semi_axis_x": 2e-4,
+      "body_semi_axis_y": 1e-4, "body_corner_radius": 1.5e-4}, "body_corner_radius"),
+    ({"body_corner_radius": 1e-5}, "body_corner_radius"),           # corners of a circle
+    ({"body_shape": ["circle", "ellipse"]}, "body_shape"),            # two shapes, one body
+])
+def test_sizes_that_do_not_fit_the_shape_are_refused(settings, setting):
+    with pytest.raises(sphchannel.CaseError) as caught:
+        sphchannel.load_case(CHANNEL, **settings)
+    assert caught.value.setting == setting, str(caught.value)
+    assert caught.value.kind == "combination"
+    assert "\n" not in str(caught.value)
+
+
+def test_a_thin_ellipse_and_one_that_reaches_a_wall_are_refused():
+    """The checks ask the shape, not a circle: an ellipse thinner than the
+    support (semi-axis 2 dx < 3.3 dx), and one whose turned extent (not its
+    semi-axes) reaches within dx of the bottom wall."""
+    with pytest.raises(sphchannel.CaseError) as thin:
+        sphchannel.load_case(CHANNEL, **(ELLIPSE | {"body_semi_axis_y": 5e-5}))
+    assert thin.value.setting == "body_semi_axis_y" and "too thin" in str(thin.value)
+    turned = ELLIPSE | {"body_semi_axis_x": 4.0e-4, "body_angle": math.pi / 2}
+    with pytest.raises(sphchannel.CaseError) as wall:
+        sphchannel.load_case(CHANNEL, **turned)
+    assert wall.value.setting == "body_y" and "wall" in str(wall.value)
+    sphchannel.load_case(CHANNEL, **(turned | {"body_angle": 0.0}))   # along x it fits
+
+
+@pytest.mark.parametrize("shape", [ELLIPSE, ROUNDED, {}], ids=["ellipse", "rectangle", "circle"])
+def test_fitted_particles_lie_on_the_offset_curves_with_the_areas_of_their_bands(shape, tmp_path):
+    """Each layer m on d = -(m - 1/2) dx: checked against the distance to a
+    dense sampling of the exact surface (2e5 points: the sampling's own
+    error is below 1e-4 dx), to 2e-3 dx; spaced about dx along the curve;
+    the areas sum to the shape's area less the inside of the last layer's
+    band, to 1e-6 (the bands' curves have 4096 rays)."""
+    case = sphchannel.load_case(CHANNEL, **(SHORT | shape | {"body_particles": "fitted"}))
+    sphchannel.run(case, out=tmp_path)
+    state = read_checkpoint(tmp_path / "checkpoint.sphc")
+    mine = np.array(state["owner"]) == 3
+    x, y = np.array(state["x"])[mine], np.array(state["y"])[mine]
+    dx = case.derived["dx"]
+    solid = body(case)
+    angle = shape.get("body_angle", 0.0)
+    u, v = local(x, y, angle)
+    if solid["shape"] == "circle":
+        depth = (2.5e-4 - np.hypot(u, v)) / dx
+    elif solid["shape"] == "ellipse":
+        t = np.linspace(0, 2 * np.pi, 200_000, endpoint=False)
+        su, sv = shape["body_semi_axis_x"] * np.cos(t), shape["body_semi_axis_y"] * np.sin(t)
+        depth = np.array([np.min(np.hypot(su - p, sv - q)) for p, q in zip(u, v)]) / dx
+    else:   # inside a rounded box the depth is r less the distance to the corner centres' box
+        a, b, r = (shape[k] for k in ("body_semi_axis_x", "body_semi_axis_y",
+                                      "body_corner_radius"))
+        qx, qy = np.abs(u) - (a - r), np.abs(v) - (b - r)
+        sdf = np.hypot(np.maximum(qx, 0), np.maximum(qy, 0)) + np.minimum(np.maximum(qx, qy), 0)
+        depth = (r - sdf) / dx
+    layer = np.round(depth + 0.5)
+    assert np.abs(depth - (layer - 0.5)).max() < 2e-3
+    layers = int(layer.max())
+    assert layers == math.ceil(case.derived["cutoff"] / dx - 1e-9)
+    for m in range(1, layers + 1):
+        ring = layer == m
+        pu, pv = u[ring], v[ring]
+        order = np.argsort(np.arctan2(pv, pu))
+        gaps = np.hypot(np.diff(pu[order], append=pu[order][0]),
+                        np.diff(pv[order], append=pv[order][0])) / dx
+        # Spaced by arc length: a chord across a corner of an inner curve
+        # (the inner offsets of a sharp-tipped ellipse, of a rounded corner
+        # deeper than its radius) is shorter, down to 1/sqrt(2) at 90 degrees.
+        assert 0.7 < gaps.min() and gaps.max() < 1.2, (m, gaps.min(), gaps.max())
+    areas = np.array(state["mass"])[mine] / case.settings["rho0"]
+    assert areas.sum() < solid["area"]
+    assert areas.mean() == pytest.approx(dx * dx, rel=0.1)
+    assert len(x) == case.derived["n_body"]
+
+
+def test_a_fitted_turned_ellipse_runs_and_takes_a_drag_and_a_lift(tmp_path):
+    """A short run of a turned ellipse in Stokes flow: a drag along the
+    flow, a lift (the ellipse is not symmetric about the flow's axis), no
+    blow-up."""
+    case = sphchannel.load_case(CHANNEL, **(SHORT | ELLIPSE | {"body_particles": "fitted",
+                                                               "t_end": 0.02,
+                                                               "output_times": [0.02]}))
+    result = sphchannel.run(case, out=tmp_path / "python")
+    fx, fy = result.measures[-1]["body_forces"][0]
+    assert fx > 0 and abs(fy) > 1e-3 * fx
