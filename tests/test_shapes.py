@@ -3,12 +3,13 @@ rounded corners, turned by body_angle) and particles fitted to a body's
 surface (body_particles = 'fitted'): their geometry against closed-form
 formulas and a brute-force distance, their refusals, and a short run."""
 
+import json
 import math
 
 import numpy as np
 import pytest
 import sphchannel
-from conftest import CASES
+from conftest import CASES, fortran_executable, run_command
 from sphchannel.output import read_checkpoint
 
 CHANNEL = CASES / "cylinder_channel.nml"
@@ -157,3 +158,74 @@ def test_a_fitted_turned_ellipse_runs_and_takes_a_drag_and_a_lift(tmp_path):
     result = sphchannel.run(case, out=tmp_path / "python")
     fx, fy = result.measures[-1]["body_forces"][0]
     assert fx > 0 and abs(fy) > 1e-3 * fx
+
+
+def test_the_packing_settles_and_fills_the_cell_less_the_shape(tmp_path):
+    """The fluid packed around a fitted ellipse: the residual max h |sum_j
+    V_j grad W_ij| falls from the lattice's (about 0.15 next to the body)
+    below the packing's 1e-3 within its 1000 iterations, no fluid particle
+    is left within dx/4 of the surface, and the fluid's volume is the cell
+    less the ellipse's area (phi_eff = phi, to rounding)."""
+    case = sphchannel.load_case(CHANNEL, **(SHORT | ELLIPSE | {"body_particles": "fitted"}))
+    sphchannel.run(case, out=tmp_path)
+    packing = json.loads((tmp_path / "summary.json").read_text())["packing"]
+    assert packing["residual_start"] > 0.05 and packing["residual"] <= 1e-3
+    assert packing["iterations"] < 1000
+    state = read_checkpoint(tmp_path / "checkpoint.sphc")
+    n = state["n_fluid"]
+    u, v = local(np.array(state["x"][:n]), np.array(state["y"][:n]), ELLIPSE["body_angle"])
+    a, b = ELLIPSE["body_semi_axis_x"], ELLIPSE["body_semi_axis_y"]
+    assert ((u / (a + case.derived["dx"] / 4)) ** 2 + (v / (b + case.derived["dx"] / 4)) ** 2
+            > 1).all()
+    fluid_area = np.sum(state["mass"][:n]) / case.settings["rho0"]
+    cell = case.settings["length"] * case.settings["height"]
+    assert fluid_area == pytest.approx(cell - body(case)["area"], rel=1e-12)
+    assert case.derived["solid_fraction_effective"] == case.derived["solid_fraction"]
+
+
+def test_a_fitted_run_packs_the_same_bits_on_any_thread_count_and_a_restart_does_not_repack(
+        tmp_path):
+    """The packing moves every particle from the positions of the iteration
+    before, so that its sums do not depend on the threads: one thread gives
+    two threads' forces.csv byte for byte; a restart from the checkpoint
+    takes the packed state as it is (no packing line) and runs on bit for
+    bit."""
+    settings = ["nx=30", "ny=20", "body_particles='fitted'", "write_vtk=.false.",
+                "force_interval=5", "output_times=0.02, 0.04", "steady_tol=0"]
+
+    def run(out, t_end, restart=None, threads=2):
+        args = [fortran_executable(), str(CHANNEL), "--out", str(out)]
+        args += [a for s in settings + [f"t_end={t_end}"] for a in ("--set", s)]
+        if restart:
+            args += ["--restart", str(restart)]
+        done = run_command(args, threads=threads)
+        assert done.returncode == 0, done.stderr
+        return done.stdout
+
+    assert "the fluid packed" in run(tmp_path / "whole", 0.04)
+    run(tmp_path / "first", 0.02)
+    assert "packed" not in run(tmp_path / "second", 0.04,
+                               restart=tmp_path / "first" / "checkpoint.sphc")
+    run(tmp_path / "one", 0.04, threads=1)
+    whole = (tmp_path / "whole" / "forces.csv").read_bytes()
+    assert (tmp_path / "one" / "forces.csv").read_bytes() == whole
+    assert (tmp_path / "second" / "forces.csv").read_bytes() == whole
+
+
+def test_mirrored_fitted_bodies_take_mirrored_forces():
+    """Two ellipses, mirror images of each other about the channel's centre
+    line (turned by +30 and -30 degrees): their fitted particles and the
+    packed fluid are mirror images to rounding, so the drags are equal and
+    the lifts opposite to 1e-9 of the drag (rounding is 1e-15; a packing
+    that depended on the order of the particles would break the symmetry
+    at the size of its own steps, 1e-4 dx and above)."""
+    settings = {"nx": 60, "ny": 40, "t_end": 0.01, "output_times": [0.01], "steady_tol": 0.0,
+                "write_vtk": False, "write_profiles": False, "body_particles": "fitted",
+                "body_shape": ["ellipse", "ellipse"], "body_x": [7.5e-4, 7.5e-4],
+                "body_y": [2.5e-4, 7.5e-4], "body_radius": [0.0, 0.0],
+                "body_semi_axis_x": [2.0e-4, 2.0e-4], "body_semi_axis_y": [1.0e-4, 1.0e-4],
+                "body_angle": [math.pi / 6, -math.pi / 6]}
+    result = sphchannel.run(sphchannel.load_case(CHANNEL, **settings))
+    (fx1, fy1), (fx2, fy2) = result.measures[-1]["body_forces"]
+    assert abs(fx1 - fx2) <= 1e-9 * abs(fx1)
+    assert abs(fy1 + fy2) <= 1e-9 * abs(fx1)

@@ -8,7 +8,7 @@ module sph_case_derive
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
   use sph_kernels, only: kernel_support, kernel_name, default_h_factor
-  use sph_settings, only: integrator_euler
+  use sph_settings, only: integrator_euler, body_particles_fitted
   use sph_time_stepping, only: explicit_density_limit
   use sph_lattice_sums, only: viscous_lattice_sum, density_lattice_sum
   use sph_exact, only: steady_reference_speed, periodic_reference_speed, reference_scales
@@ -156,6 +156,9 @@ contains
     c%solid_fraction_effective = 0
     if (c%n_bodies > 0) c%solid_fraction_effective = 1 - real(c%n_fluid_out, dp) * c%dx**2 &
       / (c%length * c%height)
+    ! Fitted bodies: the fluid's volumes fill the cell less the shapes (sph_particles).
+    if (c%n_bodies > 0 .and. c%body_particles_kind == body_particles_fitted) &
+      c%solid_fraction_effective = c%solid_fraction
 
     ! Time-step limits (Morris 1997; docs/physics.md, "Time-step limits").
     c%dt_acoustic = 0.25_dp * c%h / c%c

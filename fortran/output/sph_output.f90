@@ -25,6 +25,7 @@ module sph_output
   use sph_files, only: output_file_t, open_output, write_line, close_output
   use sph_report, only: solids_json
   use sph_solids, only: solid_t, body, bottom_wall
+  use sph_packing, only: packing_t
   use sph_text, only: int_text, number_json
   implicit none
   private
@@ -45,6 +46,7 @@ module sph_output
     character(len=:), allocatable :: checkpoint       !< the last written, '' for none
     character(len=:), allocatable :: warnings         !< JSON strings, comma-separated
     type(row_watch_t) :: watch                        !< the early warning, if given
+    type(packing_t) :: packing                        !< the fluid's packing, if done
   end type run_summary_t
 
   character(len=*), parameter :: profile_header = 't,x,y,u,v,rho,p,u_exact'
@@ -210,8 +212,25 @@ contains
     call j%add_json('derived', derived_json(case))
     call j%new_line()
     call j%add_json('solids', solids_json(case))
+    if (run%packing%done) then
+      call j%new_line()
+      call j%add_json('packing', packing_json(run%packing))
+    end if
     json = j%text()
   end function summary_json
+
+  !> What the packing of the fluid did (sph_packing).
+  function packing_json(packing) result(json)
+    type(packing_t), intent(in) :: packing
+    character(len=:), allocatable :: json
+    type(json_object_t) :: j
+    call j%add('iterations', packing%iterations)
+    call j%add('seconds', packing%seconds)
+    call j%add('residual_start', packing%residual_start)
+    call j%add('residual', packing%residual)
+    call j%add('largest_step', packing%largest_step)
+    json = j%text()
+  end function packing_json
 
   !> diagnosis.json, and the diagnosis of the API's unstable event.
   function diagnosis_json(d) result(json)

@@ -20,8 +20,9 @@ module sph_particles
   use sph_periodic, only: wrap_periodic
   use sph_periodic, only: cell_box
   use sph_solids, only: solid_t, solids_of, body_holding, set_solid_motion, velocity_at, &
-    bottom_wall, top_wall
+    bottom_wall, top_wall, first_body
   use sph_body_particles, only: fitted_points, fitted_layers
+  use sph_packing, only: packing_t, pack_fluid
   use sph_shapes, only: signed_distance
   use sph_settings, only: body_particles_fitted
   implicit none
@@ -46,6 +47,7 @@ module sph_particles
     integer, allocatable :: wraps(:)     !< periods crossed along x (sph_periodic)
     integer, allocatable :: wraps_y(:)   !< periods crossed along y (periodic_y)
     type(solid_t), allocatable :: solids(:)
+    type(packing_t) :: packing           !< what the packing did (fitted bodies)
   end type state_t
 
 contains
@@ -157,6 +159,16 @@ contains
     state%rho = case%rho0
     state%p = 0
     state%mass = merge(mass_of, case%rho0 * case%dx**2, mass_of > 0)
+    if (case%body_particles_kind == body_particles_fitted .and. case%n_bodies > 0) then
+      ! The fluid fills the cell less the shapes' areas exactly (phi_eff =
+      ! phi), then is packed around the fitted bodies.
+      state%mass(:state%n_fluid) = case%rho0 * case%length * case%height &
+        * (1 - case%solid_fraction) / state%n_fluid
+      call pack_fluid(case, state%x, state%y, state%n_fluid, state%mass / case%rho0, &
+        [(state%solids(k)%shape, k = first_body(case), size(state%solids))], state%packing)
+      state%wraps(:state%n_fluid) = 0
+      state%wraps_y(:state%n_fluid) = 0
+    end if
 
   contains
 
@@ -262,6 +274,7 @@ contains
     to%drho(:) = from%drho; to%ax(:) = from%ax; to%ay(:) = from%ay
     to%owner(:) = from%owner; to%wraps(:) = from%wraps; to%wraps_y(:) = from%wraps_y
     to%solids(:) = from%solids
+    to%packing = from%packing
   end subroutine copy_state
 
 end module sph_particles

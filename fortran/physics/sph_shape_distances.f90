@@ -49,6 +49,11 @@ contains
     swapped = a < b
     e0 = max(a, b); e1 = min(a, b)
     y0 = abs(merge(y, x, swapped)); y1 = abs(merge(x, y, swapped))
+    ! On an axis to 1e-10 of the ellipse: on it (the bisection resolves
+    ! s + 1 -> 0 badly as y1 -> 0, and a point a rounding off the axis must
+    ! give its mirror image's distance).
+    if (y1 < 1.0e-10_dp * e1) y1 = 0
+    if (y0 < 1.0e-10_dp * e0) y0 = 0
     if (y1 > 0) then
       if (y0 > 0) then
         z0 = y0 / e0; z1 = y1 / e1

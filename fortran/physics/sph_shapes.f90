@@ -293,6 +293,7 @@ contains
     real(dp), intent(in), optional :: level   !< the curve d = level (0: the surface)
     real(dp) :: inside, outside, d, nx, ny, step, offset
     integer :: k
+    integer, parameter :: newton_steps = 20
 
     offset = 0
     if (present(level)) offset = level
@@ -311,10 +312,15 @@ contains
         outside = r
       end if
       step = r - d / max(nx * ex + ny * ey, 1.0e-3_dp)
-      if (.not. (step > inside .and. step < outside)) then
+      ! Bisection where Newton leaves the bracket, and after newton_steps:
+      ! at a corner of the curve (an inner offset deeper than the surface's
+      ! radius of curvature) d has a kink along the ray, where Newton can
+      ! cycle without converging.
+      if (.not. (step > inside .and. step < outside) .or. k > newton_steps) then
         step = 2 * r
         if (outside < huge(1.0_dp)) step = 0.5_dp * (inside + outside)
       end if
+      if (outside - inside <= 4 * epsilon(r) * r) return
       if (abs(step - r) <= 4 * epsilon(r) * r) then
         r = step
         return

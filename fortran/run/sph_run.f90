@@ -488,10 +488,12 @@ contains
       line = line // ', ' // sci(steps_per_second(run)) // ' particle-steps/s on ' &
         // int_text(run%threads) // trim(merge(' thread ', ' threads', run%threads == 1))
     end if
+    associate (packing => run%state%packing)
+      if (packing%done) line = line // '; the fluid packed around the bodies in ' &
+        // number_text(packing%seconds) // ' s, ' // int_text(packing%iterations) &
+        // ' iterations, residual ' // number_text(packing%residual_start) // ' -> ' &
+        // number_text(packing%residual)
+    end associate
   end function timing_line
-
-
-
-
 
 end module sph_run

@@ -318,6 +318,7 @@ contains
     summary%outcome = run%outcome
     summary%signal = run%signal
     summary%steps = run%state%step
+    summary%packing = run%state%packing
     summary%particles = output_count(run%case, run%state, .false.)
     summary%stepped_particles = size(run%state%x)
     summary%start_step = run%start_step
