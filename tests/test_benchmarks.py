@@ -27,13 +27,14 @@ SCRIPTS = {
     "speed_builds.py": ["speed_builds.csv", "speed_builds.md"],
     "stop_latency.py": ["stop_latency.csv", "stop_latency.md"],
     "moving.py": ["moving.csv", "moving.md", "moving.png"],
+    "fitted.py": ["fitted.csv", "fitted.md", "fitted.png"],
 }
 #: Arguments a script needs beyond --quick: the build to compare with (here
 #: the installed one itself: the quick run only checks that the script runs).
 ARGUMENTS = {"speed_builds.py": ["--baseline", str(sphchannel.__file__).rsplit("/", 2)[0]]}
 #: Scripts with no l2 or linf columns: scenes without an exact solution,
 #: and timing alone.
-NO_EXACT = {"bodies.py", "speed_builds.py", "stop_latency.py", "moving.py"}
+NO_EXACT = {"bodies.py", "speed_builds.py", "stop_latency.py", "moving.py", "fitted.py"}
 
 
 @pytest.mark.slow

@@ -1,0 +1,176 @@
+"""Bodies of other shapes and particles fitted to their surfaces: the drag,
+lift and flow rate of each shape between the walls against the
+finite-element Stokes reference (benchmarks/fem_shapes.py), and the square
+array's K against Sangani & Acrivos at the nominal phi, with the body's
+particles on the lattice (the staircase) and fitted (with the fluid packed
+around them), at three resolutions each.
+
+    .venv/bin/python benchmarks/fitted.py [--quick] [--out DIR]
+
+Parts:
+
+- ``shapes``: the ellipse (aspect ratio 2, turned 30 degrees), the
+  rounded square, the turned rounded rectangle and the sharp square of
+  fem_shapes.json, between the walls of cylinder_channel.nml (Stokes flow,
+  F = 1e-3 m/s^2), at 60 x 40, 90 x 60, 120 x 80, run to the steady stop.
+  Errors: the flow rate Q, the drag F_x and the lift F_y (relative to the
+  drag) against the reference's finest level (its two finest levels agree
+  to 1e-7).
+- ``array``: cases/cylinder_array.nml at phi = 0.2 and 0.4 (the radius
+  a = L sqrt(phi / pi): not a whole number of dx) at 40, 60, 80 a side.
+
+Writes fitted.csv, fitted.md and fitted.png to benchmarks/results (about 15
+minutes on 2 cores). --quick runs each point for 0.02 s at the coarsest
+resolution (checks the script).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tempfile
+from pathlib import Path
+
+import sphchannel
+from common import (
+    CASES,
+    RESULTS,
+    done,
+    parser,
+    provenance,
+    provenance_line,
+    pyplot,
+    results_folder,
+    save_figure,
+    write_csv,
+)
+
+FEM = json.loads((RESULTS / "fem_shapes.json").read_text())
+CHANNEL_SIZES = ((60, 40), (90, 60), (120, 80))
+ARRAY_SIZES = (40, 60, 80)
+#: Sangani & Acrivos (1982), square array: K = F / (mu U) at phi.
+SANGANI_ACRIVOS = {0.2: 51.53, 0.4: 217.89}
+MODES = ("lattice", "fitted")
+STEADY = {"steady_tol": 2e-4, "output_interval": 0.1, "write_vtk": False,
+          "write_profiles": False}
+
+
+def shape_settings(problem: dict) -> dict:
+    """The &bodies settings of a problem of fem_shapes.json."""
+    kind = "ellipse" if problem["kind"] == "ellipse" else "rectangle"
+    out = {"body_shape": [kind], "body_x": [problem["x_c"]], "body_y": [problem["y_c"]],
+           "body_radius": [0.0], "body_semi_axis_x": [problem["a"]],
+           "body_semi_axis_y": [problem["b"]], "body_angle": [problem["theta"]]}
+    if kind == "rectangle":
+        out["body_corner_radius"] = [problem["r"]]
+    return out
+
+
+def run_shape(name: str, nx: int, ny: int, mode: str, quick: bool) -> dict:
+    problem = FEM[name]
+    settings = STEADY | shape_settings(problem) | {"nx": nx, "ny": ny, "body_particles": mode}
+    if quick:
+        settings |= {"t_end": 0.02, "output_interval": 0.01}
+    case = sphchannel.load_case(CASES / "cylinder_channel.nml", **settings)
+    with tempfile.TemporaryDirectory() as folder:
+        result = sphchannel.run(case, out=folder)
+        summary = json.loads((Path(folder) / "summary.json").read_text())
+    last = result.measures[-1]
+    ref = problem["reference"]
+    fx, fy = last["body_forces"][0]
+    return {"part": "shapes", "problem": name, "mode": mode, "nx": nx, "ny": ny,
+            "t": last["t"], "Q_error": last["flow_rate"] / ref["Q"] - 1,
+            "drag_error": fx / ref["Fx_body"] - 1,
+            "lift_error_over_drag": (fy - ref["Fy_body"]) / abs(ref["Fx_body"]),
+            "wall_seconds": result.wall_seconds,
+            "packing_seconds": summary.get("packing", {}).get("seconds", 0.0)}
+
+
+def run_array(phi: float, n: int, mode: str, quick: bool) -> dict:
+    length = 1.0e-3
+    settings = STEADY | {"nx": n, "ny": n, "body_radius": [length * math.sqrt(phi / math.pi)],
+                         "body_particles": mode, "steady_tol": 5e-4}
+    if quick:
+        settings |= {"t_end": 0.02, "output_interval": 0.01}
+    case = sphchannel.load_case(CASES / "cylinder_array.nml", **settings)
+    with tempfile.TemporaryDirectory() as folder:
+        result = sphchannel.run(case, out=folder)
+        summary = json.loads((Path(folder) / "summary.json").read_text())
+    last = result.measures[-1]
+    return {"part": "array", "problem": f"phi {phi}", "mode": mode, "nx": n, "ny": n,
+            "t": last["t"], "a_over_dx": settings["body_radius"][0] / case.derived["dx"],
+            "K_error": last["drag_coefficient"] / SANGANI_ACRIVOS[phi] - 1,
+            "wall_seconds": result.wall_seconds,
+            "packing_seconds": summary.get("packing", {}).get("seconds", 0.0)}
+
+
+def percent(value) -> str:
+    return "" if value is None else f"{100 * value:+.2f} %"
+
+
+def write_markdown(path, rows, info) -> None:
+    lines = ["# Bodies of other shapes, their particles fitted", "",
+             f"Run by `benchmarks/fitted.py` with {provenance_line(info)}.", "",
+             "## Shapes between the walls, Stokes flow, against fem_shapes.json", "",
+             ("| problem | particles | nx x ny | t (s) | Q | drag | lift / drag | wall s "
+              "| packing s |"), "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["part"] == "shapes":
+            lines.append(f"| {r['problem']} | {r['mode']} | {r['nx']} x {r['ny']} | {r['t']:.2f} "
+                         f"| {percent(r['Q_error'])} | {percent(r['drag_error'])} "
+                         f"| {percent(r['lift_error_over_drag'])} | {r['wall_seconds']:.1f} "
+                         f"| {r['packing_seconds']:.2f} |")
+    lines += ["", "## Square array against Sangani & Acrivos at the nominal phi", "",
+              "| phi | particles | n | a / dx | t (s) | K | wall s | packing s |",
+              "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["part"] == "array":
+            lines.append(f"| {r['problem'][4:]} | {r['mode']} | {r['nx']} | {r['a_over_dx']:.2f} "
+                         f"| {r['t']:.2f} | {percent(r['K_error'])} | {r['wall_seconds']:.1f} "
+                         f"| {r['packing_seconds']:.2f} |")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def plot(path, rows, info) -> None:
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for r_part, ax, key, title in (("shapes", axes[0], "drag_error", "drag between the walls"),
+                                   ("array", axes[1], "K_error", "array K (Sangani & Acrivos)")):
+        groups = sorted({(r["problem"], r["mode"]) for r in rows if r["part"] == r_part})
+        for problem, mode in groups:
+            pts = [r for r in rows if r["part"] == r_part and r["problem"] == problem
+                   and r["mode"] == mode]
+            ax.plot([r["nx"] for r in pts], [100 * abs(r[key]) for r in pts],
+                    "o-" if mode == "fitted" else "s--", label=f"{problem}, {mode}")
+        ax.set_xlabel("particles along x")
+        ax.set_ylabel("|error| (%)")
+        ax.set_yscale("log")
+        ax.set_title(title)
+        ax.legend(fontsize=7)
+    save_figure(fig, path, info)
+
+
+def main() -> int:
+    args = parser(__doc__.split("\n\n")[0]).parse_args()
+    folder = results_folder(args)
+    info = provenance(threads=2)
+    rows = []
+    sizes = CHANNEL_SIZES[:1] if args.quick else CHANNEL_SIZES
+    for name in ("ellipse", "rounded_square", "rounded_rectangle_turned", "square"):
+        for nx, ny in sizes:
+            for mode in MODES:
+                rows.append(run_shape(name, nx, ny, mode, args.quick))
+                print(rows[-1], flush=True)
+    for phi in SANGANI_ACRIVOS:
+        for n in ARRAY_SIZES[:1] if args.quick else ARRAY_SIZES:
+            for mode in MODES:
+                rows.append(run_array(phi, n, mode, args.quick))
+                print(rows[-1], flush=True)
+    write_csv(folder / "fitted.csv", rows, info)
+    write_markdown(folder / "fitted.md", rows, info)
+    plot(folder / "fitted.png", rows, info)
+    return done(folder, ["fitted.csv", "fitted.md", "fitted.png"])
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
