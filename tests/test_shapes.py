@@ -229,3 +229,18 @@ def test_mirrored_fitted_bodies_take_mirrored_forces():
     (fx1, fy1), (fx2, fy2) = result.measures[-1]["body_forces"]
     assert abs(fx1 - fx2) <= 1e-9 * abs(fx1)
     assert abs(fy1 + fy2) <= 1e-9 * abs(fx1)
+
+
+def test_fitted_layers_of_a_large_cylinder_in_a_periodic_array_stay_on_their_circles():
+    """phi = 0.4 (a = 21.4 dx, its images 17 dx away): each layer's curve is
+    found along rays bracketed by the body's reach, so that no ray runs on
+    to a root of an image (which once gave 21025 particles, with negative
+    areas, for this body). The count is each layer's circumference over
+    dx to one particle a layer, every area positive."""
+    a = 1.0e-3 * math.sqrt(0.4 / math.pi)
+    case = sphchannel.load_case(CASES / "cylinder_array.nml", nx=60, ny=60, body_radius=[a],
+                                body_particles="fitted")
+    dx = case.derived["dx"]
+    layers = math.ceil(case.derived["cutoff"] / dx - 1e-9)
+    expected = sum(round(2 * math.pi * (a - (m - 0.5) * dx) / dx) for m in range(1, layers + 1))
+    assert abs(case.derived["n_body"] - expected) <= layers

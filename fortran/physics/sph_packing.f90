@@ -44,8 +44,9 @@ module sph_packing
   !> which the flow does not need) and how long it may take.
   real(dp), parameter :: beta = 0.25_dp, step_limit = 0.05_dp, settled = 1.0e-3_dp
   integer, parameter :: max_iterations = 1000
-  !> The most neighbours a particle can have (the support holds about 35).
-  integer, parameter :: max_neighbours = 400
+  !> The neighbours a particle's row holds at first (the support holds about
+  !> 35; a larger crowd is scanned again into a longer row).
+  integer, parameter :: max_neighbours = 128
 
   !> What a packing did (the run report's packing line and summary.json).
   type :: packing_t
@@ -112,12 +113,18 @@ contains
     subroutine relaxation_step(i, sx, sy, res)
       integer, intent(in) :: i
       real(dp), intent(out) :: sx, sy, res
-      integer :: row(max_neighbours), found, k, j
+      integer, allocatable :: row(:)
+      integer :: found, k, j
       real(dp) :: dx, dy, r2(1), f(1), gx, gy, size_step
       type(wrapping_t) :: wrap
       wrap = wrap_everywhere(box)
+      allocate (row(max_neighbours))
       found = scan_particle(i, .false., grid, c%period, length_y, c%cutoff, x, y, n_fluid, row)
-      if (found > max_neighbours) error stop 'sph_packing: more neighbours than max_neighbours'
+      if (found > size(row)) then   ! a crowd: scan again into a row that holds it
+        deallocate (row)
+        allocate (row(found))
+        found = scan_particle(i, .false., grid, c%period, length_y, c%cutoff, x, y, n_fluid, row)
+      end if
       gx = 0; gy = 0
       do k = 1, found
         j = row(k)

@@ -301,11 +301,14 @@ contains
     d = d - offset
     r = max(-d, tiny(1.0_dp))
     inside = 0
+    ! The surface and the curves inside it lie within the reach of the
+    ! reference point (a bracket: the search never leaves for an image).
     outside = huge(1.0_dp)
+    if (offset <= 0 .and. shape%closed) outside = reach_radius(shape) * (1 + 1.0e-9_dp)
     do k = 1, 200
       call signed_distance(shape, box, shape%x_ref + r * ex, shape%y_ref + r * ey, d, nx, ny)
       d = d - offset
-      if (d == 0) return
+      if (abs(d) <= 4 * epsilon(r) * max(r, abs(offset))) return
       if (d < 0) then
         inside = r
       else
