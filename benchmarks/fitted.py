@@ -13,9 +13,10 @@ Parts:
   rounded square, the turned rounded rectangle and the sharp square of
   fem_shapes.json, between the walls of cylinder_channel.nml (Stokes flow,
   F = 1e-3 m/s^2), at 60 x 40, 90 x 60, 120 x 80, run to the steady stop.
-  Errors: the flow rate Q, the drag F_x and the lift F_y (relative to the
-  drag) against the reference's finest level (its two finest levels agree
-  to 1e-7).
+  Errors: the flow rate Q, the drag F_x, the lift F_y (relative to the
+  drag) and the torque about the body's centre (where it is not zero by
+  symmetry) against the reference's finest level (its two finest levels
+  agree to 1e-7).
 - ``array``: cases/cylinder_array.nml at phi = 0.2 and 0.4 (the radius
   a = L sqrt(phi / pi): not a whole number of dx) at 40, 60, 80 a side.
 
@@ -82,6 +83,9 @@ def run_shape(name: str, nx: int, ny: int, mode: str, quick: bool) -> dict:
             "t": last["t"], "Q_error": last["flow_rate"] / ref["Q"] - 1,
             "drag_error": fx / ref["Fx_body"] - 1,
             "lift_error_over_drag": (fy - ref["Fy_body"]) / abs(ref["Fx_body"]),
+            "torque_error": (last["body_torques"][0] / ref["T_body"] - 1
+                             if abs(ref["T_body"]) > 1e-6 * abs(ref["Fx_body"]) * problem["a"]
+                             else None),
             "wall_seconds": result.wall_seconds,
             "packing_seconds": summary.get("packing", {}).get("seconds", 0.0)}
 
@@ -112,13 +116,14 @@ def write_markdown(path, rows, info) -> None:
     lines = ["# Bodies of other shapes, their particles fitted", "",
              f"Run by `benchmarks/fitted.py` with {provenance_line(info)}.", "",
              "## Shapes between the walls, Stokes flow, against fem_shapes.json", "",
-             ("| problem | particles | nx x ny | t (s) | Q | drag | lift / drag | wall s "
-              "| packing s |"), "|---|---|---|---|---|---|---|---|---|"]
+             ("| problem | particles | nx x ny | t (s) | Q | drag | lift / drag | torque "
+              "| wall s | packing s |"), "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r["part"] == "shapes":
             lines.append(f"| {r['problem']} | {r['mode']} | {r['nx']} x {r['ny']} | {r['t']:.2f} "
                          f"| {percent(r['Q_error'])} | {percent(r['drag_error'])} "
-                         f"| {percent(r['lift_error_over_drag'])} | {r['wall_seconds']:.1f} "
+                         f"| {percent(r['lift_error_over_drag'])} | {percent(r['torque_error'])} "
+                         f"| {r['wall_seconds']:.1f} "
                          f"| {r['packing_seconds']:.2f} |")
     lines += ["", "## Square array against Sangani & Acrivos at the nominal phi", "",
               "| phi | particles | n | a / dx | t (s) | K | wall s | packing s |",
