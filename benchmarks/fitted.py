@@ -20,8 +20,10 @@ Parts:
 - ``array``: cases/cylinder_array.nml at phi = 0.2 and 0.4 (the radius
   a = L sqrt(phi / pi): not a whole number of dx) at 40, 60, 80 a side.
 
-Writes fitted.csv, fitted.md and fitted.png to benchmarks/results (about 15
-minutes on 2 cores). --quick runs each point for 0.02 s at the coarsest
+Writes fitted.csv, fitted.md, fitted.png (the errors against resolution)
+and fitted_particles.png (the ellipse's particles on the lattice and
+fitted, with the packed fluid) to benchmarks/results (about 11 minutes on
+2 cores). --quick runs each point for 0.02 s at the coarsest
 resolution (checks the script).
 """
 
@@ -45,6 +47,7 @@ from common import (
     save_figure,
     write_csv,
 )
+from sphchannel.output import read_checkpoint
 
 FEM = json.loads((RESULTS / "fem_shapes.json").read_text())
 CHANNEL_SIZES = ((60, 40), (90, 60), (120, 80))
@@ -155,10 +158,48 @@ def plot(path, rows, info) -> None:
     save_figure(fig, path, info)
 
 
+def plot_particles(path, info) -> None:
+    """The ellipse of fem_shapes.json at 60 x 40: its particles on the
+    lattice and fitted, and the fluid around them at t = 0 (packed for the
+    fitted one)."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
+    problem = FEM["ellipse"]
+    for ax, mode in zip(axes, MODES):
+        settings = shape_settings(problem) | {"nx": 60, "ny": 40, "body_particles": mode,
+                                              "t_end": 1e-5, "output_times": [1e-5],
+                                              "write_vtk": False, "write_profiles": False}
+        case = sphchannel.load_case(CASES / "cylinder_channel.nml", **settings)
+        with tempfile.TemporaryDirectory() as folder:
+            sphchannel.run(case, out=folder)
+            state = read_checkpoint(Path(folder) / "checkpoint.sphc")
+        n = state["n_fluid"]
+        owner = state["owner"]
+        body = [k for k in range(len(owner)) if owner[k] == 3]
+        ax.plot(state["x"][:n], state["y"][:n], ".", ms=3, color="tab:blue", label="fluid")
+        ax.plot([state["x"][k] for k in body], [state["y"][k] for k in body], ".", ms=3,
+                color="tab:red", label="body")
+        outline = case.solids[-1]["outline"]
+        ax.plot(outline["x"] + outline["x"][:1], outline["y"] + outline["y"][:1], "k-", lw=0.8)
+        ax.set_xlim(problem["x_c"] - 4.2e-4, problem["x_c"] + 4.2e-4)
+        ax.set_ylim(problem["y_c"] - 2.8e-4, problem["y_c"] + 2.8e-4)
+        ax.set_aspect("equal")
+        ax.set_title(f"body_particles = '{mode}'" + (" (the fluid packed)" if mode == "fitted"
+                                                      else " (a staircase)"))
+        ax.legend(loc="upper right", fontsize=7)
+    save_figure(fig, path, info)
+
+
 def main() -> int:
-    args = parser(__doc__.split("\n\n")[0]).parse_args()
+    cli = parser(__doc__.split("\n\n")[0])
+    cli.add_argument("--particles", action="store_true",
+                     help="draw fitted_particles.png only (seconds)")
+    args = cli.parse_args()
     folder = results_folder(args)
     info = provenance(threads=2)
+    if args.particles:
+        plot_particles(folder / "fitted_particles.png", info)
+        return done(folder, ["fitted_particles.png"])
     rows = []
     sizes = CHANNEL_SIZES[:1] if args.quick else CHANNEL_SIZES
     for name in ("ellipse", "rounded_square", "rounded_rectangle_turned", "square"):
@@ -174,7 +215,8 @@ def main() -> int:
     write_csv(folder / "fitted.csv", rows, info)
     write_markdown(folder / "fitted.md", rows, info)
     plot(folder / "fitted.png", rows, info)
-    return done(folder, ["fitted.csv", "fitted.md", "fitted.png"])
+    plot_particles(folder / "fitted_particles.png", info)
+    return done(folder, ["fitted.csv", "fitted.md", "fitted.png", "fitted_particles.png"])
 
 
 if __name__ == "__main__":

@@ -27,7 +27,7 @@ SCRIPTS = {
     "speed_builds.py": ["speed_builds.csv", "speed_builds.md"],
     "stop_latency.py": ["stop_latency.csv", "stop_latency.md"],
     "moving.py": ["moving.csv", "moving.md", "moving.png"],
-    "fitted.py": ["fitted.csv", "fitted.md", "fitted.png"],
+    "fitted.py": ["fitted.csv", "fitted.md", "fitted.png", "fitted_particles.png"],
 }
 #: Arguments a script needs beyond --quick: the build to compare with (here
 #: the installed one itself: the quick run only checks that the script runs).
