@@ -7,8 +7,12 @@
 !> wall at y = L + (k - 1/2) dx, k = 1..layers, in the same columns; a
 !> body's at the lattice points inside it within the kernel support of its
 !> surface, row by row (a lattice point inside a body holds no fluid
-!> particle). Every particle has mass rho0 dx^2. columns is nx, or 1 when
-!> the run steps one column for the whole lattice (sph_reduction). With
+!> particle), or with body_particles = 'fitted' on its offset curves
+!> (sph_body_particles), the fluid then packed around them (sph_packing).
+!> Every particle has mass rho0 dx^2 (a fitted body's particles rho0 times
+!> their areas, the fluid around them its share of the cell less the
+!> shapes). columns is nx, or 1 when the run steps one column for the
+!> whole lattice (sph_reduction). With
 !> periodic_y there are no walls.
 !>
 !> The counts belong to the state (n_fluid, and size(x) for all): a
