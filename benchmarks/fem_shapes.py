@@ -1,18 +1,15 @@
 """Finite-element Stokes reference for bodies of other shapes than the circle
 in the periodic channel: an ellipse, a rounded square, a turned rounded
-rectangle and a sharp-cornered square, at rest, in the flow driven by a body
-force. Independent of sphchannel; for checking the SPH code's body shapes.
+rectangle, a sharp-cornered square and an equilateral triangle, at rest, in
+the flow driven by a body force. Independent of sphchannel; for checking the
+SPH code's body shapes.
 
-Install and run as benchmarks/fem_reference.py (NGSolve, optional, only for
-the benchmarks; ``python3 -m venv .fem-venv && .fem-venv/bin/pip install
-ngsolve``)::
-
-    OMP_NUM_THREADS=1 .fem-venv/bin/python benchmarks/fem_shapes.py [--out DIR] [--levels 1 2 3]
-
-About 85 s on one core (fem_solver.py sets one thread), at most 6 GB: the
-largest mesh (570 000 unknowns, 33 s) is the sharp square's ungraded one a
-level finer; the other finest meshes take 5 to 13 s; --levels 0 1 2 about
-15 s. Writes fem_shapes.json and .md; the run time is in meta.run_seconds.
+Install as benchmarks/fem_reference.py (NGSolve, optional, only for the
+benchmarks); run ``OMP_NUM_THREADS=1 .fem-venv/bin/python
+benchmarks/fem_shapes.py [--out DIR] [--levels 1 2 3]``: about NNN s on one
+core, at most 6 GB (the largest mesh, 570 000 unknowns in 33 s, is the
+square's ungraded level 4); writes fem_shapes.json and .md (the run time in
+meta.run_seconds).
 
 The problems
 ------------
@@ -28,20 +25,23 @@ quarter circle of radius r tangent to the sides (body_shape = 'rectangle'
 and body_corner_radius of the SPH code; area 4 a b - (4 - pi) r^2): the
 rounded square (a = b = 2e-4 m, r = 0.5e-4 m, theta = 0, y_c = 5e-4 m), the
 turned rectangle (a = 2.6e-4 m, b = 1.7e-4 m, r = 0.6e-4 m, theta = 0.3 rad,
-y_c = 4e-4 m) and the sharp square (a = b = 2e-4 m, r = 0, y_c = 5e-4 m).
+y_c = 4e-4 m), the sharp square (a = b = 2e-4 m, r = 0, y_c = 5e-4 m); the
+triangle (body_shape 'polygon', cases/triangle_channel.nml): equilateral,
+side 4e-4 m, vertices (2.3094010767585030e-4, 0), (-1.1547005383792515e-4,
++-2e-4) m about its centroid (L/2, 4e-4 m), one pointing along +x.
 
 Definitions and signs as benchmarks/fem_moving.py: sigma = -p I + mu (grad
-u + grad u^T); forces (N/m) and the torque (N m/m) are those OF THE FLUID ON
-THE SOLID per unit depth and per period, F_B = int_B sigma . n ds with n out
-of the solid into the fluid, T = int ((r - r_c) x (sigma . n)) . e_z ds
-about the body's centre, counter-clockwise positive; drag = F_x, lift = F_y
-of the body. The pressure has mean zero over the fluid (only the walls' F_y
-depend on that). Q = (1/L) int_fluid u_x dA (cross-checked by Q_section =
-int_0^H u_x(0, y) dy), U = Q / H. Symmetry: the squares are fore-aft
-symmetric (x -> L - x with the velocity reversed maps the problem onto
-itself, p -> -p), so their lift and the walls' F_y are zero, and centred
-(y -> H - y), so their torque is zero; these are measured against the drag
-(forces) or the drag times the half-side a (torque).
+u + grad u^T); forces (N/m), torque (N m/m) OF THE FLUID ON THE SOLID per
+unit depth and period, F_B = int_B sigma . n ds (n out of the solid), T =
+int ((r - r_c) x (sigma . n)) . e_z ds about the body's centre (counter-
+clockwise); drag = F_x, lift = F_y of the body; mean pressure zero (only
+the walls' F_y depend on it). Q = (1/L) int_fluid u_x dA (cross-checked by
+Q_section = int_0^H u_x(0, y) dy), U = Q / H. Symmetry: the squares are
+fore-aft symmetric (x -> L - x with the velocity reversed maps the problem
+onto itself, p -> -p), so their lift and the walls' F_y are zero, and
+centred (y -> H - y), so their torque is zero; these are measured against
+the drag (forces) or the drag times the half-side a (torque). The triangle
+(off the centre line, not fore-aft symmetric) has no such zeros.
 
 Method
 ------
@@ -68,28 +68,26 @@ of curvature; netgen grades the size away from the two points).
 The sharp square's corners are re-entrant corners of the fluid (270
 degrees): the stress is singular like rho^(lambda - 1), lambda = 0.5445
 (Dean & Montagnon 1949; Moffatt 1964), rho the distance to the corner; the
-force stays finite. On the meshes of the rule above the drag converges at an
-order of about 2 lambda = 1.09 at best (erratically: the meshes are not
-nested), so the reference uses meshes graded towards the corners: netgen's
-RestrictH sets h = max(h_body (rho/R_GRADE)^(1 - MU_GRADE), rho_min) on
-rings of points round each corner (radii rho_min to R_GRADE, RING_STEP
-apart), and rho_min = RHO_MIN / 2^level at the corner; netgen's mesh grading
-(sizes growing by about 0.3 times the distance) fills in, so near a corner
-the size is about the smaller of rho_min + 0.3 rho and the radical law,
-both halved per level. The drag per level and the observed order from three
-successive levels, p = log2(|d_{n-1} - d_{n-2}| / |d_n - d_{n-1}|), are
-reported for the graded meshes (one level coarser than --levels too) and
-for the ungraded ones (one level finer too, with their error against the
-graded finest).
+force stays finite; the triangle's (300 degrees): lambda = 0.5122 (sin(2
+alpha lambda) + lambda sin(2 alpha) = 0, 2 alpha the fluid's angle). On the
+meshes of the rule above the drag converges at an order of about 2 lambda
+(1.09 at best, erratically: the meshes are not nested), so the reference for
+both uses meshes graded towards the corners: netgen's RestrictH sets h =
+max(h_body (rho/R_GRADE)^(1 - MU_GRADE), rho_min) on rings of points round
+each corner (radii rho_min to R_GRADE, RING_STEP apart), and rho_min =
+RHO_MIN / 2^level at the corner; netgen's mesh grading (sizes growing by
+about 0.3 times the distance) fills in, so near a corner the size is about
+the smaller of rho_min + 0.3 rho and the radical law, both halved per level.
+The drag per level and the observed order from three successive levels, p =
+log2(|d_{n-1} - d_{n-2}| / |d_n - d_{n-1}|), are reported for the graded
+meshes (the square's one level coarser than --levels too) and the square's
+ungraded ones (one level finer too, with their error against the graded).
 
-Checks (all reported)
----------------------
-* Momentum balance: the x-forces on body and walls add up to rho F times
-  the fluid's area, the y-forces to zero: with the reaction forces to solver
-  precision on the meshed area; against the exact area (L H minus pi a b,
-  4 a b - (4 - pi) r^2 or (2 a)^2; the meshed body area is checked against
-  it too); with the traction integrals a check of the discretisation.
-* Q against Q_section; traction against reaction; mesh convergence.
+Checks (all reported): momentum balance (the x-forces on body and walls add
+up to rho F times the fluid's area, the y-forces to zero: the reaction forces
+to solver precision on the meshed area; against the exact area, L H minus pi
+a b, 4 a b - (4 - pi) r^2 or the polygon's (shoelace), which the meshed body
+area is checked against too); Q against Q_section, traction against reaction.
 """
 
 from __future__ import annotations
@@ -122,7 +120,12 @@ SHAPES = {
                                  "r": 0.6e-4, "theta": 0.3, "centre": (0.5 * CH_L, 4.0e-4)},
     "square": {"kind": "rounded_rectangle", "a": 2.0e-4, "b": 2.0e-4, "r": 0.0, "theta": 0.0,
                "centre": (0.5 * CH_L, 5.0e-4)},
+    "triangle": {"kind": "polygon", "r": 0.0, "theta": 0.0, "centre": (0.5 * CH_L, 4.0e-4),
+                 "vertices": [(2.3094010767585030e-4, 0.0), (-1.1547005383792515e-4, 2e-4),
+                              (-1.1547005383792515e-4, -2e-4)]},
 }
+#: Graded towards their sharp corners (the others on the meshes of the rule).
+GRADED = ("square", "triangle")
 #: Zero by symmetry (see the docstring).
 ZERO = {k: {"Fy_body", "T_body", "Fy_bottom", "Fy_top"} if k.endswith("square") else set()
         for k in SHAPES}
@@ -147,6 +150,10 @@ QUANTITIES = ("U", "Q", "Q_section", *FORCES)
 
 def closed_form(sh: dict) -> dict:
     """Area, perimeter and smallest radius of curvature (metres)."""
+    if sh["kind"] == "polygon":
+        e = list(zip(sh["vertices"], sh["vertices"][1:] + sh["vertices"][:1]))
+        return {"area": 0.5 * sum(p[0] * q[1] - q[0] * p[1] for p, q in e),
+                "perimeter": sum(math.dist(p, q) for p, q in e), "rho_min": 0.0}
     a, b, r = sh["a"], sh["b"], sh["r"]
     if sh["kind"] == "ellipse":
         h = ((a - b) / (a + b)) ** 2          # Ramanujan's second approximation
@@ -160,6 +167,9 @@ def outline(sh: dict) -> tuple[list, list]:
     """The body's outline, counter-clockwise, over H: a list of segments
     ("line", p0, p1) or ("spline3", p0, control, p1) in local coordinates, and
     the special points (local): the sharp corners or the ellipse's tips."""
+    if sh["kind"] == "polygon":
+        v = [(x / CH_H, y / CH_H) for x, y in sh["vertices"]]
+        return [("line", p, q) for p, q in zip(v, v[1:] + v[:1])], v
     a, b, r = sh["a"] / CH_H, sh["b"] / CH_H, sh["r"] / CH_H
     if sh["kind"] == "ellipse":
         q = [(a, 0), (a, b), (0, b), (-a, b), (-a, 0), (-a, -b), (0, -b), (a, -b)]
@@ -188,6 +198,9 @@ def to_channel(sh: dict, p: tuple) -> tuple:
 
 def wall_gap(sh: dict) -> float:
     """Smallest body-wall gap over H (the support function of the outline)."""
+    if sh["kind"] == "polygon":
+        ys = [to_channel(sh, (x / CH_H, y / CH_H))[1] for x, y in sh["vertices"]]
+        return min(min(ys), 1.0 - max(ys))
     a, b, r = sh["a"] / CH_H, sh["b"] / CH_H, sh["r"] / CH_H
     nx, ny = math.sin(sh["theta"]), math.cos(sh["theta"])     # e_y in local axes
     if sh["kind"] == "ellipse":
@@ -254,15 +267,12 @@ def shape_mesh(sh: dict, level: int, graded: bool):
         h = hcurv if (s[0] == "spline3" and sh["kind"] != "ellipse") else hbody
         geo.Append([s[0], *ids], leftdomain=0, rightdomain=1, bc="cyl", maxh=h)
     mp = nm.MeshingParameters(maxh=hb)
-    npts = 0
-    if graded and sh["kind"] != "ellipse" and special:
-        pts = grading_points(sh, special, hbody, level)
-        npts = len(pts)
-        for x, y, h in pts:
-            mp.RestrictH(x, y, 0.0, h)
+    pts = grading_points(sh, special, hbody, level) if graded and sh["kind"] != "ellipse" else []
+    for x, y, h in pts:
+        mp.RestrictH(x, y, 0.0, h)
     mesh = ngs.Mesh(geo.GenerateMesh(mp=mp))
     mesh.Curve(ORDER)
-    sizes["restrict_points"] = npts
+    sizes["restrict_points"] = len(pts)
     return mesh, sizes
 
 
@@ -284,9 +294,8 @@ def solve_mesh(name: str, level: int, graded: bool) -> dict:
     mesh, sizes = shape_mesh(sh, level, graded)
     xc, yc = sh["centre"][0] / CH_H, sh["centre"][1] / CH_H
     s = CellFlow(mesh, ["cyl", "bottom", "top"], (xc, yc))
-    X = s.X
     x, y = ngs.x, ngs.y
-    gt = ngs.GridFunction(X)
+    gt = ngs.GridFunction(s.X)
     gt.components[0].Set(ngs.CF((-(y - yc), x - xc)), definedon=mesh.Boundaries("cyl"))
     v_torque = gt.vec.CreateVector()
     v_torque.data = gt.vec
@@ -314,8 +323,7 @@ def solve_mesh(name: str, level: int, graded: bool) -> dict:
                               definedon=mesh.Boundaries("cyl"), order=2 * ORDER + 4)
     V = F_BODY * CH_H ** 2 / NU                # velocity scale
     fs, ts = RHO * F_BODY * CH_H ** 2, RHO * F_BODY * CH_H ** 3
-    lx = CH_L / CH_H
-    Q = V * CH_H * s.flux() / lx
+    Q = V * CH_H * s.flux() / (CH_L / CH_H)
     names = {"cyl": "body", "bottom": "bottom", "top": "top"}
     q = {"U": Q / CH_H, "Q": Q,
          "Q_section": V * CH_H * ngs.Integrate(u_h[0], mesh, definedon=mesh.Boundaries("left")),
@@ -328,11 +336,9 @@ def solve_mesh(name: str, level: int, graded: bool) -> dict:
     out = {"level": level, "graded": graded, "ndof": s.ndof, "nel": s.nel, **sizes, **q,
            "body_area_mesh": CH_L * CH_H - area_fluid, "body_area_exact": cf["area"],
            "body_area_relerr": rel(CH_L * CH_H - area_fluid, cf["area"]),
-           "fluid_area_mesh": area_fluid,
-           "body_force_total": RHO * F_BODY * area_fluid,
+           "fluid_area_mesh": area_fluid, "body_force_total": RHO * F_BODY * area_fluid,
            "body_force_total_exact_area": RHO * F_BODY * (CH_L * CH_H - cf["area"]),
-           "last_refinement_step": step,
-           "h_min_over_H": min_edge(mesh),
+           "last_refinement_step": step, "h_min_over_H": min_edge(mesh),
            "seconds": 0.0, "factor_seconds": t_factor}
     out["seconds"] = time.perf_counter() - t0
     return out
@@ -367,35 +373,30 @@ def checks(q: dict, name: str) -> dict:
     c["body_area_relerr"] = q["body_area_relerr"]
     c["Q_section_vs_Q"] = rel(q["Q_section"], q["Q"])
     for k in FORCES:
-        if k in ZERO[name]:
-            c[f"{k}_traction_vs_reaction"] = abs(q[k + "_traction"] - q[k]) / scale_of(k, q, name)
-        else:
-            c[f"{k}_traction_vs_reaction"] = rel(q[k + "_traction"], q[k])
+        c[f"{k}_traction_vs_reaction"] = abs(q[k + "_traction"] - q[k]) / scale_of(k, q, name) \
+            if k in ZERO[name] else rel(q[k + "_traction"], q[k])
     return c
 
 
 def orders(values: list) -> list:
     """Observed orders p = log2(|d_{n-1} - d_{n-2}| / |d_n - d_{n-1}|)."""
-    out = []
-    for d0, d1, d2 in zip(values, values[1:], values[2:]):
-        a, b = abs(d1 - d0), abs(d2 - d1)
-        out.append(math.log2(a / b) if a > 0 and b > 0 else None)
-    return out
+    return [math.log2(abs(d1 - d0) / abs(d2 - d1)) if d1 != d0 and d2 != d1 else None
+            for d0, d1, d2 in zip(values, values[1:], values[2:])]
 
 
 def problem_entry(name: str, rows: list) -> dict:
     sh = SHAPES[name]
     fine, coarse = rows[-1], rows[-2]
     keys = list(QUANTITIES) + [k + "_traction" for k in FORCES]
-    return {"kind": sh["kind"], "a": sh["a"], "b": sh["b"], "r": sh["r"], "theta": sh["theta"],
+    return {"kind": sh["kind"], **{k: sh[k] for k in ("a", "b", "r", "theta", "vertices")
+                                   if k in sh},
             "x_c": sh["centre"][0], "y_c": sh["centre"][1], "closed_form": closed_form(sh),
             "wall_gap": wall_gap(sh) * CH_H, "levels": rows,
             "reference": {k: fine[k] for k in keys},
             "diff_two_finest": differences(coarse, fine, name, keys),
-            "diff_two_finest_kind": {k: "absolute / " + ("(|drag| a)" if k.startswith("T")
-                                                         else "|drag|")
-                                     if k.removesuffix("_traction") in ZERO[name]
-                                     else "relative" for k in keys},
+            "diff_two_finest_kind": {k: "relative" if k.removesuffix("_traction") not in ZERO[name]
+                                     else "absolute / (|drag| a)" if k.startswith("T")
+                                     else "absolute / |drag|" for k in keys},
             "zero_by_symmetry": sorted(ZERO[name]),
             "zero_over_scale": {k: abs(fine[k]) / scale_of(k, fine, name)
                                 for k in sorted(ZERO[name])},
@@ -441,7 +442,7 @@ def main(argv=None) -> int:
     cli.add_argument("--out", type=Path, default=RESULTS, help="results folder")
     cli.add_argument("--levels", type=int, nargs="+", default=[1, 2, 3],
                      help="mesh levels (the sharp square one coarser too, graded; its "
-                          "ungraded series one finer too)")
+                          "ungraded series one finer too; the triangle graded)")
     args = cli.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     levels = sorted(set(args.levels))
@@ -452,8 +453,8 @@ def main(argv=None) -> int:
     res = {}
     meshes = {}
     for name in SHAPES:
-        graded = name == "square"
-        rows = run_levels(name, sq_levels if graded else levels, graded)
+        graded = name in GRADED
+        rows = run_levels(name, sq_levels if name == "square" else levels, graded)
         res[name] = problem_entry(name, rows)
         meshes[name] = [{k: r[k] for k in ("level", "graded", "ndof", "nel", "h_bulk_over_H",
                                            "h_body_over_H", "h_curved_over_H", "h_min_over_H",
@@ -461,13 +462,14 @@ def main(argv=None) -> int:
                         for r in rows]
     sq = res["square"]
     uni = run_levels("square", sq_levels + [sq_levels[-1] + 1], graded=False)
-    sq["convergence_graded"] = convergence(sq["levels"])
+    for name in GRADED:
+        res[name]["convergence_graded"] = convergence(res[name]["levels"])
     sq["convergence_uniform"] = convergence(uni, ref=sq["reference"])
     sq["uniform_levels"] = uni
     meshes["square_uniform"] = [{k: r[k] for k in meshes["square"][0]} for r in uni]
     res["meta"] = {
         "script": "benchmarks/fem_shapes.py", "command": " ".join(sys.argv),
-        "levels": levels, "square_levels_graded": sq_levels,
+        "levels": levels, "square_levels_graded": sq_levels, "graded": list(GRADED),
         "square_levels_uniform": [r["level"] for r in uni], "order": ORDER,
         "rho": RHO, "nu": NU, "mu": MU, "H": CH_H, "L": CH_L, "F": F_BODY,
         "shapes": {k: {**v, "centre": list(v["centre"])} for k, v in SHAPES.items()},

@@ -23,7 +23,7 @@ def _fmt(v) -> str:
 
 def write_md(res: dict, path: Path, *, zero: dict) -> None:
     """fem_shapes.md from the results: the values at the finest level with the
-    two-finest differences, the checks, the sharp square's convergence, the meshes."""
+    two-finest differences, the checks, the sharp corners' convergence, the meshes."""
     m = res["meta"]
     names = [k for k in res if k != "meta"]
     L = ["# FEM reference: Stokes flow past bodies of other shapes in the periodic channel", "",
@@ -34,11 +34,13 @@ def write_md(res: dict, path: Path, *, zero: dict) -> None:
           "at angle theta (counter-clockwise) from the channel's:"), ""]
     desc = {"ellipse": "semi-axes a = {a:.2e} m, b = {b:.2e} m",
             "rounded_rectangle": "half-sides a = {a:.2e} m, b = {b:.2e} m, corner radius "
-                                 "r = {r:.2e} m"}
+                                 "r = {r:.2e} m",
+            "polygon": "polygon with vertices {v} m about its centroid (x_c, y_c), sharp corners"}
     for n in names:
         e = res[n]
-        d = desc[e["kind"]].format(**e)
-        if e["kind"] != "ellipse" and e["r"] == 0:
+        d = desc[e["kind"]].format(**e, v=", ".join(f"({x:.10e}, {y:.10e})"
+                                                     for x, y in e.get("vertices", [])))
+        if e["kind"] == "rounded_rectangle" and e["r"] == 0:
             d = d.split(", corner")[0] + ", sharp corners"
         L.append(f"* {n}: {d}, theta = {e['theta']:.6g} rad, y_c = {e['y_c']:.2e} m "
                  f"(smallest wall gap {e['wall_gap']:.4e} m); area {e['closed_form']['area']:.6e}"
@@ -47,8 +49,8 @@ def write_md(res: dict, path: Path, *, zero: dict) -> None:
                f"Taylor-Hood P{ORDER}/P{ORDER - 1} on netgen meshes curved to order {ORDER}, "
                f"the solver of fem_reference.py; mesh levels {m['levels']}, sizes halved per "
                f"level; the sharp square on meshes graded towards its corners, levels "
-               f"{m['square_levels_graded']}); {m['run_seconds']:.0f} s on one thread of an "
-               f"{m['cpu']}."), "",
+               f"{m['square_levels_graded']}, the triangle too, levels {m['levels']}); "
+               f"{m['run_seconds']:.0f} s on one thread of an {m['cpu']}."), "",
           ("Forces and torques: of the FLUID ON THE BODY (or wall), per unit depth and per "
            "period L, F = int sigma.n ds with n pointing out of the solid into the fluid; "
            "torque about the body's centre, counter-clockwise positive; reaction "
@@ -95,16 +97,22 @@ def write_md(res: dict, path: Path, *, zero: dict) -> None:
                  f"| {c['balance_y_traction_over_drag']:+.1e} | {f['body_area_mesh']:.10e} "
                  f"| {c['body_area_relerr']:.1e} | {c['Q_section_vs_Q']:.1e} |")
     L.append("")
-    L.append("## The sharp square: drag per level and observed order\n")
+    L.append("## Sharp corners (square, triangle): drag per level and observed order\n")
     L.append("p = log2(|d_{n-1} - d_{n-2}| / |d_n - d_{n-1}|) from three successive levels "
              "(given at the finest of the three); for the ungraded meshes also the relative "
              "errors of the drag and U against the finest graded values, and the drag "
-             "error's order log2(e_{n-1} / e_n).\n")
-    for key, title in (("convergence_graded", "graded towards the corners (the reference)"),
-                       ("convergence_uniform", "ungraded (the smooth shapes' rule)")):
-        cv = res["square"][key]
+             "error's order log2(e_{n-1} / e_n). The fluid's angle at a corner: 270 degrees at "
+             "the square's (stress ~ rho^(lambda - 1), lambda = 0.5445), 300 at the triangle's "
+             "(lambda = 0.5122).\n")
+    graded = "graded towards the corners (the reference)"
+    for n, key, title in (("square", "convergence_graded", graded),
+                          ("square", "convergence_uniform", "ungraded (the smooth shapes' rule)"),
+                          ("triangle", "convergence_graded", graded)):
+        if key not in res.get(n, {}):
+            continue
+        cv = res[n][key]
         err = "Fx_body_error_vs_graded" in cv
-        L.append(f"Meshes {title}:\n")
+        L.append(f"The {n}, meshes {title}:\n")
         L.append("| level | ndof | drag (N/m) | diff to previous | order p | U (m/s) | order p (U)"
                  + (" | drag error vs graded | order (error) | U error vs graded |" if err
                     else " |"))

@@ -19,6 +19,13 @@ Parts:
   agree to 1e-7).
 - ``array``: cases/cylinder_array.nml at phi = 0.2 and 0.4 (the radius
   a = L sqrt(phi / pi): not a whole number of dx) at 40, 60, 80 a side.
+- ``pysph``: cases/pysph_lattice_cylinders.nml (PySPH's example, Re about
+  2, to t = 2500 s) at 60 x 60 and as shipped (100 x 100) with fitted
+  particles, K against the finite-element spin-up at that time (the
+  lattice's rows and PySPH's own run: bodies.md). About 4 minutes.
+
+``--part`` runs one part and writes fitted_<part>.csv and .md beside the
+others.
 
 Writes fitted.csv, fitted.md, fitted.png (the errors against resolution)
 and fitted_particles.png (the ellipse's particles on the lattice and
@@ -111,16 +118,35 @@ def run_array(phi: float, n: int, mode: str, quick: bool) -> dict:
             "packing_seconds": summary.get("packing", {}).get("seconds", 0.0)}
 
 
+def run_pysph(n: int, quick: bool) -> dict:
+    from bodies import PYSPH, exact_k, fem_spin_up
+
+    settings = {"nx": n, "ny": n, "body_particles": "fitted", "write_vtk": False,
+                "write_profiles": False}
+    if quick:
+        settings |= {"t_end": 200.0, "output_interval": 100.0}
+    case = sphchannel.load_case(CASES / "pysph_lattice_cylinders.nml", **settings)
+    with tempfile.TemporaryDirectory() as folder:
+        result = sphchannel.run(case, out=folder)
+    last = result.measures[-1]
+    k_exact = exact_k(fem_spin_up(), last["t"])
+    return {"part": "pysph", "problem": "lattice_cylinders", "mode": "fitted", "nx": n, "ny": n,
+            "t": last["t"], "K_error": last["drag_coefficient"] / k_exact - 1,
+            "wall_seconds": result.wall_seconds, "pysph_K_error": PYSPH["K"] / k_exact - 1,
+            "pysph_wall_seconds": PYSPH["wall_seconds"]}
+
+
 def percent(value) -> str:
     return "" if value is None else f"{100 * value:+.2f} %"
 
 
 def write_markdown(path, rows, info) -> None:
     lines = ["# Bodies of other shapes, their particles fitted", "",
-             f"Run by `benchmarks/fitted.py` with {provenance_line(info)}.", "",
-             "## Shapes between the walls, Stokes flow, against fem_shapes.json", "",
-             ("| problem | particles | nx x ny | t (s) | Q | drag | lift / drag | torque "
-              "| wall s | packing s |"), "|---|---|---|---|---|---|---|---|---|---|"]
+             f"Run by `benchmarks/fitted.py` with {provenance_line(info)}."]
+    if any(r["part"] == "shapes" for r in rows):
+        lines += ["", "## Shapes between the walls, Stokes flow, against fem_shapes.json", "",
+                  ("| problem | particles | nx x ny | t (s) | Q | drag | lift / drag | torque "
+                   "| wall s | packing s |"), "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r["part"] == "shapes":
             lines.append(f"| {r['problem']} | {r['mode']} | {r['nx']} x {r['ny']} | {r['t']:.2f} "
@@ -128,14 +154,24 @@ def write_markdown(path, rows, info) -> None:
                          f"| {percent(r['lift_error_over_drag'])} | {percent(r['torque_error'])} "
                          f"| {r['wall_seconds']:.1f} "
                          f"| {r['packing_seconds']:.2f} |")
-    lines += ["", "## Square array against Sangani & Acrivos at the nominal phi", "",
-              "| phi | particles | n | a / dx | t (s) | K | wall s | packing s |",
-              "|---|---|---|---|---|---|---|---|"]
+    if any(r["part"] == "array" for r in rows):
+        lines += ["", "## Square array against Sangani & Acrivos at the nominal phi", "",
+                  "| phi | particles | n | a / dx | t (s) | K | wall s | packing s |",
+                  "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r["part"] == "array":
             lines.append(f"| {r['problem'][4:]} | {r['mode']} | {r['nx']} | {r['a_over_dx']:.2f} "
                          f"| {r['t']:.2f} | {percent(r['K_error'])} | {r['wall_seconds']:.1f} "
                          f"| {r['packing_seconds']:.2f} |")
+    if any(r["part"] == "pysph" for r in rows):
+        lines += ["", "## PySPH's lattice_cylinders, fitted, against the exact K(t)", "",
+                  "| n | t (s) | K | wall s | PySPH's K (100 x 100) | PySPH's wall s |",
+                  "|---|---|---|---|---|---|"]
+        for r in rows:
+            if r["part"] == "pysph":
+                lines.append(f"| {r['nx']} | {r['t']:.0f} | {percent(r['K_error'])} "
+                             f"| {r['wall_seconds']:.0f} | {percent(r['pysph_K_error'])} "
+                             f"| {r['pysph_wall_seconds']:.0f} |")
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -194,6 +230,8 @@ def main() -> int:
     cli = parser(__doc__.split("\n\n")[0])
     cli.add_argument("--particles", action="store_true",
                      help="draw fitted_particles.png only (seconds)")
+    cli.add_argument("--part", choices=("shapes", "array", "pysph"),
+                     help="run one part only (fitted_<part>.csv and .md)")
     args = cli.parse_args()
     folder = results_folder(args)
     info = provenance(threads=2)
@@ -201,17 +239,25 @@ def main() -> int:
         plot_particles(folder / "fitted_particles.png", info)
         return done(folder, ["fitted_particles.png"])
     rows = []
+    parts = [args.part] if args.part else ["shapes", "array", "pysph"]
     sizes = CHANNEL_SIZES[:1] if args.quick else CHANNEL_SIZES
     for name in ("ellipse", "rounded_square", "rounded_rectangle_turned", "square"):
-        for nx, ny in sizes:
+        for nx, ny in sizes if "shapes" in parts else ():
             for mode in MODES:
                 rows.append(run_shape(name, nx, ny, mode, args.quick))
                 print(rows[-1], flush=True)
     for phi in SANGANI_ACRIVOS:
-        for n in ARRAY_SIZES[:1] if args.quick else ARRAY_SIZES:
+        for n in (ARRAY_SIZES[:1] if args.quick else ARRAY_SIZES) if "array" in parts else ():
             for mode in MODES:
                 rows.append(run_array(phi, n, mode, args.quick))
                 print(rows[-1], flush=True)
+    for n in ((30,) if args.quick else (60, 100)) if "pysph" in parts else ():
+        rows.append(run_pysph(n, args.quick))
+        print(rows[-1], flush=True)
+    if args.part:
+        write_csv(folder / f"fitted_{args.part}.csv", rows, info)
+        write_markdown(folder / f"fitted_{args.part}.md", rows, info)
+        return done(folder, [f"fitted_{args.part}.csv", f"fitted_{args.part}.md"])
     write_csv(folder / "fitted.csv", rows, info)
     write_markdown(folder / "fitted.md", rows, info)
     plot(folder / "fitted.png", rows, info)

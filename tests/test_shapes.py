@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import sphchannel
 from conftest import CASES, fortran_executable, run_command
+from sphchannel.case import load_case_with_entries
 from sphchannel.output import read_checkpoint
 
 CHANNEL = CASES / "cylinder_channel.nml"
@@ -244,3 +245,80 @@ def test_fitted_layers_of_a_large_cylinder_in_a_periodic_array_stay_on_their_cir
     layers = math.ceil(case.derived["cutoff"] / dx - 1e-9)
     expected = sum(round(2 * math.pi * (a - (m - 0.5) * dx) / dx) for m in range(1, layers + 1))
     assert abs(case.derived["n_body"] - expected) <= layers
+
+
+TRIANGLE = "2.3094010767585030e-4 0, -1.1547005383792515e-4 2e-4, -1.1547005383792515e-4 -2e-4"
+POLYGON = {"body_shape": "polygon", "body_radius": 0.0,
+           "body_vertices": TRIANGLE + ", 2.3094010767585030e-4 0"}
+
+
+def test_a_polygon_has_its_area_and_moment_and_either_way_round_is_the_same():
+    """An equilateral triangle of side s about its centroid: area
+    sqrt(3) s^2 / 4 and J = sqrt(3) s^4 / 48, to rounding; its vertices
+    given clockwise make the same polygon."""
+    side = 4.0e-4
+    solid = body(sphchannel.load_case(CHANNEL, **POLYGON))
+    assert solid["shape"] == "polygon"
+    assert solid["area"] == pytest.approx(math.sqrt(3) * side**2 / 4, rel=1e-12)
+    assert solid["moment"] == pytest.approx(math.sqrt(3) * side**4 / 48, rel=1e-12)
+    clockwise = ", ".join(reversed(POLYGON["body_vertices"].split(", ")))
+    again = body(sphchannel.load_case(CHANNEL, **(POLYGON | {"body_vertices": clockwise})))
+    assert again["area"] == solid["area"] and again["moment"] == pytest.approx(solid["moment"])
+
+
+def test_a_vertex_file_is_read_into_the_case_which_it_then_no_longer_needs(tmp_path):
+    """body_vertices_file (relative to the case file's folder; a header
+    line and comments skipped, 'x, y' or 'x y') becomes body_vertices in
+    the case's canonical text: the case made of that text is the same,
+    with the file gone."""
+    case_file = tmp_path / "case.nml"
+    case_file.write_text(CHANNEL.read_text())
+    rows = [v.split() for v in POLYGON["body_vertices"].split(", ")]
+    (tmp_path / "triangle.csv").write_text(
+        "x,y\n# the centroid is the reference point\n"
+        + "\n".join(f"{x}, {y}" for x, y in rows) + "\n")
+    case = sphchannel.load_case(case_file, body_shape="polygon", body_radius=0.0,
+                                body_vertices_file="triangle.csv")
+    assert case.settings["body_vertices_file"] == []
+    assert case.settings["body_vertices"] == [POLYGON["body_vertices"]]   # the file's digits
+    (tmp_path / "triangle.csv").unlink()
+    again = load_case_with_entries(None, case.text.splitlines())
+    assert body(again)["area"] == body(case)["area"]
+
+
+@pytest.mark.parametrize("settings, kind, setting", [
+    ({"body_vertices_file": "no_such.csv"}, "file", "body_vertices_file"),
+    ({"body_vertices": "0 0, 1e-4 0, 0 1e-4"}, "combination", "body_vertices"),      # open
+    ({"body_vertices": "0 0, 1e-4 0, 0 0"}, "combination", "body_vertices"),         # 2 vertices
+    ({"body_vertices": "2e-4 2e-4, -2e-4 -2e-4, 2e-4 -2e-4, -2e-4 2e-4, 2e-4 2e-4"},
+     "combination", "body_vertices"),                                                # a bow tie
+    ({"body_vertices": "1e-4 1e-4, 3e-4 1e-4, 3e-4 3e-4, 1e-4 3e-4, 1e-4 1e-4"},
+     "combination", "body_vertices"),                    # the reference point outside it
+    ({"body_vertices": "0 0, 1e-4 zero, 0 1e-4, 0 0"}, "combination", "body_vertices"),
+    ({"body_shape": "circle", "body_radius": 2.5e-4}, "combination", "body_vertices"),
+])
+def test_bad_polygons_are_refused_in_one_line(settings, kind, setting):
+    with pytest.raises(sphchannel.CaseError) as caught:
+        sphchannel.load_case(CHANNEL, **(POLYGON | settings))
+    assert (caught.value.kind, caught.value.setting) == (kind, setting), str(caught.value)
+    assert "\n" not in str(caught.value)
+
+
+def test_fitted_particles_of_a_polygon_lie_at_their_depths(tmp_path):
+    """The triangle's layers on its inner offsets (sharp corners: the
+    offsets are smaller triangles), against the distance to its sides
+    computed here: within 2e-3 dx, the corners' particles included."""
+    case = sphchannel.load_case(CHANNEL, **(SHORT | POLYGON | {"body_particles": "fitted"}))
+    sphchannel.run(case, out=tmp_path)
+    state = read_checkpoint(tmp_path / "checkpoint.sphc")
+    mine = np.array(state["owner"]) == 3
+    u, v = local(np.array(state["x"])[mine], np.array(state["y"])[mine], 0.0)
+    corners = np.array([[float(a) for a in p.split()] for p in TRIANGLE.split(", ")])
+    depth = np.full(u.shape, np.inf)
+    for k in range(3):
+        a, b = corners[k], corners[(k + 1) % 3]
+        e = b - a
+        t = np.clip(((u - a[0]) * e[0] + (v - a[1]) * e[1]) / (e @ e), 0, 1)
+        depth = np.minimum(depth, np.hypot(u - a[0] - t * e[0], v - a[1] - t * e[1]))
+    depth /= case.derived["dx"]
+    assert np.abs(depth - (np.round(depth + 0.5) - 0.5)).max() < 2e-3

@@ -12,8 +12,9 @@ module sph_values
   public :: read_texts, reals_json, reals_text, texts_json, texts_text, is_real_text
   public :: text_item_length
 
-  !> The longest item of a list of texts (a settings list: one item a body).
-  integer, parameter :: text_item_length = 64
+  !> The longest item of a list of texts (a settings list: one item a body;
+  !> a polygon's vertices are one item).
+  integer, parameter :: text_item_length = 8192
 
   !> One item of a value: its text (quotes removed) and whether it was quoted.
   type :: value_t

@@ -2,6 +2,7 @@
 core_sources += files(
   'sph_namelist.f90',
   'sph_case_input.f90',
+  'sph_vertex_files.f90',
   'sph_schedule.f90',
   'sph_case_derive.f90',
   'sph_case_checks.f90',

@@ -6,6 +6,7 @@ module sph_case
   use sph_case_type, only: case_t
   use sph_settings, only: default_settings, check_settings, settings_text
   use sph_case_input, only: read_case_file, apply_overrides
+  use sph_vertex_files, only: read_vertex_files
   use sph_case_derive, only: derive_case
   use sph_case_checks, only: check_case
   implicit none
@@ -34,6 +35,8 @@ contains
     call apply_overrides(overrides, case%settings_t, status, message)
     if (status /= 0) return
     call check_settings(case%settings_t, status, message)
+    if (status /= 0) return
+    call read_vertex_files(path, case%settings_t, status, message)
     if (status /= 0) return
     call derive_case(case)
     call check_case(case, status, message)

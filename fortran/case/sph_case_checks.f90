@@ -17,7 +17,8 @@ module sph_case_checks
   use sph_solids, only: solid_t, motion_t, solids_of, first_body, pose_at, moves
   use sph_periodic, only: periodic_box_t, cell_box, separation, wrap_everywhere, wrap_periodic
   use sph_shapes, only: shape_extent, inscribed_radius, shape_outline, signed_distance, &
-    size_setting, size_problem, reach_radius
+    reach_radius
+  use sph_shape_checks, only: size_setting, size_problem
   implicit none
   private
   public :: check_case

@@ -268,7 +268,7 @@ contains
     case ('reals')
       text = 'a list of real numbers'
     case ('texts')
-      text = 'a list of quoted texts (at most 64 characters each)'
+      text = 'a list of quoted texts (at most 8192 characters each)'
     case default
       text = 'one quoted text'
     end select

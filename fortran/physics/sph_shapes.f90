@@ -30,24 +30,28 @@
 module sph_shapes
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
-  use sph_settings, only: body_shape_circle, body_shape_ellipse, body_shape_rectangle
+  use sph_settings, only: body_shape_circle, body_shape_ellipse, body_shape_rectangle, &
+    body_shape_polygon
+  use sph_polygons, only: parse_vertices, polygon_problem, polygon_distance, polygon_area, &
+    polygon_moment
   use sph_periodic, only: periodic_box_t, separation, wrap_everywhere
-  use sph_text, only: sci, fixed, number_text
+  use sph_text, only: sci, fixed, number_text, int_text
   use sph_shape_distances, only: ellipse_distance, rectangle_distance
   implicit none
   private
   public :: shape_t, shape_names, body_shape, plane_shape
+  public :: shape_circle, shape_ellipse, shape_rectangle, shape_polygon, shape_plane
   public :: signed_distance, shape_outline, shape_area, shape_moment, shape_extent
-  public :: inscribed_radius, reach_radius, size_setting, size_problem, shape_description
+  public :: inscribed_radius, reach_radius, shape_description
   public :: level_curve
 
   !> The shapes, by kind: a body's (the choices of body_shape), and a plane
   !> (a flat wall: the solid on one side of the line y = y_ref, across the
   !> whole period).
   integer, parameter :: shape_circle = body_shape_circle, shape_ellipse = body_shape_ellipse, &
-    shape_rectangle = body_shape_rectangle, shape_plane = 4
-  character(len=*), parameter :: shape_names(4) = [character(len=9) :: 'circle', 'ellipse', &
-    'rectangle', 'plane']
+    shape_rectangle = body_shape_rectangle, shape_polygon = body_shape_polygon, shape_plane = 5
+  character(len=*), parameter :: shape_names(5) = [character(len=9) :: 'circle', 'ellipse', &
+    'rectangle', 'polygon', 'plane']
 
   !> The rays of an outline: enough for the area and the moment to rounding
   !> on a smooth shape, and for a drawn outline; a multiple of 4, so that
@@ -65,6 +69,11 @@ module sph_shapes
                                        !< half-sides, along its own x and y
     real(dp) :: corner = 0             !< a rectangle's corner radius
     real(dp) :: angle = 0              !< its own x axis from the channel's x (rad)
+    !> A polygon's vertices in its own frame, counter-clockwise; whether its
+    !> text was closed and could be read (sph_polygons).
+    real(dp), allocatable :: vertex_x(:), vertex_y(:)
+    logical :: vertices_closed = .false., vertices_read = .true.
+    logical :: vertices_given = .false.  !< body_vertices has a text for it
     real(dp) :: side = 0               !< a plane: -1 the solid below y_ref, +1 above
     logical :: closed = .false.        !< it has an area (a plane has none)
   end type shape_t
@@ -87,6 +96,10 @@ contains
     shape%corner = value_of(c%body_corner_radius)
     shape%angle = value_of(c%body_angle)
     shape%closed = .true.
+    if (size(c%body_vertices) >= k) shape%vertices_given = len_trim(c%body_vertices(k)) > 0
+    if (shape%kind == shape_polygon .and. size(c%body_vertices) >= k) &
+      call parse_vertices(c%body_vertices(k), shape%vertex_x, shape%vertex_y, &
+        shape%vertices_closed, shape%vertices_read)
   contains
     pure real(dp) function value_of(list)
       real(dp), intent(in) :: list(:)
@@ -94,64 +107,6 @@ contains
       if (size(list) >= k) value_of = list(k)
     end function value_of
   end function body_shape
-
-  !> What is wrong with the sizes of a body's shape ('' if nothing), for
-  !> the refusal that names setting `name` with `value`.
-  subroutine size_problem(shape, name, value, accepted)
-    type(shape_t), intent(in) :: shape
-    character(len=:), allocatable, intent(out) :: name, value, accepted
-    name = ''; value = ''; accepted = ''
-    ! A size of another shape is a mistake, not a value to ignore.
-    if (shape%kind /= shape_circle .and. shape%radius /= 0) then
-      name = 'body_radius'; value = number_text(shape%radius)
-      accepted = '0 for ' // trim(merge('an', 'a ', shape%kind == shape_ellipse)) // ' ' &
-        // trim(shape_names(shape%kind)) // ' (a circle''s radius)'
-      return
-    else if (shape%kind == shape_circle .and. (shape%semi_x /= 0 .or. shape%semi_y /= 0)) then
-      name = merge('body_semi_axis_x', 'body_semi_axis_y', shape%semi_x /= 0)
-      value = number_text(max(shape%semi_x, shape%semi_y))
-      accepted = '0 for a circle (its size is body_radius)'
-      return
-    else if (shape%kind /= shape_rectangle .and. shape%corner /= 0) then
-      name = 'body_corner_radius'; value = number_text(shape%corner)
-      accepted = '0 for ' // trim(merge('an', 'a ', shape%kind == shape_ellipse)) // ' ' &
-        // trim(shape_names(shape%kind)) // ' (a rectangle''s corners)'
-      return
-    end if
-    select case (shape%kind)
-    case (shape_circle)
-      if (shape%radius > 0) return
-      name = 'body_radius'; value = '0'
-      accepted = 'a radius > 0 [m] for a circle'
-    case (shape_ellipse, shape_rectangle)
-      if (shape%semi_x > 0 .and. shape%semi_y > 0) then
-        if (shape%kind == shape_ellipse .or. shape%corner <= min(shape%semi_x, shape%semi_y)) &
-          return
-        name = 'body_corner_radius'; value = number_text(shape%corner)
-        accepted = 'at most the smaller half-side, ' &
-          // number_text(min(shape%semi_x, shape%semi_y)) &
-          // ' m'
-        return
-      end if
-      name = merge('body_semi_axis_x', 'body_semi_axis_y', .not. shape%semi_x > 0)
-      value = '0'
-      accepted = 'a size > 0 [m] for ' // trim(merge('an ellipse ', 'a rectangle', &
-        shape%kind == shape_ellipse))
-    end select
-  end subroutine size_problem
-
-  !> The setting that holds the size of a body of this shape, and its
-  !> value, for the refusals that name it (the smaller of two).
-  pure subroutine size_setting(shape, name, value)
-    type(shape_t), intent(in) :: shape
-    character(len=:), allocatable, intent(out) :: name
-    real(dp), intent(out) :: value
-    name = 'body_radius'
-    value = shape%radius
-    if (shape%kind == shape_circle) return
-    name = merge('body_semi_axis_x', 'body_semi_axis_y', shape%semi_x <= shape%semi_y)
-    value = min(shape%semi_x, shape%semi_y)
-  end subroutine size_setting
 
   !> The shape in the report's words: 'circle at (x, y) m, radius a m =
   !> a/dx dx'.
@@ -170,6 +125,11 @@ contains
         // ' m = ' // fixed(shape%semi_x / dx) // ' x ' // fixed(shape%semi_y / dx) // ' dx'
       if (shape%kind == shape_rectangle .and. shape%corner > 0) &
         text = text // ', corners ' // sci(shape%corner) // ' m'
+      if (shape%angle /= 0) text = text // ', at ' // fixed(shape%angle) // ' rad'
+    case (shape_polygon)
+      text = 'polygon at (' // sci(shape%x_ref) // ', ' // sci(shape%y_ref) // ') m, ' &
+        // int_text(size(shape%vertex_x)) // ' vertices, reaching ' &
+        // fixed(reach_radius(shape) / dx) // ' dx'
       if (shape%angle /= 0) text = text // ', at ' // fixed(shape%angle) // ' rad'
     case (shape_plane)
       text = 'plane y = ' // sci(shape%y_ref) // ' m'
@@ -206,13 +166,15 @@ contains
       if (r > 0) then
         normal_x = dx / r; normal_y = dy / r
       end if
-    case (shape_ellipse, shape_rectangle)
+    case (shape_ellipse, shape_rectangle, shape_polygon)
       ! In the body's own frame: r_local = R(-angle) r, the normal back by R(angle).
       c_turn = cos(shape%angle); s_turn = sin(shape%angle)
       local_x = c_turn * dx + s_turn * dy
       local_y = -s_turn * dx + c_turn * dy
       if (shape%kind == shape_ellipse) then
         call ellipse_distance(shape%semi_x, shape%semi_y, local_x, local_y, d, n_x, n_y)
+      else if (shape%kind == shape_polygon) then
+        call polygon_distance(shape%vertex_x, shape%vertex_y, local_x, local_y, d, n_x, n_y)
       else
         call rectangle_distance(shape%semi_x, shape%semi_y, shape%corner, local_x, local_y, &
           d, n_x, n_y)
@@ -343,6 +305,8 @@ contains
       area = pi * shape%semi_x * shape%semi_y
     case (shape_rectangle)
       area = 4 * shape%semi_x * shape%semi_y - (4 - pi) * shape%corner**2
+    case (shape_polygon)
+      area = polygon_area(shape%vertex_x, shape%vertex_y)
     case default
       area = 0
     end select
@@ -369,6 +333,8 @@ contains
       quarter = pi * r**4 / 8 + 2 * (r**3 / 3) * (a - r + b - r) &
         + (pi * r**2 / 4) * ((a - r)**2 + (b - r)**2)
       moment = 4 * a * b * (a**2 + b**2) / 3 - 4 * (square - quarter)
+    case (shape_polygon)
+      moment = polygon_moment(shape%vertex_x, shape%vertex_y)
     case default
       moment = 0
     end select
@@ -408,6 +374,15 @@ contains
       extent = [0.0_dp, box%length, shape%y_ref, shape%y_ref]
       return
     end if
+    if (shape%kind == shape_polygon) then   ! the turned vertices' box
+      associate (c_turn => cos(shape%angle), s_turn => sin(shape%angle))
+        extent = shape%x_ref + [minval(c_turn * shape%vertex_x - s_turn * shape%vertex_y), &
+          maxval(c_turn * shape%vertex_x - s_turn * shape%vertex_y), 0.0_dp, 0.0_dp]
+        extent(3:4) = shape%y_ref + [minval(s_turn * shape%vertex_x + c_turn * shape%vertex_y), &
+          maxval(s_turn * shape%vertex_x + c_turn * shape%vertex_y)]
+      end associate
+      return
+    end if
     call half_widths(shape, half_x, half_y)
     extent = [shape%x_ref - half_x, shape%x_ref + half_x, shape%y_ref - half_y, &
       shape%y_ref + half_y]
@@ -425,6 +400,8 @@ contains
     case (shape_rectangle)
       radius = sqrt((shape%semi_x - shape%corner)**2 + (shape%semi_y - shape%corner)**2) &
         + shape%corner
+    case (shape_polygon)
+      radius = maxval(hypot(shape%vertex_x, shape%vertex_y))
     case default
       radius = 0
     end select

@@ -166,7 +166,7 @@ def check_block(s: dict) -> list[str]:
     name = s["name"]
     accepted = fortran_string(accepted_text(s))
     if "choices" in s and s["type"] == "texts":
-        test = " .or. ".join(f"s%{name}(k) == '{c}'" for c in s["choices"])
+        test = " .or. &\n          ".join(f"s%{name}(k) == '{c}'" for c in s["choices"])
         return [f"    do k = 1, size(s%{name})",
                 f"      if (.not. ({test})) &",
                 f"        call refuse('{name}', trim(s%{name}(k)), &\n        {accepted})",
