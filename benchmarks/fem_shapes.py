@@ -6,10 +6,10 @@ SPH code's body shapes.
 
 Install as benchmarks/fem_reference.py (NGSolve, optional, only for the
 benchmarks); run ``OMP_NUM_THREADS=1 .fem-venv/bin/python
-benchmarks/fem_shapes.py [--out DIR] [--levels 1 2 3]``: about NNN s on one
-core, at most 6 GB (the largest mesh, 570 000 unknowns in 33 s, is the
-square's ungraded level 4); writes fem_shapes.json and .md (the run time in
-meta.run_seconds).
+benchmarks/fem_shapes.py [--out DIR] [--levels 1 2 3]``: about 105 s on one
+core, at most 6 GB (the largest mesh, 570 000 unknowns in 35 s, is the
+square's ungraded level 4; the triangle's finest 17 s); writes fem_shapes.json
+and .md (the run time in meta.run_seconds).
 
 The problems
 ------------

@@ -21,6 +21,13 @@ def _fmt(v) -> str:
     return "-" if v is None else f"{v:.2f}"
 
 
+def _order(cv: dict, k: str, i: int) -> str:
+    """The order at level index i, marked s when the last two changes have opposite signs."""
+    v = cv[k]
+    return _fmt(cv[k + "_order"][i - 2]) + ("s" if (v[i] - v[i - 1]) * (v[i - 1] - v[i - 2]) < 0
+                                            else "")
+
+
 def write_md(res: dict, path: Path, *, zero: dict) -> None:
     """fem_shapes.md from the results: the values at the finest level with the
     two-finest differences, the checks, the sharp corners' convergence, the meshes."""
@@ -103,7 +110,8 @@ def write_md(res: dict, path: Path, *, zero: dict) -> None:
              "errors of the drag and U against the finest graded values, and the drag "
              "error's order log2(e_{n-1} / e_n). The fluid's angle at a corner: 270 degrees at "
              "the square's (stress ~ rho^(lambda - 1), lambda = 0.5445), 300 at the triangle's "
-             "(lambda = 0.5122).\n")
+             "(lambda = 0.5122). An order marked s: the last two changes have opposite signs "
+             "(not monotone there, so p is no estimate of an asymptotic order).\n")
     graded = "graded towards the corners (the reference)"
     for n, key, title in (("square", "convergence_graded", graded),
                           ("square", "convergence_uniform", "ungraded (the smooth shapes' rule)"),
@@ -120,8 +128,8 @@ def write_md(res: dict, path: Path, *, zero: dict) -> None:
         for i, lev in enumerate(cv["levels"]):
             row = [str(lev), str(cv["ndof"][i]), f"{cv['Fx_body'][i]:.10e}",
                    f"{cv['Fx_body_diff_successive'][i - 1]:.1e}" if i else "-",
-                   _fmt(cv["Fx_body_order"][i - 2]) if i >= 2 else "-",
-                   f"{cv['U'][i]:.10e}", _fmt(cv["U_order"][i - 2]) if i >= 2 else "-"]
+                   _order(cv, "Fx_body", i) if i >= 2 else "-",
+                   f"{cv['U'][i]:.10e}", _order(cv, "U", i) if i >= 2 else "-"]
             if err:
                 row += [f"{cv['Fx_body_error_vs_graded'][i]:.1e}",
                         _fmt(cv["Fx_body_error_order"][i - 1]) if i else "-",

@@ -188,9 +188,9 @@ def test_a_fitted_run_packs_the_same_bits_on_any_thread_count_and_a_restart_does
         tmp_path):
     """The packing moves every particle from the positions of the iteration
     before, so that its sums do not depend on the threads: one thread gives
-    two threads' forces.csv byte for byte; a restart from the checkpoint
-    takes the packed state as it is (no packing line) and runs on bit for
-    bit."""
+    two threads' forces.csv byte for byte (each packs: no store); a restart
+    from the checkpoint takes the packed state as it is (no packing line)
+    and runs on bit for bit."""
     settings = ["nx=30", "ny=20", "body_particles='fitted'", "write_vtk=.false.",
                 "force_interval=5", "output_times=0.02, 0.04", "steady_tol=0"]
 
@@ -199,7 +199,7 @@ def test_a_fitted_run_packs_the_same_bits_on_any_thread_count_and_a_restart_does
         args += [a for s in settings + [f"t_end={t_end}"] for a in ("--set", s)]
         if restart:
             args += ["--restart", str(restart)]
-        done = run_command(args, threads=threads)
+        done = run_command(args, threads=threads, SPHCHANNEL_PACKINGS="off")
         assert done.returncode == 0, done.stderr
         return done.stdout
 
@@ -322,3 +322,34 @@ def test_fitted_particles_of_a_polygon_lie_at_their_depths(tmp_path):
         depth = np.minimum(depth, np.hypot(u - a[0] - t * e[0], v - a[1] - t * e[1]))
     depth /= case.derived["dx"]
     assert np.abs(depth - (np.round(depth + 0.5) - 0.5)).max() < 2e-3
+
+
+def test_a_second_run_of_the_same_geometry_takes_the_stored_packing(tmp_path, monkeypatch):
+    """The store (SPHCHANNEL_PACKINGS; the test session's own folder): the
+    second run of a geometry, with another force, reads the packing the
+    first wrote, says so, and starts from the same bits (its t = 0 row of
+    forces.csv equals a run that packed, at that force); a third with the
+    body moved packs again."""
+    def run(out, **settings):
+        case = sphchannel.load_case(CHANNEL, **(SHORT | ELLIPSE | {"body_particles": "fitted"}
+                                                | settings))
+        result = sphchannel.run(case, out=out)
+        return result, json.loads((out / "summary.json").read_text())["packing"]
+
+    monkeypatch.setenv("SPHCHANNEL_PACKINGS", str(tmp_path / "store"))   # empty at first
+    _, first = run(tmp_path / "first")
+    again, second = run(tmp_path / "second", body_force=2e-3)
+    assert not first["stored"] and second["stored"]
+    assert "a stored packing, read from" in again.final_line
+    assert second["iterations"] == first["iterations"]
+    state_first = read_checkpoint(tmp_path / "first" / "checkpoint.sphc")
+    monkeypatch.setenv("SPHCHANNEL_PACKINGS", "off")
+    _, packed = run(tmp_path / "packed", body_force=2e-3)
+    monkeypatch.setenv("SPHCHANNEL_PACKINGS", str(tmp_path / "store"))
+    assert not packed["stored"]
+    rows = [(tmp_path / name / "forces.csv").read_text().splitlines()[1]
+            for name in ("second", "packed")]
+    assert rows[0] == rows[1]
+    _, moved = run(tmp_path / "moved", body_x=[7.4e-4])
+    assert not moved["stored"]
+    assert state_first["n_fluid"] > 0

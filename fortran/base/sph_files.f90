@@ -12,7 +12,7 @@ module sph_files
   private
   public :: output_file_t, open_output, write_line, write_bytes, write_values, &
     close_output, discard_output, make_folders, remove_file, file_exists, copy_lines, &
-    folder_of, same_path
+    folder_of, same_path, rename_file
 
   !> Raw values into a binary file (native byte order).
   interface write_values
@@ -330,6 +330,14 @@ contains
       return
     end do
   end subroutine make_folders
+
+  !> Renames old onto new (atomic on one file system: a reader sees the
+  !> old file or the new one whole).
+  subroutine rename_file(old, new, ok)
+    character(len=*), intent(in) :: old, new
+    logical, intent(out) :: ok
+    ok = c_rename(c_text(old), c_text(new)) == 0
+  end subroutine rename_file
 
   subroutine remove_file(path)
     character(len=*), intent(in) :: path

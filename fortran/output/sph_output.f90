@@ -224,6 +224,7 @@ contains
     type(packing_t), intent(in) :: packing
     character(len=:), allocatable :: json
     type(json_object_t) :: j
+    call j%add('stored', packing%stored)
     call j%add('iterations', packing%iterations)
     call j%add('seconds', packing%seconds)
     call j%add('residual_start', packing%residual_start)

@@ -51,6 +51,7 @@ module sph_packing
   !> What a packing did (the run report's packing line and summary.json).
   type :: packing_t
     logical :: done = .false.
+    logical :: stored = .false.      !< read from the store of packings, not packed
     integer :: iterations = 0
     real(dp) :: residual_start = 0   !< max h |g_i| over the fluid on the lattice
     real(dp) :: residual = 0         !< max h |g_i| at the end

@@ -8,7 +8,8 @@
 !> body's at the lattice points inside it within the kernel support of its
 !> surface, row by row (a lattice point inside a body holds no fluid
 !> particle), or with body_particles = 'fitted' on its offset curves
-!> (sph_body_particles), the fluid then packed around them (sph_packing).
+!> (sph_body_particles), the fluid then packed around them by the run
+!> (sph_packing, sph_packing_store).
 !> Every particle has mass rho0 dx^2 (a fitted body's particles rho0 times
 !> their areas, the fluid around them its share of the cell less the
 !> shapes). columns is nx, or 1 when the run steps one column for the
@@ -24,9 +25,9 @@ module sph_particles
   use sph_periodic, only: wrap_periodic
   use sph_periodic, only: cell_box
   use sph_solids, only: solid_t, solids_of, body_holding, set_solid_motion, velocity_at, &
-    bottom_wall, top_wall, first_body
+    bottom_wall, top_wall
   use sph_body_particles, only: fitted_points, fitted_layers
-  use sph_packing, only: packing_t, pack_fluid
+  use sph_packing, only: packing_t
   use sph_shapes, only: signed_distance
   use sph_settings, only: body_particles_fitted
   implicit none
@@ -163,16 +164,11 @@ contains
     state%rho = case%rho0
     state%p = 0
     state%mass = merge(mass_of, case%rho0 * case%dx**2, mass_of > 0)
-    if (case%body_particles_kind == body_particles_fitted .and. case%n_bodies > 0) then
-      ! The fluid fills the cell less the shapes' areas exactly (phi_eff =
-      ! phi), then is packed around the fitted bodies.
+    ! With fitted bodies the fluid fills the cell less the shapes' areas
+    ! exactly (phi_eff = phi); the run then packs it (sph_packing_store).
+    if (case%body_particles_kind == body_particles_fitted .and. case%n_bodies > 0) &
       state%mass(:state%n_fluid) = case%rho0 * case%length * case%height &
         * (1 - case%solid_fraction) / state%n_fluid
-      call pack_fluid(case, state%x, state%y, state%n_fluid, state%mass / case%rho0, &
-        [(state%solids(k)%shape, k = first_body(case), size(state%solids))], state%packing)
-      state%wraps(:state%n_fluid) = 0
-      state%wraps_y(:state%n_fluid) = 0
-    end if
 
   contains
 

@@ -19,6 +19,7 @@
 module sph_run
   use sph_kinds, only: dp
   use sph_case_type, only: case_t
+  use sph_packing_store, only: pack_around_bodies, packing_text
   use sph_particles, only: initial_state, copy_state, add_fluid_particles
   use sph_solids, only: solids_of, set_solid_motion
   use sph_periodic, only: wrap_periodic
@@ -51,7 +52,6 @@ module sph_run
   integer, parameter :: event_unstable = 3     !< blew up (run%diagnosis, run%line)
   integer, parameter :: event_failed = 4       !< a file could not be written (run%line)
   integer, parameter :: event_interrupted = 5  !< stopped with a checkpoint (run%line)
-
 
 contains
 
@@ -108,6 +108,7 @@ contains
     else
       allocate (run%series_times(0), run%series_listed(0))
       call initial_state(case, run%state)
+      call pack_around_bodies(case, run%state)
       run%u_last = run%state%u(:run%state%n_fluid)
       run%v_last = run%state%v(:run%state%n_fluid)
     end if
@@ -488,12 +489,7 @@ contains
       line = line // ', ' // sci(steps_per_second(run)) // ' particle-steps/s on ' &
         // int_text(run%threads) // trim(merge(' thread ', ' threads', run%threads == 1))
     end if
-    associate (packing => run%state%packing)
-      if (packing%done) line = line // '; the fluid packed around the bodies in ' &
-        // number_text(packing%seconds) // ' s, ' // int_text(packing%iterations) &
-        // ' iterations, residual ' // number_text(packing%residual_start) // ' -> ' &
-        // number_text(packing%residual)
-    end associate
+    line = line // packing_text(run%state%packing)
   end function timing_line
 
 end module sph_run
