@@ -19,6 +19,11 @@ Parts:
   agree to 1e-7).
 - ``array``: cases/cylinder_array.nml at phi = 0.2 and 0.4 (the radius
   a = L sqrt(phi / pi): not a whole number of dx) at 40, 60, 80 a side.
+- ``cylinders``: a cylinder between the walls in the four geometries of
+  fem_reference.json (A, B: blockage 0.5, centred and 0.1 H below; C, D:
+  0.25, centred and 0.2 H below) at 60 x 40, 90 x 60, 120 x 80, the mean
+  speed U and the drag against its Stokes reference at the nominal radius.
+  About 8 minutes.
 - ``pysph``: cases/pysph_lattice_cylinders.nml (PySPH's example, Re about
   2, to t = 2500 s) at 60 x 60 and as shipped (100 x 100) with fitted
   particles, K against the finite-element spin-up at that time (the
@@ -68,6 +73,12 @@ STEADY = {"steady_tol": 2e-4, "output_interval": 0.1, "write_vtk": False,
 
 def shape_settings(problem: dict) -> dict:
     """The &bodies settings of a problem of fem_shapes.json."""
+    if problem["kind"] == "polygon":   # its vertices, the first again at the end
+        vertices = problem["vertices"] + problem["vertices"][:1]
+        return {"body_shape": ["polygon"], "body_x": [problem["x_c"]],
+                "body_y": [problem["y_c"]], "body_radius": [0.0],
+                "body_vertices": [", ".join(f"{x!r} {y!r}" for x, y in vertices)],
+                "body_angle": [problem["theta"]]}
     kind = "ellipse" if problem["kind"] == "ellipse" else "rectangle"
     out = {"body_shape": [kind], "body_x": [problem["x_c"]], "body_y": [problem["y_c"]],
            "body_radius": [0.0], "body_semi_axis_x": [problem["a"]],
@@ -118,6 +129,27 @@ def run_array(phi: float, n: int, mode: str, quick: bool) -> dict:
             "packing_seconds": summary.get("packing", {}).get("seconds", 0.0)}
 
 
+def run_cylinder(geometry: str, nx: int, ny: int, mode: str, quick: bool) -> dict:
+    from bodies_channel import FEM as CHANNEL_FEM
+    from bodies_channel import stokes_reference
+
+    g = CHANNEL_FEM["geometries"][geometry]
+    settings = STEADY | {"nx": nx, "ny": ny, "body_y": [g["y_c"]], "body_radius": [g["a"]],
+                         "body_particles": mode}
+    if quick:
+        settings |= {"t_end": 0.02, "output_interval": 0.01}
+    case = sphchannel.load_case(CASES / "cylinder_channel.nml", **settings)
+    with tempfile.TemporaryDirectory() as folder:
+        result = sphchannel.run(case, out=folder)
+    last = result.measures[-1]
+    ref = stokes_reference(geometry, case.settings["body_force"])
+    return {"part": "cylinders", "problem": geometry, "mode": mode, "nx": nx, "ny": ny,
+            "t": last["t"], "a_over_dx": g["a"] / case.derived["dx"],
+            "U_error": last["flow_rate"] / case.settings["height"] / ref["U"] - 1,
+            "drag_error": last["body_forces"][0][0] / ref["drag"] - 1,
+            "wall_seconds": result.wall_seconds}
+
+
 def run_pysph(n: int, quick: bool) -> dict:
     from bodies import PYSPH, exact_k, fem_spin_up
 
@@ -163,6 +195,15 @@ def write_markdown(path, rows, info) -> None:
             lines.append(f"| {r['problem'][4:]} | {r['mode']} | {r['nx']} | {r['a_over_dx']:.2f} "
                          f"| {r['t']:.2f} | {percent(r['K_error'])} | {r['wall_seconds']:.1f} "
                          f"| {r['packing_seconds']:.2f} |")
+    if any(r["part"] == "cylinders" for r in rows):
+        lines += ["", "## A cylinder between the walls (fem_reference.json), Stokes flow", "",
+                  "| geometry | particles | nx x ny | a / dx | t (s) | U | drag | wall s |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            if r["part"] == "cylinders":
+                lines.append(f"| {r['problem']} | {r['mode']} | {r['nx']} x {r['ny']} "
+                             f"| {r['a_over_dx']:.2f} | {r['t']:.2f} | {percent(r['U_error'])} "
+                             f"| {percent(r['drag_error'])} | {r['wall_seconds']:.1f} |")
     if any(r["part"] == "pysph" for r in rows):
         lines += ["", "## PySPH's lattice_cylinders, fitted, against the exact K(t)", "",
                   "| n | t (s) | K | wall s | PySPH's K (100 x 100) | PySPH's wall s |",
@@ -230,7 +271,7 @@ def main() -> int:
     cli = parser(__doc__.split("\n\n")[0])
     cli.add_argument("--particles", action="store_true",
                      help="draw fitted_particles.png only (seconds)")
-    cli.add_argument("--part", choices=("shapes", "array", "pysph"),
+    cli.add_argument("--part", choices=("shapes", "array", "cylinders", "pysph"),
                      help="run one part only (fitted_<part>.csv and .md)")
     args = cli.parse_args()
     folder = results_folder(args)
@@ -239,9 +280,9 @@ def main() -> int:
         plot_particles(folder / "fitted_particles.png", info)
         return done(folder, ["fitted_particles.png"])
     rows = []
-    parts = [args.part] if args.part else ["shapes", "array", "pysph"]
+    parts = [args.part] if args.part else ["shapes", "array", "cylinders", "pysph"]
     sizes = CHANNEL_SIZES[:1] if args.quick else CHANNEL_SIZES
-    for name in ("ellipse", "rounded_square", "rounded_rectangle_turned", "square"):
+    for name in ("ellipse", "rounded_square", "rounded_rectangle_turned", "square", "triangle"):
         for nx, ny in sizes if "shapes" in parts else ():
             for mode in MODES:
                 rows.append(run_shape(name, nx, ny, mode, args.quick))
@@ -250,6 +291,11 @@ def main() -> int:
         for n in (ARRAY_SIZES[:1] if args.quick else ARRAY_SIZES) if "array" in parts else ():
             for mode in MODES:
                 rows.append(run_array(phi, n, mode, args.quick))
+                print(rows[-1], flush=True)
+    for geometry in ("A", "B", "C", "D") if "cylinders" in parts else ():
+        for nx, ny in sizes:
+            for mode in MODES:
+                rows.append(run_cylinder(geometry, nx, ny, mode, args.quick))
                 print(rows[-1], flush=True)
     for n in ((30,) if args.quick else (60, 100)) if "pysph" in parts else ():
         rows.append(run_pysph(n, args.quick))
