@@ -105,8 +105,8 @@ def run_shape(name: str, nx: int, ny: int, mode: str, quick: bool) -> dict:
             "drag_error": fx / ref["Fx_body"] - 1,
             "lift_error_over_drag": (fy - ref["Fy_body"]) / abs(ref["Fx_body"]),
             "torque_error": (last["body_torques"][0] / ref["T_body"] - 1
-                             if abs(ref["T_body"]) > 1e-6 * abs(ref["Fx_body"]) * problem["a"]
-                             else None),
+                             if abs(ref["T_body"]) > 1e-6 * abs(ref["Fx_body"]) * 1e-4
+                             else None),   # (zero by symmetry: |T| ~ 1e-19 N m/m)
             "wall_seconds": result.wall_seconds,
             "packing_seconds": summary.get("packing", {}).get("seconds", 0.0)}
 

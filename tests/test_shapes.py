@@ -172,6 +172,10 @@ def test_the_packing_settles_and_fills_the_cell_less_the_shape(tmp_path):
     packing = json.loads((tmp_path / "summary.json").read_text())["packing"]
     assert packing["residual_start"] > 0.05 and packing["residual"] <= 1e-3
     assert packing["iterations"] < 1000
+    # The density summation over the packed fluid: within 2 % of its value
+    # on the lattice (the ellipse's packing gives about 1 %: the fluid next
+    # to the body's layers is not a lattice).
+    assert 0 < packing["density_deviation"] < 0.02
     state = read_checkpoint(tmp_path / "checkpoint.sphc")
     n = state["n_fluid"]
     u, v = local(np.array(state["x"][:n]), np.array(state["y"][:n]), ELLIPSE["body_angle"])

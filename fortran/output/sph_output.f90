@@ -230,6 +230,7 @@ contains
     call j%add('residual_start', packing%residual_start)
     call j%add('residual', packing%residual)
     call j%add('largest_step', packing%largest_step)
+    call j%add('density_deviation', packing%density_deviation)
     json = j%text()
   end function packing_json
 

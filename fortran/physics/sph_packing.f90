@@ -31,7 +31,7 @@ module sph_packing
   use sph_periodic, only: periodic_box_t, cell_box, separation, wrap_everywhere, wrap_periodic, &
     wrapping_t
   use sph_cell_search, only: cell_grid_t, bin_particles, scan_particle
-  use sph_kernels, only: kernel_gradient_factors
+  use sph_kernels, only: kernel_gradient_factors, kernel_values
   use sph_shapes, only: shape_t, signed_distance
   implicit none
   private
@@ -57,6 +57,9 @@ module sph_packing
     real(dp) :: residual = 0         !< max h |g_i| at the end
     real(dp) :: largest_step = 0     !< the last iteration's largest step / dx
     real(dp) :: seconds = 0
+    !> After it, the largest |rho_i / rho0 - 1| of the density summation
+    !> sum_j m_j W_ij over the fluid (its value on the lattice taken as 1).
+    real(dp) :: density_deviation = 0
   end type packing_t
 
 contains
@@ -105,10 +108,42 @@ contains
       end do
     end do
     packing%done = .true.
+    call bin_particles(c%period, length_y, c%cutoff, x, y, n_fluid, grid)
+    !$omp parallel do schedule(static)
+    do i = 1, n_fluid
+      residual(i) = abs(summed_density(i) - 1)
+    end do
+    !$omp end parallel do
+    packing%density_deviation = maxval(residual)
     call system_clock(t1)
     packing%seconds = real(t1 - t0, dp) / real(rate, dp)
 
   contains
+
+    !> sum_j V_j W_ij over i's neighbours and itself, over the lattice's.
+    real(dp) function summed_density(i) result(ratio)
+      integer, intent(in) :: i
+      integer, allocatable :: row(:)
+      integer :: found, k
+      real(dp) :: dx, dy, w(1)
+      type(wrapping_t) :: wrap
+      wrap = wrap_everywhere(box)
+      allocate (row(max_neighbours))
+      found = scan_particle(i, .false., grid, c%period, length_y, c%cutoff, x, y, n_fluid, row)
+      if (found > size(row)) then
+        deallocate (row)
+        allocate (row(found))
+        found = scan_particle(i, .false., grid, c%period, length_y, c%cutoff, x, y, n_fluid, row)
+      end if
+      call kernel_values(c%kernel_id, c%h, [0.0_dp], w)
+      ratio = volume(i) * w(1)
+      do k = 1, found
+        call separation(box, wrap, x(i), y(i), x(row(k)), y(row(k)), dx, dy)
+        call kernel_values(c%kernel_id, c%h, [dx * dx + dy * dy], w)
+        ratio = ratio + volume(row(k)) * w(1)
+      end do
+      ratio = ratio * c%density_sum_scale
+    end function summed_density
 
     !> Particle i's step -beta h^2 g_i (limited) and h |g_i|.
     subroutine relaxation_step(i, sx, sy, res)

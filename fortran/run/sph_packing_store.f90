@@ -36,7 +36,7 @@ module sph_packing_store
   private
   public :: pack_around_bodies, packing_store_folder, packing_text
 
-  character(len=*), parameter :: magic = 'sphchannel packing 1'
+  character(len=*), parameter :: magic = 'sphchannel packing 2'
 
   interface
     integer(c_int) function c_getpid() bind(c, name='getpid')
@@ -155,7 +155,7 @@ contains
     type(packing_t), intent(inout) :: packing
     character(len=len(magic)) :: head
     integer :: unit, ios, n, iterations
-    real(dp) :: numbers(4)
+    real(dp) :: numbers(5)
     real(dp), allocatable :: px(:), py(:)
 
     found = .false.
@@ -177,6 +177,7 @@ contains
         packing%residual = numbers(2)
         packing%largest_step = numbers(3)
         packing%seconds = numbers(4)
+        packing%density_deviation = numbers(5)
         found = .true.
       end if
     end if
@@ -201,7 +202,8 @@ contains
       action='write', iostat=ios)
     if (ios /= 0) return
     write (unit, iostat=ios) magic, nf, packing%iterations, [packing%residual_start, &
-      packing%residual, packing%largest_step, packing%seconds], x(:nf), y(:nf)
+      packing%residual, packing%largest_step, packing%seconds, packing%density_deviation], &
+      x(:nf), y(:nf)
     close (unit)
     ok = ios == 0
     if (ok) call rename_file(part, path, ok)
@@ -216,7 +218,8 @@ contains
     if (.not. packing%done) return
     text = '; the fluid packed around the bodies in ' // number_text(packing%seconds) // ' s, ' &
       // int_text(packing%iterations) // ' iterations, residual ' &
-      // number_text(packing%residual_start) // ' -> ' // number_text(packing%residual)
+      // number_text(packing%residual_start) // ' -> ' // number_text(packing%residual) &
+      // ', density within ' // number_text(packing%density_deviation)
     if (packing%stored) text = text // ' (a stored packing, read from ' &
       // packing_store_folder() // ')'
   end function packing_text
