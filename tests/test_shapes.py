@@ -299,6 +299,8 @@ def test_a_vertex_file_is_read_into_the_case_which_it_then_no_longer_needs(tmp_p
     ({"body_vertices": "1e-4 1e-4, 3e-4 1e-4, 3e-4 3e-4, 1e-4 3e-4, 1e-4 1e-4"},
      "combination", "body_vertices"),                    # the reference point outside it
     ({"body_vertices": "0 0, 1e-4 zero, 0 1e-4, 0 0"}, "combination", "body_vertices"),
+    ({"body_vertices": TRIANGLE.replace(", ", ", -1.1547005383792515e-4 2e-4, ", 1)
+      + ", 2.3094010767585030e-4 0"}, "combination", "body_vertices"),   # a vertex twice
     ({"body_shape": "circle", "body_radius": 2.5e-4}, "combination", "body_vertices"),
 ])
 def test_bad_polygons_are_refused_in_one_line(settings, kind, setting):

@@ -57,7 +57,7 @@ contains
   end subroutine parse_vertices
 
   !> What is wrong with a polygon as a body ('' if nothing): fewer than
-  !> three vertices, not closed, edges that cross, or a reference point
+  !> three vertices, not closed, a vertex repeated, edges that cross, or a reference point
   !> that does not see the whole boundary (the outline and the fitted
   !> layers are found along rays from it: the polygon must be star-shaped
   !> about it, the point to the left of every counter-clockwise edge).
@@ -72,6 +72,8 @@ contains
       problem = 'fewer than 3 vertices'
     else if (.not. closed) then
       problem = 'an open polygon: its last vertex is not its first'
+    else if (any([(x(i) == x(next(i)) .and. y(i) == y(next(i)), i = 1, n)])) then
+      problem = 'a polygon with a vertex repeated (an edge of length 0)'
     else
       do i = 1, n
         do j = i + 2, n
