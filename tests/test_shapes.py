@@ -291,7 +291,7 @@ def test_a_vertex_file_is_read_into_the_case_which_it_then_no_longer_needs(tmp_p
 
 
 @pytest.mark.parametrize("settings, kind, setting", [
-    ({"body_vertices_file": "no_such.csv"}, "file", "body_vertices_file"),
+    ({"body_vertices": [], "body_vertices_file": "no_such.csv"}, "file", "body_vertices_file"),
     ({"body_vertices": "0 0, 1e-4 0, 0 1e-4"}, "combination", "body_vertices"),      # open
     ({"body_vertices": "0 0, 1e-4 0, 0 0"}, "combination", "body_vertices"),         # 2 vertices
     ({"body_vertices": "2e-4 2e-4, -2e-4 -2e-4, 2e-4 -2e-4, -2e-4 2e-4, 2e-4 2e-4"},
@@ -302,12 +302,44 @@ def test_a_vertex_file_is_read_into_the_case_which_it_then_no_longer_needs(tmp_p
     ({"body_vertices": TRIANGLE.replace(", ", ", -1.1547005383792515e-4 2e-4, ", 1)
       + ", 2.3094010767585030e-4 0"}, "combination", "body_vertices"),   # a vertex twice
     ({"body_shape": "circle", "body_radius": 2.5e-4}, "combination", "body_vertices"),
+    ({"body_vertices": []}, "combination", "body_vertices"),                # none at all
+    ({"body_vertices": ""}, "combination", "body_vertices"),
+    ({"body_vertices": "2e-4 0, nan 2e-4, -2e-4 0, 0 -2e-4, 2e-4 0"}, "combination",
+     "body_vertices"),                                                       # not finite
+    ({"body_vertices": "2e-4 0 1e-4, 0 2e-4, -2e-4 0, 0 -2e-4, 2e-4 0"}, "combination",
+     "body_vertices"),                                                       # three numbers
+    ({"body_vertices": "2*1e-4, 0 2e-4, -2e-4 0, 2*1e-4"}, "combination", "body_vertices"),
+    # A tip beyond half the period from the reference point: its own image's.
+    ({"body_vertices": "-5e-5 -1.5e-4, 1e-3 0, -5e-5 1.5e-4, -5e-5 -1.5e-4"},
+     "combination", "body_vertices"),
+    # Fitted layers are traced from the reference point: 0.4 dx deep is too shallow.
+    ({"body_vertices": "-1e-5 -2e-4, 3.9e-4 -2e-4, 3.9e-4 2e-4, -1e-5 2e-4, -1e-5 -2e-4",
+      "body_x": [5.0e-4], "body_particles": "fitted"}, "combination", "body_vertices"),
 ])
 def test_bad_polygons_are_refused_in_one_line(settings, kind, setting):
     with pytest.raises(sphchannel.CaseError) as caught:
         sphchannel.load_case(CHANNEL, **(POLYGON | settings))
     assert (caught.value.kind, caught.value.setting) == (kind, setting), str(caught.value)
     assert "\n" not in str(caught.value)
+
+
+def test_a_polygon_off_its_reference_point_is_accepted_on_the_lattice():
+    """The same shallow reference point as refused above with fitted
+    particles is fine on the lattice (no rays are traced from it)."""
+    case = sphchannel.load_case(CHANNEL, **(POLYGON | {
+        "body_vertices": "-1e-5 -2e-4, 3.9e-4 -2e-4, 3.9e-4 2e-4, -1e-5 2e-4, -1e-5 -2e-4",
+        "body_x": [5.0e-4]}))
+    assert body(case)["area"] == pytest.approx(4.0e-4 * 4.0e-4, rel=1e-12)
+
+
+def test_vertices_and_their_file_for_one_body_are_refused(tmp_path):
+    (tmp_path / "t.csv").write_text("x,y\n0 0\n")
+    case_file = tmp_path / "case.nml"
+    case_file.write_text(CHANNEL.read_text())
+    with pytest.raises(sphchannel.CaseError) as caught:
+        sphchannel.load_case(case_file, **(POLYGON | {"body_vertices_file": "t.csv"}))
+    assert (caught.value.kind, caught.value.setting) == ("combination", "body_vertices_file")
+    assert "not both" in str(caught.value)
 
 
 def test_fitted_particles_of_a_polygon_lie_at_their_depths(tmp_path):
@@ -328,6 +360,16 @@ def test_fitted_particles_of_a_polygon_lie_at_their_depths(tmp_path):
         depth = np.minimum(depth, np.hypot(u - a[0] - t * e[0], v - a[1] - t * e[1]))
     depth /= case.derived["dx"]
     assert np.abs(depth - (np.round(depth + 0.5) - 0.5)).max() < 2e-3
+    inside = np.array([_inside_triangle(p, q, corners) for p, q in zip(u, v)])
+    assert inside.all()                                    # the depth is inside, not out
+    layers = math.ceil(case.derived["cutoff"] / case.derived["dx"] - 1e-9)
+    assert int(np.round(depth + 0.5).max()) == layers
+
+
+def _inside_triangle(p, q, corners):
+    signs = [np.sign((b[0] - a[0]) * (q - a[1]) - (b[1] - a[1]) * (p - a[0]))
+             for a, b in zip(corners, np.roll(corners, -1, axis=0))]
+    return all(s > 0 for s in signs)
 
 
 def test_a_second_run_of_the_same_geometry_takes_the_stored_packing(tmp_path, monkeypatch):
@@ -358,4 +400,7 @@ def test_a_second_run_of_the_same_geometry_takes_the_stored_packing(tmp_path, mo
     assert rows[0] == rows[1]
     _, moved = run(tmp_path / "moved", body_x=[7.4e-4])
     assert not moved["stored"]
-    assert state_first["n_fluid"] > 0
+    _, turned = run(tmp_path / "turned", body_angle=[0.5])
+    assert not turned["stored"]
+    assert state_first["n_fluid"] == read_checkpoint(
+        tmp_path / "second" / "checkpoint.sphc")["n_fluid"]

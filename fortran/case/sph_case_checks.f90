@@ -12,13 +12,15 @@ module sph_case_checks
   use sph_schedule, only: max_steps, max_output_times
   use sph_text, only: number_text, int_text
   use sph_refusals, only: refused_value, refused_combination, refused_limit
+  use sph_settings, only: body_particles_fitted
   use sph_settings, only: wall_rule_mirror, wall_rule_shepard, setting_count, setting_names, &
     setting_groups, setting_types, setting_list_size, setting_value, setting_optional
   use sph_solids, only: solid_t, motion_t, solids_of, first_body, pose_at, moves
   use sph_periodic, only: periodic_box_t, cell_box, separation, wrap_everywhere, wrap_periodic
   use sph_shapes, only: shape_extent, inscribed_radius, shape_outline, signed_distance, &
-    reach_radius
+    reach_radius, shape_polygon
   use sph_shape_checks, only: size_setting, size_problem
+  use sph_body_particles, only: fitted_layers
   implicit none
   private
   public :: check_case
@@ -236,8 +238,24 @@ contains
           extent = shape_extent(shape, box)
           thickness = inscribed_radius(shape, box)
           call size_problem(shape, problem_name, problem_value, problem_accepted)
+          call signed_distance(shape, box, shape%x_ref, shape%y_ref, d, nx, ny)
           if (len(problem_name) > 0) then
             call refuse(problem_name, problem_value, problem_accepted // ' (' // body_text // ')')
+          else if (shape%kind == shape_polygon .and. reach_radius(shape) > 0.5_dp &
+              * (min(c%length, merge(c%height, huge(1.0_dp), c%periodic_y)) - c%dx)) then
+            ! Its distance is taken to the nearest image of its reference point.
+            call refuse('body_vertices', '(' // number_text(reach_radius(shape)) // ' m from' &
+              // ' its reference point)', 'a polygon reaching at most (period - dx) / 2 = ' &
+              // number_text(0.5_dp * (min(c%length, merge(c%height, huge(1.0_dp), &
+              c%periodic_y)) - c%dx)) // ' m from its reference point (' // body_text // ')')
+          else if (shape%kind == shape_polygon .and. c%body_particles_kind &
+              == body_particles_fitted .and. -d < (fitted_layers(c%dx, c%cutoff) - 0.5_dp) &
+              * c%dx * (1 - 1.0e-9_dp)) then
+            ! Its fitted layers are traced along rays from the reference point.
+            call refuse('body_vertices', '(its reference point ' // number_text(-d / c%dx) &
+              // ' dx deep)', 'a polygon whose reference point lies at least ' &
+              // number_text(fitted_layers(c%dx, c%cutoff) - 0.5_dp) // ' dx inside it, as' &
+              // ' deep as its last fitted layer (' // body_text // ')')
           else if (shape%x_ref >= c%length) then
             call refuse('body_x', number_text(shape%x_ref), 'a position in [0, length = ' &
               // number_text(c%length) // ' m) (' // body_text // ')')

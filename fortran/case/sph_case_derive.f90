@@ -19,9 +19,10 @@ module sph_case_derive
   use sph_periodic, only: image_count
   use sph_bodies, only: estimated_reference_speed
   use sph_solids, only: solid_t, solids_of, count_lattice, body, body_count, moves, &
-    speed_peak, acceleration_peak
+    speed_peak, acceleration_peak, first_body
   use sph_periodic, only: cell_box
   use sph_shapes, only: shape_area, reach_radius
+  use sph_shape_checks, only: size_problem
   implicit none
   private
   public :: derive_case, support_cells, morris_sound_speed, max_particles
@@ -144,7 +145,9 @@ contains
     if (particles < huge(1)) then
       n_lattice_fluid = c%nx * c%ny
       ! (Above max_particles the checks refuse the case: no lattice to count.)
-      if (c%n_bodies > 0 .and. particles <= max_particles) &
+      ! Nor for a body the checks will refuse (its shape, or wider than the
+      ! cell): a fitted shape's layers would be made of what is wrong.
+      if (c%n_bodies > 0 .and. particles <= max_particles .and. bodies_countable()) &
         call count_lattice(c, solids, c%cutoff, n_lattice_fluid, n_body)
       c%n_fluid_out = n_lattice_fluid
       c%n_total_out = c%n_fluid_out + 2 * c%layers * c%nx + n_body
@@ -227,6 +230,20 @@ contains
 
     c%out_dir = c%output_dir
     if (len(c%out_dir) == 0) c%out_dir = 'output/' // case_name(c%source)
+
+  contains
+
+    logical function bodies_countable()
+      character(len=:), allocatable :: name, value, accepted
+      integer :: k
+      bodies_countable = .true.
+      do k = first_body(c), size(solids)
+        call size_problem(solids(k)%shape, name, value, accepted)
+        if (len(name) > 0 .or. reach_radius(solids(k)%shape) &
+            > max(c%length, c%height)) bodies_countable = .false.
+      end do
+    end function bodies_countable
+
   end subroutine derive_case
 
   !> The kernel support in units of dx.

@@ -12,7 +12,7 @@ module sph_vertex_files
   use sph_settings, only: settings_t
   use sph_values, only: is_real_text, text_item_length
   use sph_case_input, only: read_file_text
-  use sph_refusals, only: refused_file
+  use sph_refusals, only: refused_file, refused_combination
   use sph_text, only: int_text
   implicit none
   private
@@ -32,6 +32,15 @@ contains
     message = ''
     do k = 1, size(s%body_vertices_file)
       if (len_trim(s%body_vertices_file(k)) == 0) cycle
+      if (size(s%body_vertices) >= k) then
+        if (len_trim(s%body_vertices(k)) > 0) then
+          status = refused_combination
+          message = 'setting body_vertices_file = ' // trim(s%body_vertices_file(k)) &
+            // ' is not accepted: body ' // int_text(k) // ' has body_vertices too (give its' &
+            // ' vertices or their file, not both)'
+          return
+        end if
+      end if
       path = trim(s%body_vertices_file(k))
       if (path(1:1) /= '/') path = folder_of(case_path) // path
       call read_file_text(path, text, status, reason)

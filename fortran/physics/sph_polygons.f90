@@ -4,6 +4,8 @@
 !> polygon's own frame (about its reference point, before its angle).
 module sph_polygons
   use sph_kinds, only: dp
+  use sph_values, only: is_real_text
+  use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   implicit none
   private
   public :: parse_vertices, polygon_problem, polygon_distance, polygon_area, polygon_moment
@@ -18,7 +20,7 @@ contains
     character(len=*), intent(in) :: text
     real(dp), allocatable, intent(out) :: x(:), y(:)
     logical, intent(out) :: closed, ok
-    integer :: first, last, n, ios
+    integer :: first, last, n
     real(dp) :: pair(2)
 
     allocate (x(0), y(0))
@@ -34,11 +36,8 @@ contains
         last = first + last - 1
       end if
       if (len_trim(text(first:last - 1)) > 0) then
-        read (text(first:last - 1), *, iostat=ios) pair
-        if (ios /= 0) then
-          ok = .false.
-          return
-        end if
+        call two_numbers(text(first:last - 1), pair, ok)
+        if (.not. ok) return
         x = [x, pair(1)]
         y = [y, pair(2)]
       end if
@@ -55,6 +54,29 @@ contains
       y = y(size(y):1:-1)
     end if
   end subroutine parse_vertices
+
+  !> Exactly two finite numbers separated by blanks (not list-directed
+  !> reading, which takes 2*x as a repeat, stops at a '/' and drops a third).
+  pure subroutine two_numbers(item, pair, ok)
+    character(len=*), intent(in) :: item
+    real(dp), intent(out) :: pair(2)
+    logical, intent(out) :: ok
+    character(len=:), allocatable :: rest
+    integer :: k, cut, ios
+    pair = 0
+    ok = .false.
+    rest = trim(adjustl(item))
+    do k = 1, 2
+      if (len(rest) == 0) return
+      cut = scan(rest, ' ' // achar(9))
+      if (cut == 0) cut = len(rest) + 1
+      if (.not. is_real_text(rest(:cut - 1))) return
+      read (rest(:cut - 1), *, iostat=ios) pair(k)
+      if (ios /= 0 .or. .not. ieee_is_finite(pair(k))) return
+      rest = trim(adjustl(rest(cut:)))
+    end do
+    ok = len(rest) == 0
+  end subroutine two_numbers
 
   !> What is wrong with a polygon as a body ('' if nothing): fewer than
   !> three vertices, not closed, a vertex repeated, edges that cross, or a reference point
@@ -154,6 +176,8 @@ contains
     integer :: i, j, n, best_edge
     logical :: inside
     n = size(x)
+    d = huge(1.0_dp); normal_x = 0; normal_y = 0
+    if (n < 3) return   ! no polygon (the checks refuse it): outside everywhere
     best = huge(1.0_dp)
     best_edge = 1
     bx = x(1); by = y(1)

@@ -50,7 +50,7 @@ contains
     select case (shape%kind)
     case (shape_polygon)
       name = 'body_vertices'
-      if (.not. allocated(shape%vertex_x)) then
+      if (size(shape%vertex_x) == 0 .and. shape%vertices_read) then
         value = "''"; accepted = 'the vertices of a polygon, ''x1 y1, x2 y2, ...'''
       else if (.not. shape%vertices_read) then
         value = '(vertices)'; accepted = 'pairs of numbers ''x1 y1, x2 y2, ...'' [m]'

@@ -97,9 +97,11 @@ contains
     shape%angle = value_of(c%body_angle)
     shape%closed = .true.
     if (size(c%body_vertices) >= k) shape%vertices_given = len_trim(c%body_vertices(k)) > 0
-    if (shape%kind == shape_polygon .and. size(c%body_vertices) >= k) &
-      call parse_vertices(c%body_vertices(k), shape%vertex_x, shape%vertex_y, &
-        shape%vertices_closed, shape%vertices_read)
+    if (shape%kind == shape_polygon) then   ! no text: no vertices (refused by the checks)
+      allocate (shape%vertex_x(0), shape%vertex_y(0))
+      if (size(c%body_vertices) >= k) call parse_vertices(c%body_vertices(k), shape%vertex_x, &
+        shape%vertex_y, shape%vertices_closed, shape%vertices_read)
+    end if
   contains
     pure real(dp) function value_of(list)
       real(dp), intent(in) :: list(:)

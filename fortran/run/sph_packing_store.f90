@@ -61,12 +61,13 @@ contains
     folder = packing_store_folder()
     path = ''
     if (len(folder) > 0) path = folder // '/' // packing_key(case, state, bodies) // '.pack'
+    ! The packed places are the start: no periods crossed, stored or not.
+    state%wraps(:nf) = 0
+    state%wraps_y(:nf) = 0
     if (len(path) > 0) then
       if (read_packing(path, nf, state%x, state%y, state%packing)) return
     end if
     call pack_fluid(case, state%x, state%y, nf, state%mass / case%rho0, bodies, state%packing)
-    state%wraps(:nf) = 0
-    state%wraps_y(:nf) = 0
     if (len(path) > 0) call write_packing(folder, path, nf, state%x, state%y, state%packing)
   end subroutine pack_around_bodies
 
