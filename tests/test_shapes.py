@@ -272,15 +272,17 @@ def test_a_polygon_has_its_area_and_moment_and_either_way_round_is_the_same():
 
 def test_a_vertex_file_is_read_into_the_case_which_it_then_no_longer_needs(tmp_path):
     """body_vertices_file (relative to the case file's folder; a header
-    line and comments skipped, 'x, y' or 'x y') becomes body_vertices in
+    line, comments and a byte order mark skipped, 'x, y' or 'x y', tabs,
+    CRLF) becomes body_vertices in
     the case's canonical text: the case made of that text is the same,
     with the file gone."""
     case_file = tmp_path / "case.nml"
     case_file.write_text(CHANNEL.read_text())
     rows = [v.split() for v in POLYGON["body_vertices"].split(", ")]
-    (tmp_path / "triangle.csv").write_text(
-        "x,y\n# the centroid is the reference point\n"
-        + "\n".join(f"{x}, {y}" for x, y in rows) + "\n")
+    # A byte order mark, a comment before the header, tabs, CRLF line ends.
+    (tmp_path / "triangle.csv").write_bytes((
+        "\ufeff# the centroid is the reference point\r\nx,y\r\n"
+        + "\r\n".join(f"{x},\t{y} " for x, y in rows) + "\r\n").encode())
     case = sphchannel.load_case(case_file, body_shape="polygon", body_radius=0.0,
                                 body_vertices_file="triangle.csv")
     assert case.settings["body_vertices_file"] == []

@@ -4,9 +4,10 @@
 !> setting is emptied, so that the case's canonical text holds the polygon
 !> itself and a later change to the file changes no case already loaded.
 !>
-!> A file holds one vertex a line, 'x, y' (or 'x y'); blank lines and
-!> lines starting with '#' are skipped, as is a first line that is not two
-!> numbers (a header such as 'x,y'). Its path is taken relative to the case
+!> A file holds one vertex a line, 'x, y' (or 'x y', tabs as blanks); blank
+!> lines and lines starting with '#' are skipped, as is one line that is
+!> not two numbers before the first vertex (a header such as 'x,y'), and a
+!> UTF-8 byte order mark. Its path is taken relative to the case
 !> file's folder (the working folder for a case of overrides only).
 module sph_vertex_files
   use sph_settings, only: settings_t
@@ -99,13 +100,19 @@ contains
     character(len=*), intent(in) :: text
     character(len=:), allocatable, intent(out) :: vertices, reason
     character(len=:), allocatable :: line, x, y
-    integer :: first, last, line_number, count, cut
+    integer :: first, last, line_number, count, cut, k
+    logical :: header_passed
 
     vertices = ''
     reason = ''
     count = 0
     line_number = 0
+    header_passed = .false.
     first = 1
+    ! A UTF-8 byte order mark (as some spreadsheets write) is no text.
+    if (len(text) >= 3) then
+      if (text(1:3) == achar(239) // achar(187) // achar(191)) first = 4
+    end if
     do while (first <= len(text))
       last = index(text(first:), achar(10))
       if (last == 0) then
@@ -113,7 +120,11 @@ contains
       else
         last = first + last - 1
       end if
-      line = trim(adjustl(text(first:last - 1)))
+      line = text(first:last - 1)
+      do k = 1, len(line)   ! tabs separate as blanks do
+        if (line(k:k) == achar(9)) line(k:k) = ' '
+      end do
+      line = trim(adjustl(line))
       first = last + 1
       line_number = line_number + 1
       if (len(line) > 0) then
@@ -121,7 +132,7 @@ contains
       end if
       if (len(line) == 0) cycle
       if (line(1:1) == '#') cycle
-      cut = scan(line, ', ' // achar(9))
+      cut = scan(line, ', ')
       x = ''
       y = ''
       if (cut > 1) then
@@ -132,7 +143,10 @@ contains
         end if
       end if
       if (.not. (is_real_text(x) .and. is_real_text(y))) then
-        if (count == 0 .and. line_number == 1) cycle   ! a header
+        if (count == 0 .and. .not. header_passed) then   ! a header, before the vertices
+          header_passed = .true.
+          cycle
+        end if
         reason = 'line ' // int_text(line_number) // ' is not two numbers x, y: "' // line // '"'
         return
       end if
