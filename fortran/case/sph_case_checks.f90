@@ -395,33 +395,29 @@ contains
       character(len=:), allocatable :: name
       real(dp) :: values(6)
       character(len=20) :: names(6)
-      integer :: k
       call path_settings(mo, across, names, values)
-      name = trim(names(1))
-      do k = 1, 6
-        if (values(k) /= 0) then
-          name = trim(names(k))
-          return
-        end if
-      end do
+      name = trim(names(first_nonzero(values)))
     end function path_setting
 
+    !> The value of the setting path_setting names.
     function path_value(mo, across) result(text)
       type(motion_t), intent(in) :: mo
       logical, intent(in) :: across
       character(len=:), allocatable :: text
       real(dp) :: values(6)
       character(len=20) :: names(6)
-      integer :: k
       call path_settings(mo, across, names, values)
-      text = number_text(values(1))
-      do k = 1, 6
-        if (values(k) /= 0) then
-          text = number_text(values(k))
-          return
-        end if
-      end do
+      text = number_text(values(first_nonzero(values)))
     end function path_value
+
+    !> The first of the values that is not 0 (the first if all are).
+    pure integer function first_nonzero(values) result(k)
+      real(dp), intent(in) :: values(:)
+      do k = 1, size(values)
+        if (values(k) /= 0) return
+      end do
+      k = 1
+    end function first_nonzero
 
     subroutine path_settings(mo, across, names, values)
       type(motion_t), intent(in) :: mo

@@ -16,6 +16,7 @@ module sph_body_particles
   use sph_kinds, only: dp
   use sph_periodic, only: periodic_box_t
   use sph_shapes, only: shape_t, level_curve, signed_distance, shape_area
+  use sph_polygons, only: polygon_area
   implicit none
   private
   public :: fitted_points, fitted_layers
@@ -90,14 +91,8 @@ contains
     type(periodic_box_t), intent(in) :: box
     real(dp), intent(in) :: level
     real(dp), allocatable :: cx(:), cy(:)
-    integer :: k, i
-    enclosed = 0
     call level_curve(shape, box, level, curve_rays, cx, cy)
-    do k = 1, size(cx)
-      i = modulo(k, size(cx)) + 1
-      enclosed = enclosed + 0.5_dp * ((cx(k) - shape%x_ref) * (cy(i) - shape%y_ref) &
-        - (cx(i) - shape%x_ref) * (cy(k) - shape%y_ref))
-    end do
+    enclosed = polygon_area(cx - shape%x_ref, cy - shape%y_ref)
   end function enclosed_area
 
 end module sph_body_particles

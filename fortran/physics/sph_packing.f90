@@ -120,6 +120,21 @@ contains
 
   contains
 
+    !> Particle i's neighbours within the support (a crowd larger than
+    !> max_neighbours is scanned again into a row that holds it).
+    subroutine neighbours_of(i, row, found)
+      integer, intent(in) :: i
+      integer, allocatable, intent(out) :: row(:)
+      integer, intent(out) :: found
+      allocate (row(max_neighbours))
+      found = scan_particle(i, .false., grid, c%period, length_y, c%cutoff, x, y, n_fluid, row)
+      if (found > size(row)) then
+        deallocate (row)
+        allocate (row(found))
+        found = scan_particle(i, .false., grid, c%period, length_y, c%cutoff, x, y, n_fluid, row)
+      end if
+    end subroutine neighbours_of
+
     !> sum_j V_j W_ij over i's neighbours and itself, over the lattice's.
     real(dp) function summed_density(i) result(ratio)
       integer, intent(in) :: i
@@ -128,13 +143,7 @@ contains
       real(dp) :: dx, dy, w(1)
       type(wrapping_t) :: wrap
       wrap = wrap_everywhere(box)
-      allocate (row(max_neighbours))
-      found = scan_particle(i, .false., grid, c%period, length_y, c%cutoff, x, y, n_fluid, row)
-      if (found > size(row)) then
-        deallocate (row)
-        allocate (row(found))
-        found = scan_particle(i, .false., grid, c%period, length_y, c%cutoff, x, y, n_fluid, row)
-      end if
+      call neighbours_of(i, row, found)
       call kernel_values(c%kernel_id, c%h, [0.0_dp], w)
       ratio = volume(i) * w(1)
       do k = 1, found
@@ -154,13 +163,7 @@ contains
       real(dp) :: dx, dy, r2(1), f(1), gx, gy, size_step
       type(wrapping_t) :: wrap
       wrap = wrap_everywhere(box)
-      allocate (row(max_neighbours))
-      found = scan_particle(i, .false., grid, c%period, length_y, c%cutoff, x, y, n_fluid, row)
-      if (found > size(row)) then   ! a crowd: scan again into a row that holds it
-        deallocate (row)
-        allocate (row(found))
-        found = scan_particle(i, .false., grid, c%period, length_y, c%cutoff, x, y, n_fluid, row)
-      end if
+      call neighbours_of(i, row, found)
       gx = 0; gy = 0
       do k = 1, found
         j = row(k)
