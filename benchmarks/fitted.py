@@ -47,6 +47,7 @@ import tempfile
 from pathlib import Path
 
 import sphchannel
+from bodies import SANGANI_ACRIVOS
 from common import (
     CASES,
     RESULTS,
@@ -64,8 +65,8 @@ from sphchannel.output import read_checkpoint
 FEM = json.loads((RESULTS / "fem_shapes.json").read_text())
 CHANNEL_SIZES = ((60, 40), (90, 60), (120, 80))
 ARRAY_SIZES = (40, 60, 80)
-#: Sangani & Acrivos (1982), square array: K = F / (mu U) at phi.
-SANGANI_ACRIVOS = {0.2: 51.53, 0.4: 217.89}
+#: The array's solid fractions, against bodies.py's Sangani & Acrivos table.
+ARRAY_PHIS = (0.2, 0.4)
 MODES = ("lattice", "fitted")
 STEADY = {"steady_tol": 2e-4, "output_interval": 0.1, "write_vtk": False,
           "write_profiles": False}
@@ -287,7 +288,7 @@ def main() -> int:
             for mode in MODES:
                 rows.append(run_shape(name, nx, ny, mode, args.quick))
                 print(rows[-1], flush=True)
-    for phi in SANGANI_ACRIVOS:
+    for phi in ARRAY_PHIS:
         for n in (ARRAY_SIZES[:1] if args.quick else ARRAY_SIZES) if "array" in parts else ():
             for mode in MODES:
                 rows.append(run_array(phi, n, mode, args.quick))
